@@ -1,0 +1,242 @@
+//! The stock: open words and their letter requests, bundles at letter
+//! stations, and the allocator's indexes over buckets and spots.
+
+use crate::scenario::WorldParams;
+use crate::world::{
+    BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind, Word, World,
+};
+use rand::Rng;
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+
+/// What placing a letter did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Placed {
+    /// The letter completed its word.
+    pub word_completed: bool,
+}
+
+/// Stock bookkeeping and indexes.
+#[derive(Debug, Clone)]
+pub struct Stock {
+    /// Available (stored, unreserved) buckets holding each letter type.
+    pub avail_by_type: Vec<BTreeSet<BucketId>>,
+    /// Available buckets with room for a bundle.
+    pub avail_room: BTreeSet<BucketId>,
+    /// Open, unclaimed requests per letter type.
+    pub open_by_type: Vec<BTreeSet<RequestId>>,
+    /// Letter types with at least one open, unclaimed request.
+    pub demand_types: BTreeSet<u16>,
+    /// Unplaced letters of each type that exist (buckets, stations, backlog).
+    pub supply: Vec<i64>,
+    /// Unplaced requests of each type.
+    pub demand: Vec<i64>,
+    /// Storage spots with no bucket that no robot has reserved.
+    pub free_spots: BTreeSet<NodeId>,
+    /// Storage spots held by parked robots.
+    pub parked: BTreeMap<NodeId, RobotId>,
+    /// Ordered bundles waiting for room at a letter station.
+    pub backlog: VecDeque<LetterType>,
+    /// Bundles ordered since the start.
+    pub bundles_ordered: u64,
+    pub capacity: u32,
+    pub bundle_size: u32,
+    pub station_capacity: u32,
+    pub word_capacity: u32,
+    pub letter_time: f64,
+    pub word_time: f64,
+}
+
+impl Stock {
+    /// Indexes the initial world (no words yet; see `open_initial_words`).
+    pub fn new(world: &World, w: &WorldParams) -> Self {
+        let n = world.alphabet.n_types();
+        let mut s = Stock {
+            avail_by_type: vec![BTreeSet::new(); n],
+            avail_room: BTreeSet::new(),
+            open_by_type: vec![BTreeSet::new(); n],
+            demand_types: BTreeSet::new(),
+            supply: vec![0; n],
+            demand: vec![0; n],
+            free_spots: BTreeSet::new(),
+            parked: BTreeMap::new(),
+            backlog: VecDeque::new(),
+            bundles_ordered: 0,
+            capacity: w.bucket_capacity,
+            bundle_size: w.bundle_size,
+            station_capacity: w.letter_station_capacity,
+            word_capacity: w.word_station_capacity,
+            letter_time: w.letter_time,
+            word_time: w.word_completion_time,
+        };
+        for (i, b) in world.buckets.iter().enumerate() {
+            for &(t, c) in &b.letters {
+                s.supply[t.0 as usize] += c as i64;
+            }
+            s.make_available(world, BucketId(i as u32));
+        }
+        for &n in &world.layout.storage {
+            if world.stored_at[n.idx()].is_none() {
+                s.free_spots.insert(n);
+            }
+        }
+        s
+    }
+
+    /// Fills every word station with its capacity of open words.
+    pub fn open_initial_words<R: Rng>(&mut self, world: &mut World, rng: &mut R) {
+        for st in &mut world.stations {
+            st.bundle_size = self.bundle_size;
+        }
+        for i in 0..world.stations.len() {
+            if world.stations[i].kind == StationKind::Word {
+                for slot in 0..self.word_capacity {
+                    world.stations[i].words.push(Word { letters: Vec::new(), remaining: 0 });
+                    self.open_word(world, StationId(i as u32), slot, rng);
+                }
+            }
+        }
+    }
+
+    /// Draws a new word into `slot` of station `s` and files its requests;
+    /// letters no surplus covers are ordered as bundles.
+    fn open_word<R: Rng>(&mut self, world: &mut World, s: StationId, slot: u32, rng: &mut R) {
+        let letters = world.alphabet.draw_word(rng);
+        let mut ids = Vec::with_capacity(letters.len());
+        for t in letters {
+            let q = RequestId(world.requests.len() as u32);
+            world.requests.push(Request { station: s, word: slot, ty: t, state: ReqState::Open });
+            ids.push(q);
+            let ti = t.0 as usize;
+            self.demand[ti] += 1;
+            if self.supply[ti] < self.demand[ti] {
+                self.order_bundle(world, t);
+            }
+            self.open_by_type[ti].insert(q);
+            self.demand_types.insert(t.0);
+        }
+        let word = &mut world.stations[s.idx()].words[slot as usize];
+        word.remaining = ids.len() as u32;
+        word.letters = ids;
+    }
+
+    /// Orders a bundle of `t`: to the letter station with the fewest
+    /// bundles (ties: lowest id) that has room, else to the backlog.
+    fn order_bundle(&mut self, world: &mut World, t: LetterType) {
+        self.supply[t.0 as usize] += self.bundle_size as i64;
+        self.bundles_ordered += 1;
+        world.letters_created += self.bundle_size as u64;
+        let cap = self.station_capacity as usize;
+        let target = world
+            .stations
+            .iter_mut()
+            .filter(|st| st.kind == StationKind::Letter && st.bundles.len() < cap)
+            .min_by_key(|st| st.bundles.len());
+        match target {
+            Some(st) => st.bundles.push_back(t),
+            None => self.backlog.push_back(t),
+        }
+    }
+
+    /// Puts bucket `b` (stored, unreserved) into the availability indexes.
+    pub fn make_available(&mut self, world: &World, b: BucketId) {
+        let bucket = &world.buckets[b.idx()];
+        for &(t, _) in &bucket.letters {
+            self.avail_by_type[t.0 as usize].insert(b);
+        }
+        if bucket.room(self.capacity) >= self.bundle_size {
+            self.avail_room.insert(b);
+        }
+    }
+
+    /// Reserves bucket `b` for robot `r`: it leaves the availability indexes.
+    pub fn reserve_bucket(&mut self, world: &mut World, b: BucketId, r: RobotId) {
+        let bucket = &mut world.buckets[b.idx()];
+        bucket.reserved_by = Some(r);
+        for &(t, _) in &bucket.letters {
+            self.avail_by_type[t.0 as usize].remove(&b);
+        }
+        self.avail_room.remove(&b);
+    }
+
+    /// Bucket `b` was picked up from `spot`: the spot is free again.
+    pub fn on_pickup(&mut self, world: &mut World, b: BucketId, spot: NodeId, r: RobotId) {
+        world.stored_at[spot.idx()] = None;
+        let bucket = &mut world.buckets[b.idx()];
+        bucket.spot = None;
+        bucket.carrier = Some(r);
+        self.free_spots.insert(spot);
+    }
+
+    /// Bucket `b` was set down on `spot` (reserved for it) and is available again.
+    pub fn on_setdown(&mut self, world: &mut World, b: BucketId, spot: NodeId) {
+        world.stored_at[spot.idx()] = Some(b);
+        let bucket = &mut world.buckets[b.idx()];
+        bucket.spot = Some(spot);
+        bucket.carrier = None;
+        bucket.reserved_by = None;
+        bucket.pos = world.layout.pos[spot.idx()];
+        self.make_available(world, b);
+    }
+
+    /// Claims for robot `r` every open request at station `s` that bucket
+    /// `b` can serve, in request order.
+    pub fn claim_requests(&mut self, world: &mut World, b: BucketId, s: StationId, r: RobotId) -> Vec<RequestId> {
+        let mut left: Vec<(LetterType, u32)> = world.buckets[b.idx()].letters.clone();
+        let mut claimed = Vec::new();
+        for w in 0..world.stations[s.idx()].words.len() {
+            for k in 0..world.stations[s.idx()].words[w].letters.len() {
+                let q = world.stations[s.idx()].words[w].letters[k];
+                let req = &mut world.requests[q.idx()];
+                if req.state != ReqState::Open {
+                    continue;
+                }
+                if let Some(e) = left.iter_mut().find(|e| e.0 == req.ty && e.1 > 0) {
+                    e.1 -= 1;
+                    req.state = ReqState::Claimed(r);
+                    let ti = req.ty.0 as usize;
+                    self.open_by_type[ti].remove(&q);
+                    if self.open_by_type[ti].is_empty() {
+                        self.demand_types.remove(&req.ty.0);
+                    }
+                    claimed.push(q);
+                }
+            }
+        }
+        claimed
+    }
+
+    /// Places the letter of request `q` from bucket `b`; opens a new word
+    /// when it completes one (the station is then busy for the completion time).
+    pub fn place_letter<R: Rng>(&mut self, world: &mut World, q: RequestId, b: BucketId, t: f64, rng: &mut R) -> Placed {
+        let req = &mut world.requests[q.idx()];
+        req.state = ReqState::Placed;
+        let (ty, s, slot) = (req.ty, req.station, req.word);
+        let took = world.buckets[b.idx()].take(ty);
+        debug_assert!(took, "bucket {b:?} lacks a claimed letter");
+        self.supply[ty.0 as usize] -= 1;
+        self.demand[ty.0 as usize] -= 1;
+        world.letters_placed += 1;
+        let word = &mut world.stations[s.idx()].words[slot as usize];
+        word.remaining -= 1;
+        if word.remaining == 0 {
+            let st = &mut world.stations[s.idx()];
+            st.busy_until = st.busy_until.max(t + self.word_time);
+            self.open_word(world, s, slot, rng);
+            Placed { word_completed: true }
+        } else {
+            Placed { word_completed: false }
+        }
+    }
+
+    /// Moves the front bundle of letter station `s` into bucket `b`, and
+    /// refills the station from the backlog.
+    pub fn load_bundle(&mut self, world: &mut World, s: StationId, b: BucketId) {
+        let st = &mut world.stations[s.idx()];
+        let Some(t) = st.bundles.pop_front() else { return };
+        st.bundles_claimed = st.bundles_claimed.saturating_sub(1);
+        if let Some(next) = self.backlog.pop_front() {
+            st.bundles.push_back(next);
+        }
+        world.buckets[b.idx()].add(t, self.bundle_size);
+    }
+}

@@ -1,0 +1,194 @@
+//! Conflict detection and the closed set of avoidance methods (DESIGN.md §5–§6).
+//!
+//! Every method is a variant of [`Method`], parsed from its scenario string
+//! (`"best_evade:0.02"`), and implemented in its own file as a `start`
+//! function (at the conflict) and a `step` function (each decision until it
+//! reports [`Command::Done`]). A method reads only [`Sense`] — its own
+//! kinematic state, nearby robots, stored buckets when loaded, the walls, its
+//! next waypoint — and its robot's own RNG stream.
+
+pub mod aggression;
+pub mod best_evade;
+pub mod conflict;
+pub mod noise;
+pub mod original;
+pub mod repel;
+
+use glam::DVec2;
+use rand_chacha::ChaCha8Rng;
+use std::fmt;
+
+/// An avoidance method with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Move straight away from the conflicting robot at full speed for `duration` s.
+    Repel { duration: f64 },
+    /// Move toward a uniformly random direction for `duration` s.
+    Noise { duration: f64 },
+    /// Back off as `repel` (p = ½) or stay put until the blocker leaves the cone (at most `wait` s).
+    Aggression { wait: f64 },
+    /// Head for the most vacant direction at full speed for `duration` s.
+    BestEvade { duration: f64 },
+    /// The original simulator's default (see `original.rs`).
+    Original,
+}
+
+/// Longest duration a method string may give, s.
+pub const MAX_DURATION: f64 = 3600.0;
+
+/// The allowed method strings, for error messages.
+pub const ALLOWED: &str = "repel[:D], noise[:D], aggression[:WAIT], best_evade[:D], original (D, WAIT in seconds, 0 < D <= 3600)";
+
+impl Method {
+    /// Parses a method string such as `"original"` or `"best_evade:0.02"`.
+    pub fn parse(s: &str) -> Result<Method, String> {
+        let (name, arg) = match s.split_once(':') {
+            Some((n, a)) => (n.trim(), Some(a.trim())),
+            None => (s.trim(), None),
+        };
+        let dur = |default: f64| -> Result<f64, String> {
+            let Some(a) = arg else { return Ok(default) };
+            let d: f64 = a
+                .parse()
+                .map_err(|_| format!("`{s}`: the duration `{a}` is not a number; allowed: {ALLOWED}"))?;
+            if !(d > 0.0 && d <= MAX_DURATION) {
+                return Err(format!("`{s}`: duration {d} s is out of range; allowed 0 < D <= {MAX_DURATION} s"));
+            }
+            Ok(d)
+        };
+        match name {
+            "repel" => Ok(Method::Repel { duration: dur(0.02)? }),
+            "noise" => Ok(Method::Noise { duration: dur(0.02)? }),
+            "aggression" => Ok(Method::Aggression { wait: dur(5.0)? }),
+            "best_evade" => Ok(Method::BestEvade { duration: dur(0.02)? }),
+            "original" if arg.is_none() => Ok(Method::Original),
+            "original" => Err(format!("`{s}`: `original` takes no parameter; allowed: {ALLOWED}")),
+            _ => Err(format!("unknown avoidance method `{s}`; allowed: {ALLOWED}")),
+        }
+    }
+
+    /// Starts the method at a conflict.
+    pub fn start(&self, action: u16, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Active {
+        match *self {
+            Method::Repel { duration } => repel::start(action, duration, s),
+            Method::Noise { duration } => noise::start(action, duration, s, rng),
+            Method::Aggression { wait } => aggression::start(action, wait, s, rng),
+            Method::BestEvade { duration } => best_evade::start(action, duration, s),
+            Method::Original => original::start(action, s),
+        }
+    }
+
+    /// One decision of a running method.
+    pub fn step(&self, a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
+        match *self {
+            Method::Repel { .. } | Method::Noise { .. } | Method::BestEvade { .. } => timed_cruise(a, s),
+            Method::Aggression { .. } => aggression::step(a, s),
+            Method::Original => original::step(a, s, rng),
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    /// The canonical scenario string of the method.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Method::Repel { duration } => write!(f, "repel:{duration}"),
+            Method::Noise { duration } => write!(f, "noise:{duration}"),
+            Method::Aggression { wait } => write!(f, "aggression:{wait}"),
+            Method::BestEvade { duration } => write!(f, "best_evade:{duration}"),
+            Method::Original => write!(f, "original"),
+        }
+    }
+}
+
+/// Parses an avoidance method string; the message says what is allowed.
+pub fn parse_method(s: &str) -> Result<Method, String> {
+    Method::parse(s)
+}
+
+/// What a method sees at one decision.
+#[derive(Debug, Clone, Copy)]
+pub struct Sense<'a> {
+    /// Simulated time, s.
+    pub t: f64,
+    pub pos: DVec2,
+    /// Unit heading.
+    pub heading: DVec2,
+    pub loaded: bool,
+    /// Where the conflicting robot or bucket was at the conflict.
+    pub conflict: DVec2,
+    /// Where the conflicting robot is now (None for a bucket or a stuck conflict).
+    pub blocker: Option<DVec2>,
+    /// Robots within `sense_radius` (not this one).
+    pub robots: &'a [DVec2],
+    /// Stored buckets within `sense_radius`, when loaded.
+    pub buckets: &'a [DVec2],
+    /// Map size, u.
+    pub width: f64,
+    pub length: f64,
+    /// Radius of the sensed neighbourhood, u.
+    pub sense_radius: f64,
+    /// Next waypoint of the robot's task, and whether another robot occupies it.
+    pub target: Option<DVec2>,
+    pub target_occupied: bool,
+    /// Conflict geometry: distance, u, and cosine of the cone half-angle.
+    pub evade_distance: f64,
+    pub cone_cos: f64,
+    /// Robot radius, u; caps, u/s and u/s².
+    pub robot_radius: f64,
+    pub v_max: f64,
+    pub a_max: f64,
+}
+
+/// What a method asks of the robot for one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// Face the unit direction and accelerate toward full speed.
+    Move(DVec2),
+    /// Brake and stay put.
+    Stop,
+    /// Avoidance is over; back to the program.
+    Done,
+}
+
+/// Phases a method can be in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Driving in `Active::dir` until `Active::until`.
+    Cruise,
+    /// Stopped while the next waypoint is occupied, at most until `Active::until`.
+    Wait,
+    /// Stopped until the blocker leaves the cone, at most until `Active::until`.
+    Hold,
+}
+
+/// A running method: the robot's avoidance state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Active {
+    /// Index of the action in the scenario's action set.
+    pub action: u16,
+    /// Time the method started, s.
+    pub started: f64,
+    pub phase: Phase,
+    /// End of the current phase, s.
+    pub until: f64,
+    /// Unit direction of the current cruise.
+    pub dir: DVec2,
+}
+
+impl Active {
+    fn cruise(action: u16, t: f64, duration: f64, dir: DVec2) -> Self {
+        Active { action, started: t, phase: Phase::Cruise, until: t + duration, dir }
+    }
+}
+
+/// Shared step of the timed methods: cruise in `dir` until `until`.
+fn timed_cruise(a: &mut Active, s: &Sense<'_>) -> Command {
+    if s.t + 1e-9 >= a.until { Command::Done } else { Command::Move(a.dir) }
+}
+
+/// A unit vector, or `fallback` when `v` is (nearly) zero.
+pub(crate) fn unit_or(v: DVec2, fallback: DVec2) -> DVec2 {
+    let l = v.length();
+    if l > 1e-12 { v / l } else { fallback }
+}

@@ -1,0 +1,61 @@
+//! `original`: the original simulator's default method.
+//!
+//! A best-evade cruise at full speed for the time it takes to clear one
+//! radius, `(√(2·a_max·r + v_max²) − v_max)/(2·a_max)` (≈ 0.037 s by default).
+//! When a cruise ends: if the next waypoint is occupied, with probability 0.9
+//! the robot waits, stopped, until it is free (at most [`WAIT_BOUND`] s).
+//! Then it re-aims at the waypoint and, with probability 0.75, leaves
+//! avoidance; otherwise it cruises again.
+
+use super::best_evade::most_vacant_direction;
+use super::{Active, Command, Phase, Sense, unit_or};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Probability of waiting while the next waypoint is occupied.
+pub const P_WAIT: f64 = 0.9;
+/// Probability of leaving avoidance after re-aiming.
+pub const P_LEAVE: f64 = 0.75;
+/// Longest wait for an occupied waypoint, s.
+pub const WAIT_BOUND: f64 = 5.0;
+
+/// Cruise time that clears one robot radius from standstill at full acceleration, s.
+pub fn cruise_time(s: &Sense<'_>) -> f64 {
+    let (a, v, r) = (s.a_max, s.v_max, s.robot_radius);
+    ((2.0 * a * r + v * v).sqrt() - v) / (2.0 * a)
+}
+
+pub fn start(action: u16, s: &Sense<'_>) -> Active {
+    Active::cruise(action, s.t, cruise_time(s), most_vacant_direction(s))
+}
+
+pub fn step(a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
+    let done = s.t + 1e-9 >= a.until;
+    match a.phase {
+        Phase::Cruise if !done => return Command::Move(a.dir),
+        Phase::Cruise => {
+            if s.target_occupied && rng.random_bool(P_WAIT) {
+                a.phase = Phase::Wait;
+                a.until = s.t + WAIT_BOUND;
+                return Command::Stop;
+            }
+        }
+        Phase::Wait | Phase::Hold => {
+            if s.target_occupied && !done {
+                return Command::Stop;
+            }
+        }
+    }
+    // Re-aim at the next waypoint, then leave or cruise again.
+    if let Some(t) = s.target {
+        a.dir = unit_or(t - s.pos, s.heading);
+    }
+    if rng.random_bool(P_LEAVE) {
+        Command::Done
+    } else {
+        let started = a.started;
+        *a = Active::cruise(a.action, s.t, cruise_time(s), most_vacant_direction(s));
+        a.started = started;
+        Command::Move(a.dir)
+    }
+}

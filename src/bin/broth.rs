@@ -1,0 +1,5 @@
+//! The `broth` binary: thin glue over `broth::cli`.
+
+fn main() -> std::process::ExitCode {
+    broth::cli::main()
+}

@@ -1,0 +1,100 @@
+//! The command line: argument parsing, subcommands, progress and exit codes.
+//!
+//! Exit status: 0 on success, 2 for bad input (a scenario error, a bad
+//! `--set`, an output folder that already holds results), 1 for any other
+//! failure.
+
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// broth: a warehouse order-picking simulator for heterogeneous robot swarms.
+#[derive(Debug, Parser)]
+#[command(name = "broth", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one scenario (the built-in default world without SCENARIO).
+    Run(RunArgs),
+    /// Check a scenario file and report every problem.
+    Validate {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// Override a key: KEY=VALUE, VALUE read as TOML (a bare word is a string).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Print the full default scenario as commented TOML.
+    Defaults,
+}
+
+/// Arguments of `broth run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The scenario file (default: the built-in default world, scenarios/default.toml).
+    pub scenario: Option<PathBuf>,
+    /// Seed of the run (overrides the scenario's `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override a key: KEY=VALUE, VALUE read as TOML (a bare word is a string).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Write runs.parquet, robots.parquet and manifest.json into this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace results already in the --out folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Also write cycles.parquet (one row per avoidance cycle).
+    #[arg(long)]
+    pub cycles: bool,
+    /// Print the metrics as one flat JSON object on stdout, and nothing else there.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A failure with its exit status.
+#[derive(Debug)]
+pub struct Failure {
+    pub code: u8,
+    pub error: anyhow::Error,
+}
+
+impl Failure {
+    /// Bad input (status 2).
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        Failure { code: 2, error: error.into() }
+    }
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Failure { code: 1, error: e.into() }
+    }
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run::run(&args),
+        Command::Validate { scenario, set } => run::validate(&scenario, &set),
+        Command::Defaults => {
+            print!("{}", crate::scenario::defaults_toml());
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
+}

@@ -1,0 +1,142 @@
+//! `broth run` and `broth validate`.
+
+use super::{Failure, RunArgs};
+use crate::output::{self, Manifest, write_manifest, write_parquet};
+use crate::scenario::{self, Scenario, scenario_hash};
+use crate::sim::Simulation;
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::Instant;
+
+/// Loads the scenario named on the command line (or the built-in one).
+pub fn load_scenario(path: Option<&Path>, set: &[String], seed: Option<u64>) -> Result<Scenario, Failure> {
+    let mut overrides = set.to_vec();
+    if let Some(seed) = seed {
+        overrides.push(format!("seed={seed}"));
+    }
+    let loaded = match path {
+        Some(p) => scenario::load(p, &overrides),
+        None => scenario::builtin(&overrides),
+    };
+    loaded.map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
+}
+
+/// `broth validate`: report every problem, or say the file is fine.
+pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
+    let s = load_scenario(Some(path), set, None)?;
+    crate::world::Layout::generate(&s.world).map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
+    println!(
+        "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
+        path.display(),
+        s.name,
+        s.world.robots,
+        s.duration,
+        s.avoidance.actions.join(", "),
+        s.avoidance.selector
+    );
+    Ok(())
+}
+
+/// `broth run`.
+pub fn run(args: &RunArgs) -> Result<(), Failure> {
+    let s = load_scenario(args.scenario.as_deref(), &args.set, args.seed)?;
+    if let Some(dir) = &args.out {
+        output::prepare_out_dir(dir, args.force).map_err(Failure::input)?;
+    }
+    let started = output::now_rfc3339();
+    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    sim.keep_cycles = args.cycles;
+    let bar = progress_bar(sim.total_steps);
+    let clock = Instant::now();
+    sim.run(|done| {
+        if let Some(b) = &bar {
+            b.set_position(done);
+        }
+    });
+    let wall = clock.elapsed().as_secs_f64();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let tables = output::run_tables(&sim, wall)?;
+    if args.json {
+        let row = output::run_row(&sim, wall);
+        let obj: serde_json::Map<String, serde_json::Value> = row
+            .into_iter()
+            .filter(|(k, _)| !k.contains('.') && k != "broth_version")
+            .map(|(k, v)| (k, v.to_json()))
+            .collect();
+        println!("{}", serde_json::Value::Object(obj));
+    } else {
+        print_summary(&sim, wall);
+    }
+    if let Some(dir) = &args.out {
+        let mut files = vec!["runs.parquet".to_string(), "robots.parquet".to_string()];
+        write_parquet(&tables.runs, &dir.join("runs.parquet")).context("writing runs.parquet")?;
+        write_parquet(&tables.robots, &dir.join("robots.parquet")).context("writing robots.parquet")?;
+        if let Some(c) = &tables.cycles {
+            write_parquet(c, &dir.join("cycles.parquet")).context("writing cycles.parquet")?;
+            files.push("cycles.parquet".into());
+        }
+        files.push(output::MANIFEST_FILE.to_string());
+        let manifest = Manifest {
+            broth_version: output::VERSION.to_string(),
+            scenario_name: s.name.clone(),
+            scenario_hash: scenario_hash(&s),
+            scenario_toml: toml::to_string(&s).unwrap_or_default(),
+            seeds: vec![s.seed],
+            started,
+            finished: output::now_rfc3339(),
+            files,
+            extra: serde_json::Map::new(),
+        };
+        write_manifest(dir, &manifest).context("writing manifest.json")?;
+        if !args.json {
+            println!("  wrote {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr when it is a terminal.
+fn progress_bar(total: u64) -> Option<ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    Some(bar)
+}
+
+fn print_summary(sim: &Simulation, wall: f64) {
+    let s = &sim.scenario;
+    let m = &sim.metrics;
+    let metrics = m.run_metrics(wall);
+    let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| *v);
+    let real = |k: &str| match get(k) {
+        Some(crate::metrics::Metric::Real(x)) => x,
+        Some(crate::metrics::Metric::Int(i)) => i as f64,
+        None => f64::NAN,
+    };
+    println!(
+        "broth {} · scenario \"{}\" · seed {} · {} robots · actions [{}] · selector {}",
+        output::VERSION,
+        s.name,
+        s.seed,
+        s.world.robots,
+        s.avoidance.actions.join(", "),
+        s.avoidance.selector
+    );
+    println!("  simulated {:.0} s, measured over [{:.0}, {:.0}] s", s.duration, s.warmup, s.duration);
+    println!("  letters placed          {:>10}", m.letters_placed);
+    println!("  words completed         {:>10}", m.words_completed);
+    println!("  physical collisions     {:>10}", m.collisions);
+    println!("  conflicts               {:>10}", m.conflicts);
+    println!("  coordination overhead   {:>10.3}", real("coordination_overhead"));
+    println!("  sim seconds / wall s    {:>10.0}   ({wall:.3} s wall)", real("sim_seconds_per_wall_second"));
+}

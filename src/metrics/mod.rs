@@ -1,0 +1,237 @@
+//! Metrics collected from events and per-step states over the measurement
+//! window [warmup, duration] (DESIGN.md §8).
+//!
+//! Definitions: *letters placed* counts letters put into words in the window;
+//! *coordination overhead* CO = Σ_i (time robot i spent in avoidance in the
+//! window) / window length (Def. 1, Eq. 3); *Σ EI* is the sum over robots of
+//! each robot's mean EI over its cycles closed in the window (the paper's
+//! EI_tot). A cycle belongs to the window in which it closes; cycles still
+//! open at the end of the run are not counted.
+
+use crate::scenario::Scenario;
+use crate::sim::{Cycle, Event};
+use crate::world::{Mode, TaskKind, World};
+
+/// A metric value: integer count or real number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Metric {
+    Int(i64),
+    Real(f64),
+}
+
+/// Per-action statistics of one robot.
+#[derive(Debug, Clone, Default)]
+pub struct ActionStats {
+    pub cycles: u64,
+    /// Σ A, s.
+    pub sum_a: f64,
+    /// Σ P, s.
+    pub sum_p: f64,
+    pub sum_ei: f64,
+}
+
+/// Everything measured about one robot.
+#[derive(Debug, Clone, Default)]
+pub struct RobotStats {
+    /// Distance driven, u.
+    pub distance: f64,
+    pub tasks: [u64; 4],
+    /// Time in program / avoidance / blocked, s.
+    pub time_program: f64,
+    pub time_avoidance: f64,
+    pub time_blocked: f64,
+    pub collisions: u64,
+    pub conflicts: u64,
+    pub letters_placed: u64,
+    pub preempted: u64,
+    pub actions: Vec<ActionStats>,
+}
+
+impl RobotStats {
+    fn cycles(&self) -> u64 {
+        self.actions.iter().map(|a| a.cycles).sum()
+    }
+    fn sum(&self, f: impl Fn(&ActionStats) -> f64) -> f64 {
+        self.actions.iter().map(f).sum()
+    }
+    fn mean(&self, f: impl Fn(&ActionStats) -> f64) -> f64 {
+        let n = self.cycles();
+        if n == 0 { f64::NAN } else { self.sum(f) / n as f64 }
+    }
+    /// Fraction of this robot's cycles (or of its avoidance time) on action 0.
+    fn action0_fraction(&self, by_time: bool) -> f64 {
+        let pick = |a: &ActionStats| if by_time { a.sum_a } else { a.cycles as f64 };
+        let total = self.sum(pick);
+        if total > 0.0 { pick(&self.actions[0]) / total } else { f64::NAN }
+    }
+}
+
+/// The collector of one run.
+#[derive(Debug, Clone)]
+pub struct Collector {
+    pub warmup: f64,
+    pub duration: f64,
+    pub letters_placed: u64,
+    pub words_completed: u64,
+    pub collisions: u64,
+    pub conflicts: u64,
+    pub robots: Vec<RobotStats>,
+}
+
+impl Collector {
+    pub fn new(s: &Scenario, n_robots: usize, n_actions: usize) -> Self {
+        let robot = RobotStats { actions: vec![ActionStats::default(); n_actions], ..Default::default() };
+        Collector {
+            warmup: s.warmup,
+            duration: s.duration,
+            letters_placed: 0,
+            words_completed: 0,
+            collisions: 0,
+            conflicts: 0,
+            robots: vec![robot; n_robots],
+        }
+    }
+
+    #[inline]
+    fn in_window(&self, t: f64) -> bool {
+        t >= self.warmup - 1e-9 && t < self.duration
+    }
+
+    /// Length of the measurement window, s.
+    pub fn window(&self) -> f64 {
+        self.duration - self.warmup
+    }
+
+    /// Distance driven by robot `i` during the step at `t`.
+    pub fn add_distance(&mut self, i: usize, d: f64, t: f64) {
+        if self.in_window(t) {
+            self.robots[i].distance += d;
+        }
+    }
+
+    /// Per-step time accounting: each step goes to blocked, avoidance or program.
+    pub fn on_step(&mut self, world: &World, t: f64, dt: f64) {
+        if !self.in_window(t) {
+            return;
+        }
+        for (r, s) in world.robots.iter().zip(&mut self.robots) {
+            if t < r.blocked_until {
+                s.time_blocked += dt;
+            } else if matches!(r.mode, Mode::Avoidance(_)) {
+                s.time_avoidance += dt;
+            } else {
+                s.time_program += dt;
+            }
+        }
+    }
+
+    pub fn on_event(&mut self, e: &Event) {
+        match *e {
+            Event::Conflict { robot, t } if self.in_window(t) => {
+                self.conflicts += 1;
+                self.robots[robot.idx()].conflicts += 1;
+            }
+            Event::Collision { robot, t } if self.in_window(t) => {
+                self.collisions += 1;
+                self.robots[robot.idx()].collisions += 1;
+            }
+            Event::LetterPlaced { robot, t, .. } if self.in_window(t) => {
+                self.letters_placed += 1;
+                self.robots[robot.idx()].letters_placed += 1;
+            }
+            Event::WordCompleted { t, .. } if self.in_window(t) => self.words_completed += 1,
+            Event::TaskDone { robot, kind, t } if self.in_window(t) => {
+                let k = TaskKind::ALL.iter().position(|&x| x == kind).expect("task kind");
+                self.robots[robot.idx()].tasks[k] += 1;
+            }
+            Event::CycleEnd(c) if self.in_window(c.end) => self.on_cycle(&c),
+            _ => {}
+        }
+    }
+
+    fn on_cycle(&mut self, c: &Cycle) {
+        let r = &mut self.robots[c.robot.idx()];
+        if c.preempted {
+            r.preempted += 1;
+        }
+        let a = &mut r.actions[c.action as usize];
+        a.cycles += 1;
+        a.sum_a += c.a;
+        a.sum_p += c.p;
+        a.sum_ei += c.ei();
+    }
+
+    /// The run-level metrics, in column order.
+    pub fn run_metrics(&self, wall_seconds: f64) -> Vec<(String, Metric)> {
+        let window = self.window();
+        let cycles: u64 = self.robots.iter().map(RobotStats::cycles).sum();
+        let preempted: u64 = self.robots.iter().map(|r| r.preempted).sum();
+        let avoid: f64 = self.robots.iter().map(|r| r.time_avoidance).sum();
+        let sum_ei: f64 = self.robots.iter().map(|r| r.mean(|a| a.sum_ei)).filter(|x| x.is_finite()).sum();
+        let sum_a: f64 = self.robots.iter().map(|r| r.sum(|a| a.sum_a)).sum();
+        let sum_p: f64 = self.robots.iter().map(|r| r.sum(|a| a.sum_p)).sum();
+        let per_cycle = |x: f64| if cycles > 0 { x / cycles as f64 } else { f64::NAN };
+        let distance: f64 = self.robots.iter().map(|r| r.distance).sum();
+        let tasks = |k: usize| self.robots.iter().map(|r| r.tasks[k]).sum::<u64>() as i64;
+        let time = |f: fn(&RobotStats) -> f64| self.robots.iter().map(f).sum::<f64>();
+        let sim_rate = if wall_seconds > 0.0 { self.duration / wall_seconds } else { f64::NAN };
+        let mut m = vec![
+            ("letters_placed".to_string(), Metric::Int(self.letters_placed as i64)),
+            ("words_completed".into(), Metric::Int(self.words_completed as i64)),
+            ("letters_per_second".into(), Metric::Real(self.letters_placed as f64 / window)),
+            ("collisions".into(), Metric::Int(self.collisions as i64)),
+            ("conflicts".into(), Metric::Int(self.conflicts as i64)),
+            ("cycles".into(), Metric::Int(cycles as i64)),
+            ("preempted_share".into(), Metric::Real(if cycles > 0 { preempted as f64 / cycles as f64 } else { f64::NAN })),
+            ("coordination_overhead".into(), Metric::Real(avoid / window)),
+            ("sum_ei".into(), Metric::Real(sum_ei)),
+            ("mean_a".into(), Metric::Real(per_cycle(sum_a))),
+            ("mean_p".into(), Metric::Real(per_cycle(sum_p))),
+            ("distance".into(), Metric::Real(distance)),
+            ("time_program".into(), Metric::Real(time(|r| r.time_program))),
+            ("time_avoidance".into(), Metric::Real(time(|r| r.time_avoidance))),
+            ("time_blocked".into(), Metric::Real(time(|r| r.time_blocked))),
+        ];
+        for (k, kind) in TaskKind::ALL.iter().enumerate() {
+            m.push((format!("tasks_{}", kind.name()), Metric::Int(tasks(k))));
+        }
+        m.push(("sim_seconds_per_wall_second".into(), Metric::Real(sim_rate)));
+        m.push(("wall_seconds".into(), Metric::Real(wall_seconds)));
+        m
+    }
+
+    /// One row of metrics per robot, in column order.
+    pub fn robot_metrics(&self) -> Vec<Vec<(String, Metric)>> {
+        self.robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let mut m = vec![
+                    ("robot".to_string(), Metric::Int(i as i64)),
+                    ("distance".into(), Metric::Real(r.distance)),
+                    ("letters_placed".into(), Metric::Int(r.letters_placed as i64)),
+                    ("collisions".into(), Metric::Int(r.collisions as i64)),
+                    ("conflicts".into(), Metric::Int(r.conflicts as i64)),
+                    ("cycles".into(), Metric::Int(r.cycles() as i64)),
+                    ("preempted".into(), Metric::Int(r.preempted as i64)),
+                    ("time_program".into(), Metric::Real(r.time_program)),
+                    ("time_avoidance".into(), Metric::Real(r.time_avoidance)),
+                    ("time_blocked".into(), Metric::Real(r.time_blocked)),
+                    ("mean_a".into(), Metric::Real(r.mean(|a| a.sum_a))),
+                    ("mean_p".into(), Metric::Real(r.mean(|a| a.sum_p))),
+                    ("mean_ei".into(), Metric::Real(r.mean(|a| a.sum_ei))),
+                    ("action0_fraction_cycles".into(), Metric::Real(r.action0_fraction(false))),
+                    ("action0_fraction_time".into(), Metric::Real(r.action0_fraction(true))),
+                ];
+                for (k, kind) in TaskKind::ALL.iter().enumerate() {
+                    m.push((format!("tasks_{}", kind.name()), Metric::Int(r.tasks[k] as i64)));
+                }
+                for (k, a) in r.actions.iter().enumerate() {
+                    m.push((format!("action{k}_cycles"), Metric::Int(a.cycles as i64)));
+                    m.push((format!("action{k}_avoidance_time"), Metric::Real(a.sum_a)));
+                }
+                m
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,112 @@
+//! A uniform grid over the map, rebuilt by counting sort from a snapshot of
+//! positions: the broad phase for sensing and collision checks.
+//!
+//! Robots and buckets are equal discs, so a uniform grid with cells about one
+//! query radius wide answers every query from 3 × 3 cells, and its rebuild is
+//! linear; a BVH (parry2d's `Bvh`) would add a tree for no gain here.
+
+use glam::DVec2;
+
+/// Items (by index) bucketed into square cells.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    cell: f64,
+    inv_cell: f64,
+    nx: usize,
+    ny: usize,
+    /// `start[c]..start[c+1]` are the items of cell `c` in `items`.
+    start: Vec<u32>,
+    items: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+impl Grid {
+    /// A grid over `[0, width] × [0, length]` with square cells of side `cell`.
+    pub fn new(width: f64, length: f64, cell: f64) -> Self {
+        let nx = (width / cell).ceil().max(1.0) as usize;
+        let ny = (length / cell).ceil().max(1.0) as usize;
+        Grid { cell, inv_cell: 1.0 / cell, nx, ny, start: vec![0; nx * ny + 1], items: Vec::new(), cell_of: Vec::new() }
+    }
+
+    /// Side of a cell, u.
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+
+    #[inline]
+    fn coords(&self, p: DVec2) -> (usize, usize) {
+        let cx = ((p.x * self.inv_cell) as isize).clamp(0, self.nx as isize - 1) as usize;
+        let cy = ((p.y * self.inv_cell) as isize).clamp(0, self.ny as isize - 1) as usize;
+        (cx, cy)
+    }
+
+    /// Rebuilds from `points`; item `i` is `points[i]`.
+    pub fn rebuild(&mut self, points: impl ExactSizeIterator<Item = DVec2>) {
+        let n = points.len();
+        self.start.fill(0);
+        self.cell_of.clear();
+        for p in points {
+            let (cx, cy) = self.coords(p);
+            let c = cy * self.nx + cx;
+            self.cell_of.push(c as u32);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..self.nx * self.ny {
+            self.start[c + 1] += self.start[c];
+        }
+        self.items.clear();
+        self.items.resize(n, 0);
+        // Fill in index order, so each cell lists its items by increasing id.
+        let mut next: Vec<u32> = self.start[..self.nx * self.ny].to_vec();
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut next[c as usize];
+            self.items[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    /// Calls `f` with every item whose cell touches the square of half-side
+    /// `r` around `p` (a superset of the items within `r`), cell by cell.
+    #[inline]
+    pub fn for_each_near(&self, p: DVec2, r: f64, mut f: impl FnMut(u32)) {
+        let (x0, y0) = self.coords(p - DVec2::splat(r));
+        let (x1, y1) = self.coords(p + DVec2::splat(r));
+        for cy in y0..=y1 {
+            let row = cy * self.nx;
+            let (a, b) = (self.start[row + x0] as usize, self.start[row + x1 + 1] as usize);
+            for &i in &self.items[a..b] {
+                f(i);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The grid query is a superset of the brute-force answer.
+    #[test]
+    fn near_query_matches_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let pts: Vec<DVec2> =
+            (0..500).map(|_| DVec2::new(rng.random_range(0.0..200.0), rng.random_range(0.0..300.0))).collect();
+        let mut g = Grid::new(200.0, 300.0, 10.0);
+        g.rebuild(pts.iter().copied());
+        for _ in 0..200 {
+            let p = DVec2::new(rng.random_range(-5.0..205.0), rng.random_range(-5.0..305.0));
+            let r = rng.random_range(0.0..30.0);
+            let mut got = Vec::new();
+            g.for_each_near(p, r, |i| {
+                if pts[i as usize].distance(p) <= r {
+                    got.push(i)
+                }
+            });
+            got.sort();
+            let want: Vec<u32> = (0..pts.len() as u32).filter(|&i| pts[i as usize].distance(p) <= r).collect();
+            assert_eq!(got, want);
+        }
+    }
+}

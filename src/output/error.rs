@@ -1,0 +1,95 @@
+//! The error type of the output layer: every variant names the path and the step that failed.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while building, writing or reading output files.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file-system operation failed.
+    #[error("{action} {path}: {source}")]
+    Io {
+        /// The file or folder the operation was about.
+        path: PathBuf,
+        /// What was being done, as a verb phrase ("create temporary file", ...).
+        action: &'static str,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// Polars failed to encode or decode a Parquet file.
+    #[error("{action} Parquet file {path}: {source}")]
+    Parquet {
+        /// The Parquet file.
+        path: PathBuf,
+        /// What was being done ("write", "read", "build data frame for").
+        action: &'static str,
+        /// The underlying error.
+        #[source]
+        source: polars::error::PolarsError,
+    },
+
+    /// A JSON document could not be encoded or decoded.
+    #[error("{action} JSON file {path}: {source}")]
+    Json {
+        /// The JSON file.
+        path: PathBuf,
+        /// What was being done ("encode", "decode").
+        action: &'static str,
+        /// The underlying error.
+        #[source]
+        source: serde_json::Error,
+    },
+
+    /// A Parquet file holds a column that `Table` cannot represent.
+    #[error("read Parquet file {path}: column `{column}` has unsupported type {dtype}")]
+    UnsupportedColumn {
+        /// The Parquet file.
+        path: PathBuf,
+        /// The offending column.
+        column: String,
+        /// Its polars data type, as text.
+        dtype: String,
+    },
+
+    /// A Parquet file holds a null, which `Table` cannot represent.
+    #[error("read Parquet file {path}: column `{column}` contains nulls")]
+    NullValues {
+        /// The Parquet file.
+        path: PathBuf,
+        /// The offending column.
+        column: String,
+    },
+
+    /// A table is malformed (ragged columns, duplicate names, rows that disagree).
+    #[error("invalid table: {0}")]
+    Table(String),
+
+    /// The output folder already holds results and `--force` was not given.
+    #[error("output folder {dir} already holds results ({found}); pass --force to replace them")]
+    ResultsExist {
+        /// The output folder.
+        dir: PathBuf,
+        /// The result files or folders found in it, comma separated.
+        found: String,
+    },
+
+    /// The output path exists but is not a folder.
+    #[error("output path {0} exists and is not a folder")]
+    NotADirectory(PathBuf),
+}
+
+impl OutputError {
+    /// Builds an [`OutputError::Io`] for `path`.
+    pub(crate) fn io(
+        path: impl Into<PathBuf>,
+        action: &'static str,
+        source: std::io::Error,
+    ) -> Self {
+        OutputError::Io {
+            path: path.into(),
+            action,
+            source,
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! The `manifest.json` of an output folder and the RFC 3339 timestamps it carries.
+//!
+//! Timestamps are computed from [`SystemTime`] with Howard Hinnant's
+//! civil-from-days algorithm, so no date crate is needed.
+
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use serde::{Deserialize, Serialize};
+
+use super::dir::atomic_write;
+use super::error::OutputError;
+
+/// The file name of the manifest inside an output folder.
+pub const MANIFEST_FILE: &str = "manifest.json";
+
+/// What produced an output folder: program version, scenario, seeds and timing.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The broth version that wrote the folder (`CARGO_PKG_VERSION`).
+    pub broth_version: String,
+    /// The scenario's name.
+    pub scenario_name: String,
+    /// The scenario's content hash, as recorded in the `runs` table.
+    pub scenario_hash: String,
+    /// The scenario file's full text, so the folder is self-describing.
+    pub scenario_toml: String,
+    /// Every seed run into this folder.
+    pub seeds: Vec<u64>,
+    /// When the run or sweep started, RFC 3339 in UTC.
+    pub started: String,
+    /// When the run or sweep finished, RFC 3339 in UTC.
+    pub finished: String,
+    /// The result files written, relative to the folder.
+    pub files: Vec<String>,
+    /// Anything else worth recording (sweep axes, command line, ...).
+    #[serde(default)]
+    pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+/// Returns the manifest path inside `dir`.
+pub fn manifest_path(dir: &Path) -> PathBuf {
+    dir.join(MANIFEST_FILE)
+}
+
+/// Writes `manifest` as pretty JSON to `dir/manifest.json`, atomically.
+pub fn write_manifest(dir: &Path, manifest: &Manifest) -> Result<(), OutputError> {
+    let path = manifest_path(dir);
+    let mut bytes = serde_json::to_vec_pretty(manifest).map_err(|source| OutputError::Json {
+        path: path.clone(),
+        action: "encode",
+        source,
+    })?;
+    bytes.push(b'\n');
+    atomic_write(&path, &bytes)
+}
+
+/// Reads `dir/manifest.json`.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, OutputError> {
+    let path = manifest_path(dir);
+    let bytes = std::fs::read(&path).map_err(|e| OutputError::io(&path, "read manifest", e))?;
+    serde_json::from_slice(&bytes).map_err(|source| OutputError::Json {
+        path,
+        action: "decode",
+        source,
+    })
+}
+
+/// Returns the current time as RFC 3339 in UTC, to the second (`2024-03-01T12:00:00Z`).
+pub fn now_rfc3339() -> String {
+    rfc3339_from_system_time(SystemTime::now())
+}
+
+/// Formats `t` as RFC 3339 in UTC, truncated to the second (floored before the epoch).
+pub fn rfc3339_from_system_time(t: SystemTime) -> String {
+    let secs = match t.duration_since(UNIX_EPOCH) {
+        Ok(d) => d.as_secs() as i64,
+        Err(e) => {
+            let d = e.duration();
+            -(d.as_secs() as i64) - i64::from(d.subsec_nanos() > 0)
+        }
+    };
+    rfc3339_from_unix(secs)
+}
+
+/// Formats seconds since the Unix epoch as RFC 3339 in UTC.
+pub fn rfc3339_from_unix(secs: i64) -> String {
+    let days = secs.div_euclid(86_400);
+    let rem = secs.rem_euclid(86_400);
+    let (y, m, d) = civil_from_days(days);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// Converts days since 1970-01-01 to a proleptic Gregorian (year, month, day).
+pub fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    // Shift the epoch to 0000-03-01 so that leap days fall at the end of a year.
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097); // Day of era, in [0, 146096].
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365; // Year of era, in [0, 399].
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100); // Day of year from March 1, in [0, 365].
+    let mp = (5 * doy + 2) / 153; // Month from March, in [0, 11].
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    (y, m as u32, d as u32)
+}
+
+/// Converts a proleptic Gregorian date to days since 1970-01-01 (inverse of [`civil_from_days`]).
+pub fn days_from_civil(y: i64, m: u32, d: u32) -> i64 {
+    let y = if m <= 2 { y - 1 } else { y };
+    let era = y.div_euclid(400);
+    let yoe = y.rem_euclid(400);
+    let m = i64::from(m);
+    let mp = if m > 2 { m - 3 } else { m + 9 };
+    let doy = (153 * mp + 2) / 5 + i64::from(d) - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    era * 146_097 + doe - 719_468
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::*;
+    use crate::output::dir::tests::{Scratch, entries};
+
+    #[test]
+    fn known_epochs() {
+        assert_eq!(civil_from_days(0), (1970, 1, 1));
+        assert_eq!(rfc3339_from_unix(0), "1970-01-01T00:00:00Z");
+        assert_eq!(rfc3339_from_unix(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(rfc3339_from_unix(951_868_799), "2000-02-29T23:59:59Z");
+        assert_eq!(rfc3339_from_unix(1_000_000_000), "2001-09-09T01:46:40Z");
+        assert_eq!(rfc3339_from_unix(1_234_567_890), "2009-02-13T23:31:30Z");
+        assert_eq!(rfc3339_from_unix(1_709_164_800), "2024-02-29T00:00:00Z");
+        assert_eq!(rfc3339_from_unix(2_147_483_647), "2038-01-19T03:14:07Z");
+        assert_eq!(rfc3339_from_unix(4_102_444_800), "2100-01-01T00:00:00Z");
+        assert_eq!(rfc3339_from_unix(-1), "1969-12-31T23:59:59Z");
+        assert_eq!(rfc3339_from_unix(-86_400 * 365), "1969-01-01T00:00:00Z");
+        assert_eq!(civil_from_days(-719_468), (0, 3, 1));
+        assert_eq!(civil_from_days(11_016), (2000, 2, 29));
+        assert_eq!(civil_from_days(47_540), (2100, 2, 28));
+        assert_eq!(civil_from_days(47_541), (2100, 3, 1));
+    }
+
+    #[test]
+    fn civil_round_trip() {
+        let mut prev = civil_from_days(-800_000);
+        for z in -800_000..800_000 {
+            let (y, m, d) = civil_from_days(z);
+            assert_eq!(days_from_civil(y, m, d), z);
+            assert!((1..=12).contains(&m) && (1..=31).contains(&d));
+            if z > -800_000 {
+                assert!((y, m, d) > prev);
+            }
+            prev = (y, m, d);
+        }
+    }
+
+    #[test]
+    fn system_time_conversion() {
+        let t = UNIX_EPOCH + Duration::new(1_234_567_890, 999_999_999);
+        assert_eq!(rfc3339_from_system_time(t), "2009-02-13T23:31:30Z");
+        let before = UNIX_EPOCH - Duration::from_millis(1);
+        assert_eq!(rfc3339_from_system_time(before), "1969-12-31T23:59:59Z");
+        let now = now_rfc3339();
+        assert_eq!(now.len(), 20, "{now}");
+        assert!(now.ends_with('Z') && now.as_bytes()[10] == b'T', "{now}");
+    }
+
+    #[test]
+    fn manifest_round_trip() {
+        let s = Scratch::new("manifest");
+        let mut extra = serde_json::Map::new();
+        extra.insert("sweep".into(), serde_json::json!({"robots": [10, 20]}));
+        let m = Manifest {
+            broth_version: env!("CARGO_PKG_VERSION").into(),
+            scenario_name: "small".into(),
+            scenario_hash: "abc123".into(),
+            scenario_toml: "[world]\nrows = 3\n".into(),
+            seeds: vec![1, 2, u64::MAX],
+            started: rfc3339_from_unix(0),
+            finished: rfc3339_from_unix(60),
+            files: vec!["runs.parquet".into(), "robots.parquet".into()],
+            extra,
+        };
+        write_manifest(s.path(), &m).unwrap();
+        write_manifest(s.path(), &m).unwrap();
+        assert_eq!(read_manifest(s.path()).unwrap(), m);
+        assert_eq!(entries(s.path()), [MANIFEST_FILE]);
+        let text = std::fs::read_to_string(manifest_path(s.path())).unwrap();
+        assert!(text.contains("\n  \"scenario_name\": \"small\""), "{text}");
+        assert!(text.ends_with("}\n"));
+    }
+
+    #[test]
+    fn manifest_into_missing_folder_fails() {
+        let s = Scratch::new("manifestmissing");
+        let err = write_manifest(&s.path().join("nope"), &Manifest::default()).unwrap_err();
+        assert!(err.to_string().contains("nope"), "{err}");
+        assert!(read_manifest(s.path()).is_err());
+    }
+}

@@ -1,0 +1,24 @@
+//! The output layer: in-memory tables, Parquet files and the manifest; the only layer that writes files.
+//!
+//! The simulator fills polars-free [`Table`]s; [`write_parquet`] and
+//! [`write_manifest`] serialise them atomically into an output folder that
+//! [`prepare_out_dir`] has checked first (see DESIGN.md §9).
+
+pub mod dir;
+pub mod error;
+pub mod manifest;
+pub mod parquet;
+pub mod table;
+pub mod tables;
+
+pub use dir::{
+    RESULT_DIRS, RESULT_FILES, atomic_write, atomic_write_with, existing_results, prepare_out_dir,
+};
+pub use error::OutputError;
+pub use manifest::{
+    MANIFEST_FILE, Manifest, civil_from_days, days_from_civil, manifest_path, now_rfc3339,
+    read_manifest, rfc3339_from_system_time, rfc3339_from_unix, write_manifest,
+};
+pub use parquet::{COMPRESSION, read_parquet, write_parquet};
+pub use table::{ColumnData, Table, Value};
+pub use tables::{RunTables, VERSION, run_row, run_tables};

@@ -1,0 +1,88 @@
+//! Builds the `runs`, `robots` and `cycles` tables of one finished run.
+
+use crate::metrics::Metric;
+use crate::output::{ColumnData, OutputError, Table, Value};
+use crate::scenario::{Scenario, flat_params, run_id, scenario_hash};
+use crate::sim::{Cycle, Simulation};
+
+/// broth's version, as written into every table and manifest.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The tables of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunTables {
+    /// One row: every resolved parameter, seed, version, hash, metrics.
+    pub runs: Table,
+    /// One row per robot.
+    pub robots: Table,
+    /// One row per closed cycle (when the cycle log was kept).
+    pub cycles: Option<Table>,
+}
+
+fn metric(m: Metric) -> Value {
+    match m {
+        Metric::Int(i) => Value::I64(i),
+        Metric::Real(x) => Value::F64(x),
+    }
+}
+
+/// A scenario value as a table value: lists become their TOML text.
+fn param(v: &toml::Value) -> Value {
+    match v {
+        toml::Value::Integer(i) => Value::I64(*i),
+        toml::Value::Float(x) => Value::F64(*x),
+        toml::Value::Boolean(b) => Value::Bool(*b),
+        toml::Value::String(s) => Value::Str(s.clone()),
+        other => Value::Str(other.to_string()),
+    }
+}
+
+/// The identifying columns every table starts with.
+fn id_columns(s: &Scenario) -> Vec<(String, Value)> {
+    vec![
+        ("run_id".to_string(), Value::Str(run_id(s))),
+        ("scenario_hash".to_string(), Value::Str(scenario_hash(s))),
+        ("seed".to_string(), Value::U64(s.seed)),
+    ]
+}
+
+/// The `runs` row as (column, value) pairs: ids, version, parameters, metrics.
+pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
+    let s = &sim.scenario;
+    let mut row = id_columns(s);
+    row.push(("broth_version".to_string(), Value::Str(VERSION.to_string())));
+    row.extend(flat_params(s).iter().filter(|(k, _)| k != "seed").map(|(k, v)| (k.clone(), param(v))));
+    row.extend(sim.metrics.run_metrics(wall_seconds).into_iter().map(|(k, m)| (k, metric(m))));
+    row
+}
+
+/// All tables of a finished run.
+pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, OutputError> {
+    let runs = Table::from_rows(&[run_row(sim, wall_seconds)])?;
+    let ids = id_columns(&sim.scenario);
+    let robot_rows: Vec<Vec<(String, Value)>> = sim
+        .metrics
+        .robot_metrics()
+        .into_iter()
+        .map(|m| ids.iter().cloned().chain(m.into_iter().map(|(k, v)| (k, metric(v)))).collect())
+        .collect();
+    let robots = Table::from_rows(&robot_rows)?;
+    let cycles = sim.keep_cycles.then(|| cycle_table(&sim.scenario, &sim.cycle_log));
+    Ok(RunTables { runs, robots, cycles })
+}
+
+/// The cycle log as a table.
+pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Table {
+    let mut t = Table::new();
+    t.push_col("run_id", ColumnData::Str(vec![run_id(s); log.len()]));
+    t.push_col("seed", ColumnData::U64(vec![s.seed; log.len()]));
+    t.push_col("robot", ColumnData::I64(log.iter().map(|c| c.robot.0 as i64).collect()));
+    t.push_col("start", ColumnData::F64(log.iter().map(|c| c.start).collect()));
+    t.push_col("action", ColumnData::I64(log.iter().map(|c| c.action as i64).collect()));
+    t.push_col("a", ColumnData::F64(log.iter().map(|c| c.a).collect()));
+    t.push_col("p", ColumnData::F64(log.iter().map(|c| c.p).collect()));
+    t.push_col("n_a", ColumnData::I64(log.iter().map(|c| c.n_a as i64).collect()));
+    t.push_col("ei", ColumnData::F64(log.iter().map(Cycle::ei).collect()));
+    t.push_col("preempted", ColumnData::Bool(log.iter().map(|c| c.preempted).collect()));
+    t
+}

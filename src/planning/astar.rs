@@ -1,0 +1,136 @@
+//! A* over the waypoint graph: one-way edges, the loaded-robot rule and a
+//! crowding cost.
+//!
+//! The graph is built with petgraph (`Layout::graph`); the search runs on the
+//! layout's CSR copy of it with dense, generation-stamped scratch arrays,
+//! because a robot replans at every waypoint and petgraph's `astar` allocates
+//! hash maps on each call. Ties in the open list are broken by node id, so the
+//! path found is deterministic.
+
+use crate::world::{Layout, NodeId, NodeKind};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Time to drive an edge of length `len` from standstill to standstill with
+/// speed cap `v` and acceleration cap `a`, s.
+pub fn edge_time(len: f64, v: f64, a: f64) -> f64 {
+    if len >= v * v / a { len / v + v / a } else { 2.0 * (len / a).sqrt() }
+}
+
+/// Reusable A* state for one layout.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    g: Vec<f64>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    closed: Vec<u32>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Per-edge drive time, s (parallel to `Layout::out_to`).
+    edge_cost: Vec<f64>,
+    /// Heuristic seconds per unit of straight-line distance (admissible).
+    per_unit: f64,
+    /// Crowding cost per other robot on a waypoint, s.
+    crowding: f64,
+    /// Nodes expanded over the planner's life (for benches).
+    pub expanded: u64,
+}
+
+impl Planner {
+    /// A planner for `layout` with speed cap `v`, acceleration cap `a` and
+    /// crowding cost `crowding` (s per robot).
+    pub fn new(layout: &Layout, v: f64, a: f64, crowding: f64) -> Self {
+        let n = layout.n_nodes();
+        let edge_cost: Vec<f64> = layout.out_len.iter().map(|&l| edge_time(l, v, a)).collect();
+        let per_unit = layout
+            .out_len
+            .iter()
+            .zip(&edge_cost)
+            .map(|(&l, &t)| t / l)
+            .fold(f64::INFINITY, f64::min);
+        let per_unit = if per_unit.is_finite() { per_unit } else { 1.0 / v };
+        Planner {
+            g: vec![0.0; n],
+            parent: vec![0; n],
+            stamp: vec![0; n],
+            closed: vec![0; n],
+            generation: 0,
+            heap: BinaryHeap::new(),
+            edge_cost,
+            per_unit,
+            crowding,
+            expanded: 0,
+        }
+    }
+
+    /// The first waypoint of a cheapest path from `from` to `to`, and the
+    /// path's cost in seconds; None when `from == to` or no path exists.
+    ///
+    /// A `loaded` robot may not pass storage spots other than `from` and `to`.
+    /// `load[n]` counts robots on or heading to waypoint `n`; `own` are the
+    /// planning robot's own entries in it, which are not counted.
+    pub fn next_hop(
+        &mut self,
+        layout: &Layout,
+        from: NodeId,
+        to: NodeId,
+        loaded: bool,
+        load: &[u16],
+        own: [NodeId; 2],
+    ) -> Option<(NodeId, f64)> {
+        if from == to {
+            return None;
+        }
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.fill(0);
+            self.closed.fill(0);
+            self.generation = 1;
+        }
+        let generation = self.generation;
+        let goal = layout.pos[to.idx()];
+        let h = |n: usize| layout.pos[n].distance(goal) * self.per_unit;
+        self.heap.clear();
+        self.g[from.idx()] = 0.0;
+        self.stamp[from.idx()] = generation;
+        self.parent[from.idx()] = from.0;
+        self.heap.push(Reverse((h(from.idx()).to_bits(), from.0)));
+        while let Some(Reverse((_, u))) = self.heap.pop() {
+            let ui = u as usize;
+            if self.closed[ui] == generation {
+                continue;
+            }
+            self.closed[ui] = generation;
+            self.expanded += 1;
+            if u == to.0 {
+                // Walk back to the first hop.
+                let mut n = u;
+                while self.parent[n as usize] != from.0 {
+                    n = self.parent[n as usize];
+                }
+                return Some((NodeId(n), self.g[ui]));
+            }
+            let gu = self.g[ui];
+            let (a, b) = (layout.out_start[ui] as usize, layout.out_start[ui + 1] as usize);
+            for e in a..b {
+                let v = layout.out_to[e];
+                let vi = v.idx();
+                if self.closed[vi] == generation {
+                    continue;
+                }
+                if loaded && v != to && layout.kind[vi] == NodeKind::Storage {
+                    continue;
+                }
+                let others = load[vi] as i32 - own.iter().filter(|&&o| o == v).count() as i32;
+                let gv = gu + self.edge_cost[e] + self.crowding * others.max(0) as f64;
+                if self.stamp[vi] != generation || gv < self.g[vi] {
+                    self.stamp[vi] = generation;
+                    self.g[vi] = gv;
+                    self.parent[vi] = u;
+                    self.heap.push(Reverse(((gv + h(vi)).to_bits(), v.0)));
+                }
+            }
+        }
+        None
+    }
+}

@@ -1,0 +1,498 @@
+//! The parameter table: one spec per leaf key (unit, doc, allowed values) and the commented defaults file.
+
+use super::params::Scenario;
+use std::fmt::Write as _;
+
+/// One end of an allowed float interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// No limit on this side (the value must still be finite).
+    Open,
+    /// The end value itself is allowed.
+    Incl(f64),
+    /// The end value itself is not allowed.
+    Excl(f64),
+}
+
+/// What a key accepts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// An integer in `min..=max`.
+    Int { min: i64, max: i64 },
+    /// A finite number between two bounds; integers are accepted too.
+    Float { lo: Bound, hi: Bound },
+    /// Any string.
+    Text,
+    /// One string from a fixed list.
+    Choice(&'static [&'static str]),
+    /// A non-empty list of avoidance method strings (checked by `avoidance::parse_method`).
+    Methods,
+    /// A selector string (checked by `learning::parse_selector`).
+    Selector,
+    /// A seed count in `1..=MAX_SEED_COUNT` or a non-empty list of seeds.
+    Seeds,
+}
+
+/// The largest seed: TOML integers are signed 64-bit.
+pub const MAX_SEED: i64 = i64::MAX;
+/// The largest seed count `seeds = N` accepts.
+pub const MAX_SEED_COUNT: i64 = 1_000_000;
+
+/// The specification of one leaf key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    /// Dotted key, e.g. `world.robots`.
+    pub key: &'static str,
+    /// Unit, e.g. "s", "u", "u/s", "rad", "count"; empty when dimensionless.
+    pub unit: &'static str,
+    /// One-sentence description.
+    pub doc: &'static str,
+    /// Allowed values.
+    pub kind: Kind,
+}
+
+impl ParamSpec {
+    /// The table the key lives in ("" for the top level).
+    pub fn table(&self) -> &'static str {
+        match self.key.split_once('.') {
+            Some((t, _)) => t,
+            None => "",
+        }
+    }
+
+    /// The key's last component, as written inside its table.
+    pub fn leaf(&self) -> &'static str {
+        match self.key.split_once('.') {
+            Some((_, l)) => l,
+            None => self.key,
+        }
+    }
+
+    /// Whether the key takes a single value, so that a sweep may cross it.
+    pub fn is_scalar(&self) -> bool {
+        !matches!(self.kind, Kind::Methods | Kind::Seeds)
+    }
+
+    /// What the key accepts, phrased to follow "expected", e.g. "an integer in 1..=100000".
+    pub fn allowed(&self) -> String {
+        self.kind.allowed()
+    }
+}
+
+impl Kind {
+    /// What the kind accepts, phrased to follow "expected".
+    pub fn allowed(&self) -> String {
+        match *self {
+            Kind::Int { min, max } => format!("an integer in {min}..={max}"),
+            Kind::Float { lo, hi } => format!("a number {}", interval(lo, hi)),
+            Kind::Text => "a string".to_string(),
+            Kind::Choice(list) => format!("one of {}", quoted_list(list)),
+            Kind::Methods => "a non-empty list of avoidance method strings".to_string(),
+            Kind::Selector => "a selector string".to_string(),
+            Kind::Seeds => format!(
+                "a seed count in 1..={MAX_SEED_COUNT} or a non-empty list of seeds in 0..={MAX_SEED}"
+            ),
+        }
+    }
+}
+
+/// Formats a list of strings as `"a", "b", "c"`.
+pub(crate) fn quoted_list(list: &[&str]) -> String {
+    list.iter()
+        .map(|s| format!("\"{s}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Formats a float interval, e.g. "> 0", ">= 0", "in (0, 0.1]".
+fn interval(lo: Bound, hi: Bound) -> String {
+    match (lo, hi) {
+        (Bound::Open, Bound::Open) => "(any finite value)".to_string(),
+        (Bound::Incl(a), Bound::Open) => format!(">= {a}"),
+        (Bound::Excl(a), Bound::Open) => format!("> {a}"),
+        (Bound::Open, Bound::Incl(b)) => format!("<= {b}"),
+        (Bound::Open, Bound::Excl(b)) => format!("< {b}"),
+        (lo, hi) => {
+            let (l, a) = match lo {
+                Bound::Incl(a) => ('[', a),
+                Bound::Excl(a) => ('(', a),
+                Bound::Open => ('(', f64::NEG_INFINITY),
+            };
+            let (r, b) = match hi {
+                Bound::Incl(b) => (']', b),
+                Bound::Excl(b) => (')', b),
+                Bound::Open => (')', f64::INFINITY),
+            };
+            format!("in {l}{a}, {b}{r}")
+        }
+    }
+}
+
+/// Whether `x` lies within the bounds (and is finite).
+pub(crate) fn in_bounds(x: f64, lo: Bound, hi: Bound) -> bool {
+    let above = match lo {
+        Bound::Open => true,
+        Bound::Incl(a) => x >= a,
+        Bound::Excl(a) => x > a,
+    };
+    let below = match hi {
+        Bound::Open => true,
+        Bound::Incl(b) => x <= b,
+        Bound::Excl(b) => x < b,
+    };
+    x.is_finite() && above && below
+}
+
+const fn int(min: i64, max: i64) -> Kind {
+    Kind::Int { min, max }
+}
+const fn positive() -> Kind {
+    Kind::Float {
+        lo: Bound::Excl(0.0),
+        hi: Bound::Open,
+    }
+}
+const fn non_negative() -> Kind {
+    Kind::Float {
+        lo: Bound::Incl(0.0),
+        hi: Bound::Open,
+    }
+}
+const fn unit_interval() -> Kind {
+    Kind::Float {
+        lo: Bound::Incl(0.0),
+        hi: Bound::Incl(1.0),
+    }
+}
+const fn p(key: &'static str, unit: &'static str, doc: &'static str, kind: Kind) -> ParamSpec {
+    ParamSpec {
+        key,
+        unit,
+        doc,
+        kind,
+    }
+}
+
+/// The tables of a scenario file, in file order ("" is the top level).
+pub const TABLES: &[&str] = &["", "world", "planning", "avoidance", "learning"];
+
+/// The reward names `learning.reward` accepts.
+pub const REWARDS: &[&str] = &["ei", "aei"];
+/// The A0 estimators `learning.a0` accepts.
+pub const A0_ESTIMATORS: &[&str] = &[
+    "zero",
+    "same",
+    "avg_time",
+    "avg_actions",
+    "min_actions",
+    "max_actions",
+];
+
+/// Every leaf key of a scenario, grouped by table in file order.
+pub const PARAMS: &[ParamSpec] = &[
+    p("name", "", "Free-form name of the scenario.", Kind::Text),
+    p("duration", "s", "Simulated length of a run.", positive()),
+    p(
+        "warmup",
+        "s",
+        "Start of the measurement window [warmup, duration]; must be less than duration.",
+        non_negative(),
+    ),
+    p(
+        "dt",
+        "s",
+        "Fixed time step.",
+        Kind::Float {
+            lo: Bound::Excl(0.0),
+            hi: Bound::Incl(0.1),
+        },
+    ),
+    p(
+        "seed",
+        "",
+        "Seed of the run's random number tree.",
+        int(0, MAX_SEED),
+    ),
+    p(
+        "seeds",
+        "",
+        "Seeds a sweep crosses with its axes: a count N (seeds 0..N-1) or a list.",
+        Kind::Seeds,
+    ),
+    p(
+        "world.width",
+        "u",
+        "Map width (x, across), multiplied by sqrt(scale).",
+        positive(),
+    ),
+    p(
+        "world.length",
+        "u",
+        "Map length (y, along), multiplied by sqrt(scale).",
+        positive(),
+    ),
+    p(
+        "world.scale",
+        "",
+        "Layout scale multiplying the floor area, the buckets and the stations.",
+        Kind::Float {
+            lo: Bound::Excl(0.0),
+            hi: Bound::Incl(1000.0),
+        },
+    ),
+    p(
+        "world.robots",
+        "count",
+        "Number of robots.",
+        int(1, 100_000),
+    ),
+    p("world.robot_radius", "u", "Robot radius.", positive()),
+    p("world.bucket_radius", "u", "Bucket radius.", positive()),
+    p("world.station_radius", "u", "Station radius.", positive()),
+    p(
+        "world.tolerance",
+        "u",
+        "Reach tolerance for pickup, arrival and set-down.",
+        positive(),
+    ),
+    p(
+        "world.max_velocity",
+        "u/s",
+        "Maximum robot speed.",
+        positive(),
+    ),
+    p(
+        "world.max_acceleration",
+        "u/s^2",
+        "Maximum robot acceleration.",
+        positive(),
+    ),
+    p(
+        "world.buckets",
+        "count",
+        "Number of buckets before scaling.",
+        int(1, 100_000),
+    ),
+    p(
+        "world.bucket_capacity",
+        "count",
+        "Letters a bucket holds.",
+        int(1, 10_000),
+    ),
+    p(
+        "world.word_stations",
+        "count",
+        "Word stations before scaling.",
+        int(1, 1000),
+    ),
+    p(
+        "world.word_station_capacity",
+        "count",
+        "Open words per word station.",
+        int(1, 1000),
+    ),
+    p(
+        "world.letter_stations",
+        "count",
+        "Letter stations before scaling.",
+        int(1, 1000),
+    ),
+    p(
+        "world.letter_station_capacity",
+        "count",
+        "Bundles a letter station holds.",
+        int(1, 1000),
+    ),
+    p(
+        "world.bundle_size",
+        "count",
+        "Identical letters per bundle; at most bucket_capacity.",
+        int(1, 10_000),
+    ),
+    p(
+        "world.pickup_time",
+        "s",
+        "Bucket pickup or set-down time.",
+        non_negative(),
+    ),
+    p(
+        "world.letter_time",
+        "s",
+        "Time to put one letter from a bucket into a word.",
+        non_negative(),
+    ),
+    p(
+        "world.word_completion_time",
+        "s",
+        "Time a word station is busy after a word completes.",
+        non_negative(),
+    ),
+    p(
+        "world.bundle_time",
+        "s",
+        "Time to move one bundle from a letter station into a bucket.",
+        non_negative(),
+    ),
+    p(
+        "world.collision_penalty",
+        "s",
+        "Time a robot is blocked after a physical collision.",
+        non_negative(),
+    ),
+    p(
+        "world.initial_inventory",
+        "",
+        "Fraction of the total bucket capacity filled at the start.",
+        unit_interval(),
+    ),
+    p(
+        "world.colors",
+        "count",
+        "Number of letter colours, drawn with weights proportional to 1/k.",
+        int(1, 64),
+    ),
+    p(
+        "planning.crowding_cost",
+        "s",
+        "Extra A* cost of entering a waypoint another robot occupies.",
+        non_negative(),
+    ),
+    p(
+        "avoidance.evade_distance",
+        "robot radii",
+        "Distance at which an approaching robot is a conflict.",
+        positive(),
+    ),
+    p(
+        "avoidance.cone_half_angle",
+        "rad",
+        "Half-angle of the heading cone in which another robot is a conflict.",
+        Kind::Float {
+            lo: Bound::Excl(0.0),
+            hi: Bound::Incl(std::f64::consts::PI),
+        },
+    ),
+    p(
+        "avoidance.vicinity",
+        "evade distances",
+        "Radius within which robots are counted as n_a at a conflict.",
+        positive(),
+    ),
+    p(
+        "avoidance.stuck_decisions",
+        "count",
+        "Consecutive refused decisions after which a robot is stuck.",
+        int(1, 1000),
+    ),
+    p(
+        "avoidance.actions",
+        "",
+        "The action set: avoidance method strings such as \"original\" or \"best_evade:0.02\".",
+        Kind::Methods,
+    ),
+    p(
+        "avoidance.selector",
+        "",
+        "How a robot picks its action, e.g. \"fixed:0\" or \"population_mix:0.3\".",
+        Kind::Selector,
+    ),
+    p(
+        "learning.reward",
+        "",
+        "Reward signal of the learners.",
+        Kind::Choice(REWARDS),
+    ),
+    p(
+        "learning.a0",
+        "",
+        "A0 estimator for the AEI reward.",
+        Kind::Choice(A0_ESTIMATORS),
+    ),
+    p("learning.alpha", "", "Q-learning rate.", unit_interval()),
+    p(
+        "learning.epsilon",
+        "",
+        "Exploration probability.",
+        unit_interval(),
+    ),
+    p("learning.tau", "s", "CTQL time constant.", positive()),
+    p(
+        "learning.gamma",
+        "",
+        "CTQL discount.",
+        Kind::Float {
+            lo: Bound::Incl(0.0),
+            hi: Bound::Excl(1.0),
+        },
+    ),
+    p(
+        "learning.window",
+        "count",
+        "Cycles averaged into the reward; 0 means no averaging.",
+        int(0, 10_000),
+    ),
+];
+
+/// The spec of a dotted key, if it is one.
+pub fn find(key: &str) -> Option<&'static ParamSpec> {
+    PARAMS.iter().find(|s| s.key == key)
+}
+
+/// The keys allowed directly in a table ("" for the top level, which also holds the tables).
+pub fn keys_in(table: &str) -> Vec<&'static str> {
+    let mut keys: Vec<&'static str> = PARAMS
+        .iter()
+        .filter(|s| s.table() == table)
+        .map(|s| s.leaf())
+        .collect();
+    if table.is_empty() {
+        keys.extend(TABLES.iter().filter(|t| !t.is_empty()).copied());
+        keys.push("sweep");
+    }
+    keys
+}
+
+/// The full default scenario as commented TOML: every key with its doc, unit,
+/// default and allowed values. It parses back to exactly `Scenario::default()`.
+pub fn defaults_toml() -> String {
+    let defaults: std::collections::BTreeMap<String, toml::Value> =
+        super::flat_all(&Scenario::default()).into_iter().collect();
+    let mut out = String::new();
+    out.push_str("# broth scenario: every parameter with its default value.\n");
+    out.push_str(
+        "# Generated by `broth::scenario::defaults_toml()`; units: s = seconds, u = map units.\n",
+    );
+    out.push_str(
+        "# Copy this file and change what you need; keys left out keep these defaults.\n\n",
+    );
+    for table in TABLES {
+        if !table.is_empty() {
+            let _ = write!(out, "\n[{table}]\n");
+        }
+        for spec in PARAMS.iter().filter(|s| s.table() == *table) {
+            let value = match defaults.get(spec.key) {
+                Some(v) => v.to_string(),
+                None => String::from("\"\""),
+            };
+            let unit = if spec.unit.is_empty() {
+                "none"
+            } else {
+                spec.unit
+            };
+            let _ = writeln!(
+                out,
+                "# {} Unit: {unit}. Default: {value}. Allowed: {}.",
+                spec.doc,
+                spec.allowed()
+            );
+            let _ = writeln!(out, "{} = {value}", spec.leaf());
+        }
+    }
+    out.push_str(
+        "\n# Sweep axes (default none): a dotted scalar key and the values to cross with each\n\
+         # other and with the seeds, e.g.\n\
+         # [sweep]\n\
+         # \"avoidance.selector\" = [\"population_mix:0.0\", \"population_mix:0.5\", \"population_mix:1.0\"]\n",
+    );
+    out
+}

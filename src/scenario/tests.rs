@@ -1,0 +1,431 @@
+//! Unit tests of the scenario module: defaults, overrides, spans, error collection, sweeps and hashes.
+
+use super::*;
+
+fn set(items: &[&str]) -> Vec<String> {
+    items.iter().map(|s| s.to_string()).collect()
+}
+
+fn errors_of(text: &str, overrides: &[&str]) -> Vec<ScenarioError> {
+    match load_str(text, "x.toml", &set(overrides)) {
+        Ok(s) => panic!("expected errors, got {s:?}"),
+        Err(e) => e.0,
+    }
+}
+
+#[test]
+fn defaults_round_trip() {
+    let s = load_str(&defaults_toml(), "default.toml", &[]).expect("defaults parse");
+    assert_eq!(s, Scenario::default());
+}
+
+#[test]
+fn default_file_matches_generated_defaults() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/default.toml");
+    let file = std::fs::read_to_string(&path).expect("scenarios/default.toml exists");
+    assert_eq!(
+        file,
+        defaults_toml(),
+        "scenarios/default.toml is stale; regenerate it from defaults_toml()"
+    );
+}
+
+#[test]
+fn builtin_is_default_and_empty_file_is_default() {
+    assert_eq!(builtin(&[]).expect("builtin"), Scenario::default());
+    assert_eq!(
+        load_str("", "empty.toml", &[]).expect("empty"),
+        Scenario::default()
+    );
+}
+
+#[test]
+fn spec_table_covers_every_field_exactly_once() {
+    let flat: Vec<String> = flat_all(&Scenario::default())
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect();
+    let mut spec: Vec<String> = PARAMS.iter().map(|p| p.key.to_string()).collect();
+    spec.sort();
+    assert_eq!(flat, spec);
+    for p in PARAMS {
+        assert!(p.doc.ends_with('.'), "{}: doc is a sentence", p.key);
+    }
+}
+
+#[test]
+fn overrides_parse_toml_or_bare_strings() {
+    let s = builtin(&set(&[
+        "world.robots=30",
+        "duration = 300",
+        "avoidance.selector=fixed:0",
+        r#"avoidance.actions=["original"]"#,
+        "name=my run",
+        "learning.reward=aei",
+        "seeds=5",
+    ]))
+    .expect("overrides apply");
+    assert_eq!(s.world.robots, 30);
+    assert_eq!(s.duration, 300.0);
+    assert_eq!(s.avoidance.selector, "fixed:0");
+    assert_eq!(s.avoidance.actions, vec!["original".to_string()]);
+    assert_eq!(s.name, "my run");
+    assert_eq!(s.learning.reward, "aei");
+    assert_eq!(s.seeds.to_vec(), vec![0, 1, 2, 3, 4]);
+}
+
+#[test]
+fn override_of_string_key_takes_raw_text() {
+    let s = builtin(&set(&["name=2024", "avoidance.actions=original"])).expect("applies");
+    assert_eq!(s.name, "2024");
+    assert_eq!(s.avoidance.actions, vec!["original".to_string()]);
+}
+
+#[test]
+fn override_replaces_file_value_and_its_error() {
+    let text = "[world]\nrobots = -3\n";
+    let s = load_str(text, "x.toml", &set(&["world.robots=12"])).expect("override wins");
+    assert_eq!(s.world.robots, 12);
+}
+
+#[test]
+fn override_errors_name_set() {
+    let errs = errors_of("", &["world.robtos=3", "world.robots=abc", "nonsense"]);
+    assert_eq!(errs.len(), 3, "{errs:?}");
+    assert!(
+        errs.iter()
+            .all(|e| e.file() == "--set" && e.line().is_none())
+    );
+    let unknown = errs
+        .iter()
+        .find(|e| e.key() == "world.robtos")
+        .expect("unknown key reported");
+    match unknown {
+        ScenarioError::UnknownKey { allowed, .. } => assert!(allowed.iter().any(|k| k == "robots")),
+        other => panic!("expected UnknownKey, got {other:?}"),
+    }
+    assert!(
+        unknown
+            .to_string()
+            .starts_with("--set: world.robtos: unknown key (did you mean `robots`?)")
+    );
+    let wrong = errs
+        .iter()
+        .find(|e| e.key() == "world.robots")
+        .expect("wrong type reported");
+    assert!(
+        matches!(wrong, ScenarioError::WrongType { .. }),
+        "{wrong:?}"
+    );
+    assert!(
+        errs.iter()
+            .any(|e| e.message().contains("expected KEY=VALUE"))
+    );
+}
+
+#[test]
+fn override_naming_a_table_is_an_error() {
+    let errs = errors_of("", &["world=3"]);
+    assert_eq!(errs.len(), 1);
+    assert!(errs[0].message().contains("is a table"), "{}", errs[0]);
+}
+
+#[test]
+fn errors_have_exact_shape_and_spans() {
+    let text = "name = \"a\"\n[world]\nrobots = -3\n  colors = 0\n[learning]\nreward = \"xx\"\n";
+    let errs = errors_of(text, &[]);
+    let lines: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+    assert_eq!(
+        lines,
+        vec![
+            "x.toml:3:1: world.robots: expected an integer in 1..=100000, got -3",
+            "x.toml:4:3: world.colors: expected an integer in 1..=64, got 0",
+            "x.toml:6:1: learning.reward: expected one of \"ei\", \"aei\", got \"xx\"",
+        ]
+    );
+    assert_eq!(ScenarioErrors(errs).to_string(), lines.join("\n"));
+}
+
+#[test]
+fn dotted_and_inline_keys_are_located() {
+    let text = "duration = 10\nworld.robots = 0\nplanning = { crowding_cost = -1 }\n";
+    let errs = errors_of(text, &[]);
+    let at: Vec<(String, usize, usize)> = errs
+        .iter()
+        .map(|e| {
+            (
+                e.key().to_string(),
+                e.line().unwrap_or(0),
+                e.column().unwrap_or(0),
+            )
+        })
+        .collect();
+    assert_eq!(
+        at,
+        vec![
+            ("world.robots".to_string(), 2, 7),
+            ("planning.crowding_cost".to_string(), 3, 14),
+        ]
+    );
+}
+
+#[test]
+fn columns_count_characters_not_bytes() {
+    let errs = errors_of("name = \"é\"; robots = 1\n", &[]);
+    assert_eq!(errs.len(), 1);
+    assert!(
+        matches!(errs[0], ScenarioError::Syntax { .. }),
+        "{:?}",
+        errs[0]
+    );
+    let text = "name = \"éé\"\n[world]\n  ß = 1\n";
+    let errs = errors_of(text, &[]);
+    assert_eq!(
+        errs[0].to_string().split(": ").next(),
+        Some("x.toml:3:3"),
+        "{}",
+        errs[0]
+    );
+}
+
+#[test]
+fn all_problems_of_a_file_are_collected() {
+    let text = "\
+dt = 0.5
+bogus = 1
+[world]
+robots = 2.5
+initial_inventory = 1.5
+[avoidance]
+actions = []
+[sweep]
+\"world.robots\" = [10, 0]
+";
+    let errs = errors_of(text, &[]);
+    let keys: Vec<&str> = errs.iter().map(|e| e.key()).collect();
+    assert_eq!(
+        keys,
+        vec![
+            "dt",
+            "bogus",
+            "world.robots",
+            "world.initial_inventory",
+            "avoidance.actions",
+            "sweep.\"world.robots\""
+        ],
+        "{errs:#?}"
+    );
+    assert_eq!(errs[5].line(), Some(9));
+    assert_eq!(errs[5].column(), Some(23));
+}
+
+#[test]
+fn syntax_errors_report_line_and_column() {
+    let errs = errors_of("duration = 600\n[world\nrobots = 3\n", &[]);
+    assert!(!errs.is_empty());
+    assert!(
+        errs.iter()
+            .all(|e| matches!(e, ScenarioError::Syntax { .. }))
+    );
+    assert_eq!(errs[0].line(), Some(2), "{}", errs[0]);
+    assert!(errs[0].to_string().starts_with("x.toml:2:"), "{}", errs[0]);
+    let dup = errors_of("dt = 0.01\ndt = 0.02\n", &[]);
+    assert_eq!(dup[0].line(), Some(2), "{}", dup[0]);
+}
+
+#[test]
+fn integers_accepted_for_floats_but_not_floats_for_integers() {
+    let s = load_str("duration = 600\nwarmup = 30\n", "x.toml", &[]).expect("ints for floats");
+    assert_eq!((s.duration, s.warmup), (600.0, 30.0));
+    let errs = errors_of("[world]\nrobots = 20.0\n", &[]);
+    assert_eq!(
+        errs[0].to_string(),
+        "x.toml:2:1: world.robots: expected an integer in 1..=100000, got a float 20.0"
+    );
+}
+
+#[test]
+fn non_finite_floats_are_out_of_range() {
+    let errs = errors_of("duration = inf\ndt = nan\n", &[]);
+    assert_eq!(errs.len(), 2);
+    assert!(
+        errs.iter()
+            .all(|e| matches!(e, ScenarioError::OutOfRange { .. }))
+    );
+}
+
+#[test]
+fn cross_field_rules() {
+    let errs = errors_of("duration = 100.0\nwarmup = 100.0\n", &[]);
+    assert_eq!(errs.len(), 1);
+    assert_eq!(errs[0].key(), "warmup");
+    assert_eq!(errs[0].line(), Some(2));
+    let errs = errors_of("[world]\nbucket_capacity = 3\n", &[]);
+    assert_eq!(
+        errs[0].to_string(),
+        "x.toml:2:1: world.bundle_size: expected an integer in 1..=bucket_capacity = 1..=3, got 4"
+    );
+    // A key that is itself wrong does not also produce a cross-field error.
+    let errs = errors_of("duration = -1\nwarmup = 570\n", &[]);
+    assert_eq!(errs.len(), 1);
+    assert_eq!(errs[0].key(), "duration");
+}
+
+#[test]
+fn seeds_count_or_list() {
+    let s = load_str("seeds = 3\n", "x.toml", &[]).expect("count");
+    assert_eq!(s.seeds, Seeds::Count(3));
+    let s = load_str("seeds = [4, 9]\n", "x.toml", &[]).expect("list");
+    assert_eq!(s.seeds, Seeds::List(vec![4, 9]));
+    let s = load_str("seed = 7\n", "x.toml", &[]).expect("seed alone");
+    assert_eq!(s.seeds.to_vec(), vec![7]);
+    for bad in [
+        "seeds = 0",
+        "seeds = []",
+        "seeds = [1, 1]",
+        "seeds = [-1]",
+        "seeds = \"all\"",
+    ] {
+        let errs = errors_of(bad, &[]);
+        assert_eq!(errs.len(), 1, "{bad}: {errs:?}");
+        assert_eq!(errs[0].key(), "seeds");
+    }
+}
+
+#[test]
+fn quoted_dotted_key_at_top_level_is_unknown() {
+    let errs = errors_of("\"world.robots\" = 3\n", &[]);
+    assert_eq!(errs.len(), 1);
+    assert!(matches!(errs[0], ScenarioError::UnknownKey { .. }));
+}
+
+#[test]
+fn sweep_values_are_checked_and_canonical() {
+    let text = "\
+duration = 600
+warmup = 500
+[sweep]
+\"world.robots\" = [10, 20]
+duration = [700, 800.5]
+learning.reward = [\"ei\", \"aei\"]
+";
+    let s = load_str(text, "x.toml", &[]).expect("valid sweep");
+    assert_eq!(
+        s.sweep["world.robots"],
+        vec![toml::Value::Integer(10), toml::Value::Integer(20)]
+    );
+    assert_eq!(
+        s.sweep["duration"],
+        vec![toml::Value::Float(700.0), toml::Value::Float(800.5)]
+    );
+    assert_eq!(s.sweep["learning.reward"].len(), 2);
+}
+
+#[test]
+fn sweep_errors_name_the_axis_and_line() {
+    let text = "\
+warmup = 500
+[sweep]
+\"world.robtos\" = [1]
+\"world.robots\" = [10, -1]
+\"duration\" = [400]
+\"avoidance.actions\" = [[\"original\"]]
+\"seed\" = [1, 2]
+";
+    let errs = errors_of(text, &[]);
+    let got: Vec<(String, usize)> = errs
+        .iter()
+        .map(|e| (e.key().to_string(), e.line().unwrap_or(0)))
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            ("sweep.\"world.robtos\"".to_string(), 3),
+            ("sweep.\"world.robots\"".to_string(), 4),
+            ("sweep.\"duration\"".to_string(), 5),
+            ("sweep.\"avoidance.actions\"".to_string(), 6),
+            ("sweep.\"seed\"".to_string(), 7),
+        ],
+        "{errs:#?}"
+    );
+    assert!(errs[1].message().contains("got -1"), "{}", errs[1]);
+    assert!(
+        errs[2].message().contains("with this value, warmup"),
+        "{}",
+        errs[2]
+    );
+}
+
+#[test]
+fn sweep_override() {
+    let s = builtin(&set(&["sweep.\"world.robots\"=[5, 6]"])).expect("sweep override");
+    assert_eq!(s.sweep["world.robots"].len(), 2);
+}
+
+#[test]
+fn with_value_applies_one_key() {
+    let base = Scenario::default();
+    let s = with_value(&base, "world.robots", &toml::Value::Integer(40)).expect("applies");
+    assert_eq!(s.world.robots, 40);
+    assert_eq!(s.seeds, base.seeds);
+    assert!(with_value(&base, "world.robots", &toml::Value::Integer(0)).is_err());
+    assert!(with_value(&base, "world.nope", &toml::Value::Integer(0)).is_err());
+}
+
+#[test]
+fn hash_names_configuration_and_run_id_names_run() {
+    let a = Scenario::default();
+    let mut b = a.clone();
+    b.seed = 5;
+    b.seeds = Seeds::Count(10);
+    b.sweep
+        .insert("world.robots".into(), vec![toml::Value::Integer(3)]);
+    assert_eq!(scenario_hash(&a), scenario_hash(&b));
+    assert_eq!(scenario_hash(&a).len(), 64);
+    assert_ne!(run_id(&a), run_id(&b));
+    assert_eq!(run_id(&a).len(), 16);
+    let mut c = a.clone();
+    c.world.robots = 21;
+    assert_ne!(scenario_hash(&a), scenario_hash(&c));
+    let mut d = b.clone();
+    d.seeds = Seeds::Count(1);
+    assert_eq!(run_id(&b), run_id(&d));
+    let mut huge = a.clone();
+    huge.seed = u64::MAX;
+    assert_ne!(run_id(&huge), run_id(&a));
+    assert!(canonical_text(&a, false).contains("[world]"));
+}
+
+#[test]
+fn flat_params_are_sorted_leaves_without_seeds_and_sweep() {
+    let flat = flat_params(&Scenario::default());
+    assert_eq!(flat.len(), PARAMS.len() - 1);
+    assert!(flat.windows(2).all(|w| w[0].0 < w[1].0));
+    assert!(flat.iter().all(|(k, _)| k != "seeds" && k != "sweep"));
+    let get = |k: &str| {
+        flat.iter()
+            .find(|(key, _)| key == k)
+            .map(|(_, v)| v.clone())
+    };
+    assert_eq!(get("world.robots"), Some(toml::Value::Integer(20)));
+    assert_eq!(get("seed"), Some(toml::Value::Integer(0)));
+    assert_eq!(
+        get("avoidance.actions"),
+        Some(toml::Value::Array(vec![toml::Value::String(
+            "original".into()
+        )]))
+    );
+}
+
+#[test]
+fn io_error_names_the_file() {
+    let path = std::path::Path::new("/nonexistent/broth/scenario.toml");
+    let errs = load(path, &[]).expect_err("missing file").0;
+    assert_eq!(errs.len(), 1);
+    assert!(matches!(errs[0], ScenarioError::Io { .. }));
+    assert!(
+        errs[0]
+            .to_string()
+            .starts_with("/nonexistent/broth/scenario.toml: cannot read the file")
+    );
+}

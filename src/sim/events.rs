@@ -1,0 +1,42 @@
+//! Events the mechanics emit; metrics, learners' logs and writers consume them.
+
+use crate::world::{RobotId, StationId, TaskKind};
+
+/// One closed avoidance cycle (DESIGN.md §5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cycle {
+    pub robot: RobotId,
+    /// Time of the conflict that opened it, s.
+    pub start: f64,
+    /// Index of the action taken.
+    pub action: u16,
+    /// Avoidance time, s.
+    pub a: f64,
+    /// Program time, s (0 when preempted).
+    pub p: f64,
+    /// Robots within the vicinity radius at the conflict.
+    pub n_a: u32,
+    /// Closed by a conflict during avoidance.
+    pub preempted: bool,
+    /// Time it was closed, s.
+    pub end: f64,
+}
+
+impl Cycle {
+    /// EI = A / (A + P) (Eq. 5); 0 for an empty cycle.
+    pub fn ei(&self) -> f64 {
+        let d = self.a + self.p;
+        if d > 0.0 { self.a / d } else { 0.0 }
+    }
+}
+
+/// Something that happened during a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Event {
+    Conflict { robot: RobotId, t: f64 },
+    CycleEnd(Cycle),
+    Collision { robot: RobotId, t: f64 },
+    LetterPlaced { robot: RobotId, station: StationId, t: f64 },
+    WordCompleted { station: StationId, t: f64 },
+    TaskDone { robot: RobotId, kind: TaskKind, t: f64 },
+}

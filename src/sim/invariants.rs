@@ -1,0 +1,60 @@
+//! Invariants checked after every step in tests and debug builds: no two
+//! robots overlap, every robot is inside the map, nothing is NaN, and
+//! letters are conserved.
+
+use super::Simulation;
+
+impl Simulation {
+    /// Returns the first broken invariant, if any.
+    pub fn check(&self) -> Result<(), String> {
+        let w = &self.scenario.world;
+        let size = self.world.layout.size;
+        let r = w.robot_radius;
+        let min_d2 = (2.0 * r) * (2.0 * r) - 1e-9;
+        for (i, a) in self.world.robots.iter().enumerate() {
+            if !(a.pos.is_finite() && a.vel.is_finite() && a.speed.is_finite() && a.heading.is_finite()) {
+                return Err(format!("robot {i} has a non-finite state: pos {:?}, vel {:?}, speed {}", a.pos, a.vel, a.speed));
+            }
+            if a.pos.x < r - 1e-9 || a.pos.y < r - 1e-9 || a.pos.x > size.width - r + 1e-9 || a.pos.y > size.length - r + 1e-9 {
+                return Err(format!("robot {i} at {:?} is outside the map", a.pos));
+            }
+        }
+        // All pairs through the grid of the current positions.
+        let mut grid = self.robot_grid.clone();
+        grid.rebuild(self.cur_pos.iter().copied());
+        for (i, &p) in self.cur_pos.iter().enumerate() {
+            let mut bad = None;
+            grid.for_each_near(p, 2.0 * r, |j| {
+                if (j as usize) > i && self.cur_pos[j as usize].distance_squared(p) < min_d2 {
+                    bad = Some(j);
+                }
+            });
+            if let Some(j) = bad {
+                return Err(format!(
+                    "robots {i} and {j} overlap: centres {:.4} u apart, radius {r}",
+                    p.distance(self.cur_pos[j as usize])
+                ));
+            }
+        }
+        let size_b = self.alloc.stock.bundle_size as u64;
+        let in_buckets: u64 = self.world.buckets.iter().map(|b| b.count as u64).sum();
+        let at_stations: u64 = self.world.stations.iter().map(|s| s.bundles.len() as u64).sum::<u64>() * size_b;
+        let backlog = self.alloc.stock.backlog.len() as u64 * size_b;
+        let total = in_buckets + at_stations + backlog + self.world.letters_placed;
+        if total != self.world.letters_created {
+            return Err(format!(
+                "letters not conserved: {in_buckets} in buckets + {at_stations} at stations + {backlog} ordered + {} placed = {total}, but {} were created",
+                self.world.letters_placed, self.world.letters_created
+            ));
+        }
+        for (i, b) in self.world.buckets.iter().enumerate() {
+            if b.count > w.bucket_capacity {
+                return Err(format!("bucket {i} holds {} letters, over its capacity {}", b.count, w.bucket_capacity));
+            }
+            if b.spot.is_some() == b.carrier.is_some() {
+                return Err(format!("bucket {i} is neither stored nor carried (or both)"));
+            }
+        }
+        Ok(())
+    }
+}

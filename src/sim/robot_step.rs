@@ -1,0 +1,500 @@
+//! Phase 2 (decide) and phase 4 (allocate) for one robot: task stages,
+//! waypoint driving, avoidance methods and the cycle timeline.
+
+use super::{Event, Simulation};
+use crate::avoidance::conflict::{self, Cause};
+use crate::avoidance::{Active, Command, Sense, unit_or};
+use crate::motion::{cruise_speed, drive_speed};
+use crate::sim::events::Cycle;
+use crate::world::robot::OpenCycle;
+use crate::world::{Mode, NodeId, NodeKind, QueueRole, RobotId, Stage, Task, TaskKind};
+use glam::DVec2;
+
+/// Speed below which a robot counts as stopped, u/s.
+const STOPPED: f64 = 1e-6;
+
+impl Simulation {
+    /// Phase 2 for robot `i`: decide its velocity for this step.
+    pub(super) fn decide(&mut self, i: usize, t: f64) {
+        {
+            let r = &mut self.world.robots[i];
+            r.vel = DVec2::ZERO;
+            if t < r.blocked_until {
+                r.speed = 0.0;
+                return;
+            }
+        }
+        self.stage_timers(i, t);
+        let moving = match self.world.robots[i].mode.clone() {
+            Mode::Avoidance(mut active) => match self.method_step(i, t, &mut active) {
+                Command::Done => {
+                    self.end_avoidance(i, t);
+                    self.navigate(i, t)
+                }
+                cmd => {
+                    self.world.robots[i].mode = Mode::Avoidance(active);
+                    self.apply_command(i, cmd)
+                }
+            },
+            Mode::Program => self.navigate(i, t),
+        };
+        if moving {
+            if let Some(cause) = self.detect(i) {
+                self.start_avoidance(i, t, cause);
+            }
+        }
+    }
+
+    /// Conflict detection against the snapshot (DESIGN.md §5).
+    fn detect(&self, i: usize) -> Option<Cause> {
+        let r = &self.world.robots[i];
+        if r.stuck > self.conflict.stuck_decisions {
+            return Some(Cause::Stuck);
+        }
+        conflict::find(
+            i,
+            self.snapshot[i],
+            r.heading,
+            r.carrying.is_some(),
+            &self.robot_grid,
+            &self.snapshot,
+            &self.bucket_grid,
+            &self.stored_pos,
+            &self.conflict,
+        )
+    }
+
+    /// Closes robot `i`'s open cycle at time `t` (a new conflict).
+    fn close_cycle(&mut self, i: usize, t: f64) {
+        let r = &mut self.world.robots[i];
+        let Some(c) = r.cycle.take() else { return };
+        let (a, p, preempted) = match c.avoid_end {
+            None => (t - c.start, 0.0, true),
+            Some(end) => (end - c.start, t - end, false),
+        };
+        let cycle = Cycle { robot: r.id, start: c.start, action: c.action, a, p, n_a: c.n_a, preempted, end: t };
+        self.learners[i].observe(&cycle);
+        self.events.push(Event::CycleEnd(cycle));
+    }
+
+    /// A conflict: close the cycle, choose an action, start its method.
+    fn start_avoidance(&mut self, i: usize, t: f64, cause: Cause) {
+        self.close_cycle(i, t);
+        let action = self.learners[i].choose(&mut self.rng_learners[i]);
+        let pos = self.snapshot[i];
+        let n_a = conflict::count_within(i, pos, self.conflict.vicinity_radius, &self.robot_grid, &self.snapshot);
+        let r = &mut self.world.robots[i];
+        r.stuck = 0;
+        r.frustration = 0.0;
+        r.cycle = Some(OpenCycle { start: t, action, n_a, avoid_end: None });
+        let (point, blocker) = match cause {
+            Cause::Robot(j) => (self.snapshot[j as usize], Some(RobotId(j))),
+            Cause::Bucket(p) => (p, None),
+            Cause::Stuck => (pos + r.heading * self.conflict.evade_distance, None),
+        };
+        r.conflict_point = point;
+        r.blocker = blocker;
+        self.events.push(Event::Conflict { robot: RobotId(i as u32), t });
+        let method = self.methods[action as usize];
+        self.fill_scratch(i);
+        let mut rngs = std::mem::take(&mut self.rng_methods);
+        let sense = self.sense(i, t);
+        let mut active = method.start(action, &sense, &mut rngs[i]);
+        let cmd = method.step(&mut active, &sense, &mut rngs[i]);
+        self.rng_methods = rngs;
+        if cmd == Command::Done {
+            self.world.robots[i].mode = Mode::Avoidance(active);
+            self.end_avoidance(i, t);
+        } else {
+            self.world.robots[i].mode = Mode::Avoidance(active);
+            self.apply_command(i, cmd);
+        }
+    }
+
+    /// The method ended: back to the program; the cycle's A ends now.
+    fn end_avoidance(&mut self, i: usize, t: f64) {
+        let r = &mut self.world.robots[i];
+        r.mode = Mode::Program;
+        if let Some(c) = &mut r.cycle {
+            c.avoid_end = Some(t);
+        }
+    }
+
+    /// One decision of the running method.
+    fn method_step(&mut self, i: usize, t: f64, active: &mut Active) -> Command {
+        let method = self.methods[active.action as usize];
+        self.fill_scratch(i);
+        let mut rngs = std::mem::take(&mut self.rng_methods);
+        let cmd = method.step(active, &self.sense(i, t), &mut rngs[i]);
+        self.rng_methods = rngs;
+        cmd
+    }
+
+    /// Applies a method's command; returns whether the robot moves.
+    fn apply_command(&mut self, i: usize, cmd: Command) -> bool {
+        let kin = self.kin;
+        let r = &mut self.world.robots[i];
+        match cmd {
+            Command::Move(dir) => {
+                r.heading = dir;
+                r.speed = cruise_speed(r.speed, &kin);
+                r.vel = dir * r.speed;
+                true
+            }
+            Command::Stop | Command::Done => {
+                r.speed = (r.speed - kin.a_max * kin.dt).max(0.0);
+                r.vel = r.heading * r.speed;
+                false
+            }
+        }
+    }
+
+    /// Fills the scratch lists with the sensed neighbourhood of robot `i`.
+    fn fill_scratch(&mut self, i: usize) {
+        let pos = self.snapshot[i];
+        let radius = self.conflict.vicinity_radius;
+        let r2 = radius * radius;
+        self.scratch_robots.clear();
+        let (snap, out) = (&self.snapshot, &mut self.scratch_robots);
+        self.robot_grid.for_each_near(pos, radius, |j| {
+            let q = snap[j as usize];
+            if j as usize != i && q.distance_squared(pos) <= r2 {
+                out.push(q);
+            }
+        });
+        self.scratch_buckets.clear();
+        if self.world.robots[i].carrying.is_some() {
+            let (stored, out) = (&self.stored_pos, &mut self.scratch_buckets);
+            self.bucket_grid.for_each_near(pos, radius, |b| {
+                let q = stored[b as usize];
+                if q.distance_squared(pos) <= r2 {
+                    out.push(q);
+                }
+            });
+        }
+    }
+
+    /// What robot `i`'s method sees (after `fill_scratch`).
+    fn sense(&self, i: usize, t: f64) -> Sense<'_> {
+        let r = &self.world.robots[i];
+        let w = &self.scenario.world;
+        let target = r.next.map(|n| self.world.layout.pos[n.idx()]);
+        let occupied = target.is_some_and(|p| {
+            let mut hit = false;
+            let d2 = (2.0 * w.robot_radius) * (2.0 * w.robot_radius);
+            self.robot_grid.for_each_near(p, 2.0 * w.robot_radius, |j| {
+                hit |= j as usize != i && self.snapshot[j as usize].distance_squared(p) < d2;
+            });
+            hit
+        });
+        Sense {
+            t,
+            pos: self.snapshot[i],
+            heading: r.heading,
+            loaded: r.carrying.is_some(),
+            conflict: r.conflict_point,
+            blocker: r.blocker.map(|b| self.snapshot[b.idx()]),
+            robots: &self.scratch_robots,
+            buckets: &self.scratch_buckets,
+            width: self.world.layout.size.width,
+            length: self.world.layout.size.length,
+            sense_radius: self.conflict.vicinity_radius,
+            target,
+            target_occupied: occupied,
+            evade_distance: self.conflict.evade_distance,
+            cone_cos: self.conflict.cone_cos,
+            robot_radius: w.robot_radius,
+            v_max: w.max_velocity,
+            a_max: w.max_acceleration,
+        }
+    }
+
+    /// Program mode: drive toward the next waypoint, replanning at each one.
+    /// Returns whether the robot moves this step.
+    fn navigate(&mut self, i: usize, t: f64) -> bool {
+        let tol = self.scenario.world.tolerance / 3.0;
+        let stopped = self.kin.a_max * self.kin.dt + STOPPED;
+        let driving = matches!(
+            self.world.robots[i].stage,
+            Stage::ToBucket | Stage::ToStation | Stage::ToService | Stage::ToSpot
+        );
+        let Some(goal) = self.world.robots[i].goal.filter(|_| driving) else {
+            let r = &mut self.world.robots[i];
+            r.speed = 0.0;
+            return false;
+        };
+        for _ in 0..3 {
+            let r = &self.world.robots[i];
+            let next = match r.next {
+                Some(n) => n,
+                None => {
+                    let last = r.last;
+                    let at_last = r.pos.distance(self.world.layout.pos[last.idx()]) <= tol;
+                    let hop = if !at_last { Some(last) } else { self.plan(i, last, goal) };
+                    match hop {
+                        Some(n) => {
+                            self.set_next(i, Some(n));
+                            n
+                        }
+                        None if at_last && last == goal => {
+                            self.arrive(i, t);
+                            return false;
+                        }
+                        None => {
+                            self.world.robots[i].speed = 0.0;
+                            return false;
+                        }
+                    }
+                }
+            };
+            let r = &self.world.robots[i];
+            let target = self.world.layout.pos[next.idx()];
+            let d = r.pos.distance(target);
+            if d <= tol && r.speed <= stopped {
+                // Arrived at the waypoint: replan from it.
+                self.set_last(i, next);
+                self.set_next(i, None);
+                let r = &mut self.world.robots[i];
+                r.frustration = 0.0;
+                r.speed = 0.0;
+                if next == goal {
+                    self.arrive(i, t);
+                    return false;
+                }
+                continue;
+            }
+            // A station's approach waypoint is held by one robot at a time.
+            if let NodeKind::Queue(s, QueueRole::Approach) = self.world.layout.kind[next.idx()] {
+                let st = &mut self.world.stations[s.idx()];
+                match st.approach_holder {
+                    Some(h) if h.idx() != i => {
+                        self.world.robots[i].speed = 0.0;
+                        return false;
+                    }
+                    _ => st.approach_holder = Some(RobotId(i as u32)),
+                }
+            }
+            let kin = self.kin;
+            let r = &mut self.world.robots[i];
+            r.heading = unit_or(target - r.pos, r.heading);
+            r.speed = drive_speed(r.speed, d, &mut r.frustration, &kin);
+            r.vel = r.heading * r.speed;
+            return r.speed > 0.0;
+        }
+        false
+    }
+
+    /// The next waypoint from `from` toward `goal` (None when there or unreachable).
+    fn plan(&mut self, i: usize, from: NodeId, goal: NodeId) -> Option<NodeId> {
+        let r = &self.world.robots[i];
+        let own = [r.last, r.next.unwrap_or(r.last)];
+        let loaded = r.carrying.is_some();
+        let layout = &self.world.layout;
+        self.planner
+            .next_hop(layout, from, goal, loaded, &self.node_load, own)
+            .or_else(|| if loaded { self.planner.next_hop(layout, from, goal, false, &self.node_load, own) } else { None })
+            .map(|(n, _)| n)
+    }
+
+    /// Robot `i` reached the goal of its current leg.
+    fn arrive(&mut self, i: usize, t: f64) {
+        let pickup = self.scenario.world.pickup_time;
+        let r = &mut self.world.robots[i];
+        r.goal = None;
+        match r.stage {
+            Stage::ToBucket => {
+                r.stage = Stage::Handling;
+                r.busy_until = t + pickup;
+            }
+            Stage::ToStation => r.stage = Stage::Queued,
+            Stage::ToService => {
+                r.stage = Stage::Serving;
+                r.in_service = false;
+                r.served = 0;
+            }
+            Stage::ToSpot => match r.task {
+                Task::Store { .. } => {
+                    r.stage = Stage::Handling;
+                    r.busy_until = t + pickup;
+                }
+                _ => {
+                    r.stage = Stage::Parked;
+                    r.retry_at = t + 1.0;
+                }
+            },
+            _ => {}
+        }
+    }
+
+    /// Pickup and set-down, queueing and service.
+    fn stage_timers(&mut self, i: usize, t: f64) {
+        let id = RobotId(i as u32);
+        match self.world.robots[i].stage {
+            Stage::Handling if t >= self.world.robots[i].busy_until => match self.world.robots[i].task.clone() {
+                Task::Deliver { bucket, station, .. } | Task::Refill { bucket, station, .. } => {
+                    let spot = self.world.buckets[bucket.idx()].spot.expect("bucket to pick up is stored");
+                    self.alloc.stock.on_pickup(&mut self.world, bucket, spot, id);
+                    self.buckets_dirty = true;
+                    let r = &mut self.world.robots[i];
+                    r.carrying = Some(bucket);
+                    r.stage = Stage::ToStation;
+                    r.goal = Some(self.world.layout.stations[station.idx()].approach);
+                }
+                Task::Store { bucket, spot } => {
+                    self.alloc.stock.on_setdown(&mut self.world, bucket, spot);
+                    self.buckets_dirty = true;
+                    self.world.robots[i].carrying = None;
+                    self.task_done(i, TaskKind::Store, t);
+                }
+                _ => unreachable!("handling without a bucket task"),
+            },
+            Stage::Queued => {
+                let s = self.station_of(i);
+                let st = &mut self.world.stations[s];
+                if st.service_holder.is_none() {
+                    st.service_holder = Some(id);
+                    if st.approach_holder == Some(id) {
+                        st.approach_holder = None;
+                    }
+                    let r = &mut self.world.robots[i];
+                    r.stage = Stage::ToService;
+                    r.goal = Some(self.world.layout.stations[s].service);
+                }
+            }
+            Stage::Serving => self.serve(i, t),
+            _ => {}
+        }
+    }
+
+    /// The station of robot `i`'s deliver or refill task.
+    fn station_of(&self, i: usize) -> usize {
+        match &self.world.robots[i].task {
+            Task::Deliver { station, .. } | Task::Refill { station, .. } => station.idx(),
+            other => unreachable!("no station for task {other:?}"),
+        }
+    }
+
+    /// Service at a station, one letter or bundle at a time.
+    fn serve(&mut self, i: usize, t: f64) {
+        let id = RobotId(i as u32);
+        let s = self.station_of(i);
+        let r = &self.world.robots[i];
+        if r.in_service && t < r.busy_until {
+            return;
+        }
+        let task = r.task.clone();
+        let (bucket, items, item_time) = match &task {
+            Task::Deliver { bucket, requests, .. } => (*bucket, requests.len() as u32, self.scenario.world.letter_time),
+            Task::Refill { bucket, bundles, .. } => (*bucket, *bundles, self.scenario.world.bundle_time),
+            _ => unreachable!(),
+        };
+        if self.world.robots[i].in_service {
+            let k = self.world.robots[i].served as usize;
+            match &task {
+                Task::Deliver { requests, .. } => {
+                    let placed = self.alloc.stock.place_letter(&mut self.world, requests[k], bucket, t, &mut self.rng_words);
+                    let station = crate::world::StationId(s as u32);
+                    self.events.push(Event::LetterPlaced { robot: id, station, t });
+                    if placed.word_completed {
+                        self.events.push(Event::WordCompleted { station, t });
+                    }
+                }
+                _ => self.alloc.stock.load_bundle(&mut self.world, crate::world::StationId(s as u32), bucket),
+            }
+            let r = &mut self.world.robots[i];
+            r.served += 1;
+            r.in_service = false;
+        }
+        let start = t.max(self.world.stations[s].busy_until);
+        let r = &mut self.world.robots[i];
+        if r.served < items {
+            if start <= t {
+                r.busy_until = t + item_time;
+                r.in_service = true;
+            }
+            return;
+        }
+        let st = &mut self.world.stations[s];
+        st.service_holder = None;
+        st.assigned -= 1;
+        let kind = task.kind().expect("service task");
+        self.task_done(i, kind, t);
+    }
+
+    fn task_done(&mut self, i: usize, kind: TaskKind, t: f64) {
+        let r = &mut self.world.robots[i];
+        r.task = Task::Idle;
+        r.stage = Stage::Idle;
+        r.goal = None;
+        r.retry_at = t;
+        self.events.push(Event::TaskDone { robot: r.id, kind, t });
+    }
+
+    /// Phase 4 for robot `i`: a task when it is idle or parked.
+    pub(super) fn maybe_allocate(&mut self, i: usize, t: f64) {
+        let r = &self.world.robots[i];
+        let parked_on = match (&r.task, r.stage) {
+            (Task::Idle, _) => None,
+            (Task::Park { spot }, Stage::Parked) => Some(*spot),
+            _ => return,
+        };
+        if t < r.retry_at {
+            return;
+        }
+        let id = RobotId(i as u32);
+        let task = self.alloc.assign(&mut self.world, id);
+        let r = &mut self.world.robots[i];
+        match task {
+            Task::Idle if parked_on.is_some() => r.retry_at = t + 1.0,
+            Task::Idle => {
+                if let Some(bucket) = r.carrying {
+                    match self.alloc.store_spot(&self.world, id) {
+                        Some((spot, bumped)) => {
+                            let r = &mut self.world.robots[i];
+                            r.task = Task::Store { bucket, spot };
+                            r.stage = Stage::ToSpot;
+                            r.goal = Some(spot);
+                            if let Some(p) = bumped {
+                                let pr = &mut self.world.robots[p.idx()];
+                                pr.task = Task::Idle;
+                                pr.stage = Stage::Idle;
+                                pr.goal = None;
+                                pr.retry_at = t;
+                            }
+                        }
+                        None => self.world.robots[i].retry_at = t + 1.0,
+                    }
+                } else {
+                    match self.alloc.park_spot(&self.world, id) {
+                        Some(spot) => {
+                            let r = &mut self.world.robots[i];
+                            r.task = Task::Park { spot };
+                            r.stage = Stage::ToSpot;
+                            r.goal = Some(spot);
+                        }
+                        None => self.world.robots[i].retry_at = t + 1.0,
+                    }
+                }
+            }
+            task => {
+                if let Some(spot) = parked_on {
+                    self.alloc.unpark(spot, id);
+                }
+                let r = &mut self.world.robots[i];
+                let (goal, stage) = match &task {
+                    Task::Deliver { bucket, station, .. } | Task::Refill { bucket, station, .. } => {
+                        if r.carrying.is_some() {
+                            (self.world.layout.stations[station.idx()].approach, Stage::ToStation)
+                        } else {
+                            (self.world.buckets[bucket.idx()].spot.expect("available bucket is stored"), Stage::ToBucket)
+                        }
+                    }
+                    _ => unreachable!("assign gives deliver or refill"),
+                };
+                r.task = task;
+                r.stage = stage;
+                r.goal = Some(goal);
+            }
+        }
+    }
+}

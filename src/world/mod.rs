@@ -1,0 +1,124 @@
+//! The warehouse as plain data: layout, robots, buckets, stations, letters
+//! and words. Mechanics live in `motion`, `planning`, `allocation`,
+//! `avoidance` and `sim`; this module only builds the initial state.
+
+pub mod bucket;
+pub mod ids;
+pub mod layout;
+pub mod letters;
+pub mod robot;
+pub mod station;
+
+pub use bucket::Bucket;
+pub use ids::{BucketId, NodeId, RequestId, RobotId, StationId};
+pub use layout::{Layout, NodeKind, QueueRole, StationKind};
+pub use letters::{Alphabet, LetterType};
+pub use robot::{Mode, Robot, Stage, Task, TaskKind};
+pub use station::{ReqState, Request, Station, Word};
+
+use crate::scenario::WorldParams;
+use rand::Rng;
+use rand::seq::SliceRandom;
+
+/// The whole mutable state of the warehouse.
+#[derive(Debug, Clone)]
+pub struct World {
+    pub layout: Layout,
+    pub alphabet: Alphabet,
+    pub robots: Vec<Robot>,
+    pub buckets: Vec<Bucket>,
+    /// Word stations first, then letter stations (as in the layout).
+    pub stations: Vec<Station>,
+    /// Every letter request ever made, indexed by `RequestId`.
+    pub requests: Vec<Request>,
+    /// Bucket stored on each storage node, indexed by `NodeId` (None elsewhere).
+    pub stored_at: Vec<Option<BucketId>>,
+    /// Letters placed into words so far (all time).
+    pub letters_placed: u64,
+    /// Letters created so far: initial stock plus ordered bundles.
+    pub letters_created: u64,
+}
+
+impl World {
+    /// Builds the layout, places buckets and robots and fills the initial
+    /// stock. `layout_rng` places things; `stock_rng` draws letters.
+    pub fn new<R: Rng>(w: &WorldParams, layout_rng: &mut R, stock_rng: &mut R) -> Result<World, String> {
+        let layout = Layout::generate(w)?;
+        let alphabet = Alphabet::new(w.colors);
+        // Buckets on a random subset of storage spots, ids in spot order.
+        let mut spots = layout.storage.clone();
+        spots.shuffle(layout_rng);
+        let mut chosen: Vec<NodeId> = spots[..layout.size.buckets].to_vec();
+        chosen.sort_unstable();
+        let mut stored_at = vec![None; layout.n_nodes()];
+        let buckets: Vec<Bucket> = chosen
+            .iter()
+            .enumerate()
+            .map(|(i, &n)| {
+                stored_at[n.idx()] = Some(BucketId(i as u32));
+                Bucket::stored(layout.pos[n.idx()], n)
+            })
+            .collect();
+        // Robots on a random subset of the travel and storage waypoints.
+        let mut starts = layout.start_nodes.clone();
+        starts.shuffle(layout_rng);
+        let robots = (0..w.robots as usize)
+            .map(|i| Robot::new(RobotId(i as u32), layout.pos[starts[i].idx()], starts[i]))
+            .collect();
+        let stations = layout
+            .stations
+            .iter()
+            .map(|site| Station::new(site.kind))
+            .collect();
+        let mut world = World {
+            layout,
+            alphabet,
+            robots,
+            buckets,
+            stations,
+            requests: Vec::new(),
+            stored_at,
+            letters_placed: 0,
+            letters_created: 0,
+        };
+        world.fill_stock(w, stock_rng);
+        Ok(world)
+    }
+
+    /// Initial stock: round(initial_inventory · buckets · capacity / bundle)
+    /// bundles, each put into a random bucket that has room for it.
+    fn fill_stock<R: Rng>(&mut self, w: &WorldParams, rng: &mut R) {
+        let cap = w.bucket_capacity;
+        let bundle = w.bundle_size;
+        let total = self.buckets.len() as f64 * cap as f64;
+        let n_bundles = (w.initial_inventory * total / bundle as f64).round() as usize;
+        let mut with_room: Vec<usize> = (0..self.buckets.len()).collect();
+        for _ in 0..n_bundles {
+            with_room.retain(|&b| self.buckets[b].count + bundle <= cap);
+            if with_room.is_empty() {
+                break;
+            }
+            let b = with_room[rng.random_range(0..with_room.len())];
+            let t = self.alphabet.draw_letter(rng);
+            self.buckets[b].add(t, bundle);
+            self.letters_created += bundle as u64;
+        }
+    }
+
+    /// Is waypoint `n` a storage spot?
+    #[inline]
+    pub fn is_storage(&self, n: NodeId) -> bool {
+        self.layout.kind[n.idx()] == NodeKind::Storage
+    }
+
+    /// Letters that exist and are not placed: in buckets and at letter stations.
+    pub fn letters_in_stock(&self) -> u64 {
+        let in_buckets: u64 = self.buckets.iter().map(|b| b.count as u64).sum();
+        let at_stations: u64 = self.stations.iter().map(|s| s.bundles.len() as u64).sum();
+        in_buckets + at_stations * self.bundle_letters() as u64
+    }
+
+    fn bundle_letters(&self) -> u32 {
+        self.stations.first().map_or(0, |s| s.bundle_size)
+    }
+}
