@@ -2,10 +2,12 @@
 //!
 //! A best-evade cruise at full speed for the time it takes to clear one
 //! radius, `(√(2·a_max·r + v_max²) − v_max)/(2·a_max)` (≈ 0.037 s by default).
-//! When a cruise ends: if the next waypoint is occupied, with probability 0.9
-//! the robot waits, stopped, until it is free (at most [`WAIT_BOUND`] s).
-//! Then it re-aims at the waypoint and, with probability 0.75, leaves
-//! avoidance; otherwise it cruises again.
+//! When a cruise ends, and after each wait: if the next waypoint is
+//! occupied, with probability 0.9 the robot waits, stopped, for one more
+//! cruise time and looks again (so waits are geometric, about 0.33 s while
+//! the waypoint stays occupied, whatever the time step). Otherwise it
+//! re-aims at the waypoint and, with probability 0.75, leaves avoidance; else
+//! it cruises again.
 
 use super::best_evade::most_vacant_direction;
 use super::{Active, Command, Phase, Sense, unit_or};
@@ -16,8 +18,6 @@ use rand_chacha::ChaCha8Rng;
 pub const P_WAIT: f64 = 0.9;
 /// Probability of leaving avoidance after re-aiming.
 pub const P_LEAVE: f64 = 0.75;
-/// Longest wait for an occupied waypoint, s.
-pub const WAIT_BOUND: f64 = 5.0;
 
 /// Cruise time that clears one robot radius from standstill at full acceleration, s.
 pub fn cruise_time(s: &Sense<'_>) -> f64 {
@@ -30,21 +30,13 @@ pub fn start(action: u16, s: &Sense<'_>) -> Active {
 }
 
 pub fn step(a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
-    let done = s.t + 1e-9 >= a.until;
-    match a.phase {
-        Phase::Cruise if !done => return Command::Move(a.dir),
-        Phase::Cruise => {
-            if s.target_occupied && rng.random_bool(P_WAIT) {
-                a.phase = Phase::Wait;
-                a.until = s.t + WAIT_BOUND;
-                return Command::Stop;
-            }
-        }
-        Phase::Wait | Phase::Hold => {
-            if s.target_occupied && !done {
-                return Command::Stop;
-            }
-        }
+    if s.t + 1e-9 < a.until {
+        return if a.phase == Phase::Cruise { Command::Move(a.dir) } else { Command::Stop };
+    }
+    if s.target_occupied && rng.random_bool(P_WAIT) {
+        a.phase = Phase::Wait;
+        a.until = s.t + cruise_time(s);
+        return Command::Stop;
     }
     // Re-aim at the next waypoint, then leave or cruise again.
     if let Some(t) = s.target {

@@ -66,7 +66,9 @@ impl Planner {
     /// The first waypoint of a cheapest path from `from` to `to`, and the
     /// path's cost in seconds; None when `from == to` or no path exists.
     ///
-    /// A `loaded` robot may not pass storage spots other than `from` and `to`.
+    /// A `loaded` robot may not pass storage spots other than `from` and `to`;
+    /// no robot passes through the queue of a station other than the one it
+    /// is going to or leaving.
     /// `load[n]` counts robots on or heading to waypoint `n`; `own` are the
     /// planning robot's own entries in it, which are not counted.
     pub fn next_hop(
@@ -89,6 +91,12 @@ impl Planner {
         }
         let generation = self.generation;
         let goal = layout.pos[to.idx()];
+        // Station queues are only for robots going to (or leaving) that station.
+        let station_of = |n: NodeId| match layout.kind[n.idx()] {
+            NodeKind::Queue(s, _) => Some(s),
+            _ => None,
+        };
+        let (goal_station, start_station) = (station_of(to), station_of(from));
         let h = |n: usize| layout.pos[n].distance(goal) * self.per_unit;
         self.heap.clear();
         self.g[from.idx()] = 0.0;
@@ -118,8 +126,10 @@ impl Planner {
                 if self.closed[vi] == generation {
                     continue;
                 }
-                if loaded && v != to && layout.kind[vi] == NodeKind::Storage {
-                    continue;
+                match layout.kind[vi] {
+                    NodeKind::Storage if loaded && v != to => continue,
+                    NodeKind::Queue(s, _) if Some(s) != goal_station && Some(s) != start_station => continue,
+                    _ => {}
                 }
                 let others = load[vi] as i32 - own.iter().filter(|&&o| o == v).count() as i32;
                 let gv = gu + self.edge_cost[e] + self.crowding * others.max(0) as f64;

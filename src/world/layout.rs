@@ -5,24 +5,27 @@
 //!
 //! * Waypoints sit on a grid of spacing `s = 2·bucket_radius + 2·tolerance`
 //!   (13 u by default), `m = max(robot_radius, station_radius)` from the walls.
-//! * Rows alternate between one-way **travel rows** (even rows) and
-//!   **storage rows** (odd rows); the first and last rows are travel rows and
-//!   their number is even, so directions alternate with the bottom row
-//!   running +x and the top row −x.
+//! * Rows follow the pattern `T S S T S S … T`: one-way **travel rows**
+//!   (every third row) with pairs of **storage rows** between them. The
+//!   number of travel rows is even, so their directions alternate with the
+//!   bottom row running +x and the top row −x.
 //! * Column 0 holds the letter-station queues, the last column the
 //!   word-station queues. Columns 1 and `nc−2` are one-way **edge columns**
-//!   (left runs −y, right runs +y). Between them, interior columns come in
-//!   the pattern storage, storage, travel (`S S t S S t …`); interior travel
-//!   columns are one-way, alternating +y / −y.
+//!   (left runs −y, right runs +y). Between them, interior columns follow
+//!   `t S S t S S … t`: one-way **travel columns** (alternating from +y next
+//!   to the left edge, so that by default each edge column has a
+//!   counter-flowing neighbour and robots reach a station without going
+//!   round the whole warehouse) with pairs of storage columns between.
 //! * A storage-row cell of a storage column is a **storage spot**. Storage
 //!   rows are two-way lanes (empty robots drive under buckets); each spot is
-//!   joined two-way to the travel rows above and below.
+//!   joined two-way to its neighbouring travel row and to the spot across
+//!   its pair of storage rows.
 //! * Each station has a one-way queue approach → service → exit in its
 //!   column, entered from and left to the nearest edge-column waypoints in
 //!   the edge column's direction of travel.
 //!
-//! The default world (200 × 300 u) gives 15 × 23 waypoints and 88 storage
-//! spots for its 68 buckets. `scale` stretches the length (and multiplies
+//! The grid is centred on the map. The default world (200 × 300 u) gives
+//! 14 × 22 waypoints and 84 storage spots for its 68 buckets, as the original. `scale` stretches the length (and multiplies
 //! buckets and stations), so station spacing and density stay the same.
 
 use crate::scenario::WorldParams;
@@ -126,7 +129,7 @@ pub struct Layout {
 struct Dims {
     size: WorldSize,
     s: f64,
-    m: f64,
+    x0: f64,
     cols: usize,
     rows: usize,
     y0: f64,
@@ -142,32 +145,41 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
             2.0 * w.robot_radius
         ));
     }
-    let cols = ((size.width - 2.0 * m) / s).floor() as i64 + 1;
-    if cols < 5 {
+    let max_cols = ((size.width - 2.0 * m) / s).floor() as i64 + 1;
+    // Interior columns: `t S S t … S S t`, so their number is 1 more than a multiple of 3.
+    let interior = max_cols - 4;
+    let interior = interior - (interior - 1).rem_euclid(3);
+    if interior < 4 {
         return Err(format!(
-            "the map is too narrow: width {} u holds {cols} waypoint columns of spacing {s} u, and the layout needs at least 5 (two queue columns, two edge columns, one interior column)",
+            "the map is too narrow: width {} u holds {max_cols} waypoint columns of spacing {s} u, and the layout needs at least 8 (two queue columns, two edge columns, travel, storage, storage, travel)",
             size.width
         ));
     }
     let mut rows = ((size.length - 2.0 * m) / s).floor() as i64 + 1;
-    // An odd number of rows (travel rows first and last) with an even number of travel rows.
-    while rows >= 3 && !(rows % 2 == 1 && ((rows + 1) / 2) % 2 == 0) {
+    // Rows `T S S T … S S T`, with an even number of travel rows.
+    while rows >= 4 && !(rows % 3 == 1 && ((rows - 1) / 3 + 1) % 2 == 0) {
         rows -= 1;
     }
-    if rows < 3 {
+    if rows < 4 {
         return Err(format!(
-            "the map is too short: length {} u holds fewer than the 3 waypoint rows the layout needs",
+            "the map is too short: length {} u holds fewer than the 4 waypoint rows the layout needs",
             size.length
         ));
     }
-    let (cols, rows) = (cols as usize, rows as usize);
+    let (cols, rows) = (interior as usize + 4, rows as usize);
+    let x0 = (size.width - (cols - 1) as f64 * s) / 2.0;
     let y0 = (size.length - (rows - 1) as f64 * s) / 2.0;
-    Ok(Dims { size, s, m, cols, rows, y0 })
+    Ok(Dims { size, s, cols, rows, x0, y0 })
 }
 
 /// Is interior column `c` (1 < c < cols−2) a travel column?
 fn is_travel_col(c: usize) -> bool {
-    (c - 2) % 3 == 2
+    (c - 2) % 3 == 0
+}
+
+/// Is row `r` a travel row?
+fn is_travel_row(r: usize) -> bool {
+    r % 3 == 0
 }
 
 /// Checks that a world can be built: stations fit, storage spots outnumber
@@ -175,7 +187,7 @@ fn is_travel_col(c: usize) -> bool {
 pub fn check_fits(w: &WorldParams) -> Result<(), String> {
     let d = dims(w)?;
     let storage_cols = (2..d.cols - 2).filter(|&c| !is_travel_col(c)).count();
-    let spots = storage_cols * (d.rows / 2);
+    let spots = storage_cols * (d.rows - d.rows.div_ceil(3));
     if d.size.buckets > spots {
         return Err(format!(
             "{} buckets do not fit: the layout has only {spots} storage spots (scale {}); at most {spots} buckets are allowed",
@@ -194,10 +206,10 @@ pub fn check_fits(w: &WorldParams) -> Result<(), String> {
         if n == 0 {
             return Err(format!("the world has no {what} stations; at least 1 is needed"));
         }
-        if span / n as f64 <= 3.0 * d.s {
+        let need = 3.0 * d.s;
+        if span / (n as f64) < need - 1e-9 {
             return Err(format!(
-                "{n} {what} stations do not fit along one edge of {span:.0} u: each station queue needs more than {:.0} u",
-                3.0 * d.s
+                "{n} {what} stations do not fit along one edge of {span:.0} u: each station queue needs {need:.0} u"
             ));
         }
     }
@@ -210,7 +222,7 @@ impl Layout {
         check_fits(w)?;
         let d = dims(w)?;
         let (cols, rows, s) = (d.cols, d.rows, d.s);
-        let x_of = |c: usize| d.m + c as f64 * s;
+        let x_of = |c: usize| d.x0 + c as f64 * s;
         let y_of = |r: usize| d.y0 + r as f64 * s;
         let mut pos = Vec::new();
         let mut kind = Vec::new();
@@ -218,7 +230,7 @@ impl Layout {
         // Grid nodes, row-major (queue columns are filled by the stations below).
         for r in 0..rows {
             for c in 1..cols - 1 {
-                let k = if r % 2 == 1 && c > 1 && c < cols - 2 && !is_travel_col(c) {
+                let k = if !is_travel_row(r) && c > 1 && c < cols - 2 && !is_travel_col(c) {
                     NodeKind::Storage
                 } else {
                     NodeKind::Travel
@@ -234,11 +246,11 @@ impl Layout {
             e.push((a, b));
             e.push((b, a));
         };
-        let travel_rows = rows.div_ceil(2);
+        let travel_rows = rows.div_ceil(3);
         for r in 0..rows {
-            if r % 2 == 0 {
+            if is_travel_row(r) {
                 // Travel row k: the top row runs −x, directions alternate downwards.
-                let k = r / 2;
+                let k = r / 3;
                 let plus_x = (travel_rows - 1 - k) % 2 == 1;
                 for c in 1..cols - 2 {
                     let (a, b) = (at(c, r), at(c + 1, r));
@@ -249,25 +261,29 @@ impl Layout {
                 for c in 1..cols - 2 {
                     two_way(&mut edges, at(c, r), at(c + 1, r));
                 }
-                // Spots join the travel rows above and below.
+                // Each spot joins its travel row, and the spot across the pair of storage rows.
+                let travel = if r % 3 == 1 { r - 1 } else { r + 1 };
                 for c in 2..cols - 2 {
                     if !is_travel_col(c) {
-                        two_way(&mut edges, at(c, r), at(c, r - 1));
-                        two_way(&mut edges, at(c, r), at(c, r + 1));
+                        two_way(&mut edges, at(c, r), at(c, travel));
+                        if r % 3 == 1 {
+                            two_way(&mut edges, at(c, r), at(c, r + 1));
+                        }
                     }
                 }
             }
         }
-        // Columns: left edge −y, right edge +y, interior travel columns alternate.
-        let mut travel_col_index = 0;
+        // Columns: left edge −y, right edge +y; interior travel columns
+        // alternate from +y next to the left edge, so that (with an even
+        // number of them) each edge column has a counter-flowing neighbour.
+        let travel_cols: Vec<usize> = (2..cols - 2).filter(|&c| is_travel_col(c)).collect();
         for c in 1..cols - 1 {
             let up = if c == 1 {
                 false
             } else if c == cols - 2 {
                 true
-            } else if is_travel_col(c) {
-                travel_col_index += 1;
-                travel_col_index % 2 == 1
+            } else if let Some(j) = travel_cols.iter().position(|&t| t == c) {
+                j % 2 == 0
             } else {
                 continue;
             };
@@ -278,15 +294,16 @@ impl Layout {
         }
         // Stations: word stations on the right, letter stations on the left.
         let mut stations = Vec::new();
-        let span = (rows - 1) as f64 * s;
-        let nearest_row = |y: f64| (((y - d.y0) / s).round().clamp(0.0, (rows - 1) as f64)) as usize;
         for (kind_s, n, c, edge_c, dir) in [
             (StationKind::Word, d.size.word_stations, cols - 1, cols - 2, 1.0),
             (StationKind::Letter, d.size.letter_stations, 0, 1, -1.0),
         ] {
             for i in 0..n {
                 let id = StationId(stations.len() as u32);
-                let y = d.y0 + span * (i as f64 + 0.5) / n as f64;
+                // Stations sit on rows, evenly spaced, at least 3 rows apart.
+                let per = (rows - 1) as f64 / n as f64;
+                let row = ((i as f64 + 0.5) * per).round().clamp(1.0, (rows - 2) as f64) as usize;
+                let y = y_of(row);
                 let x = x_of(c);
                 let mut node = |p: DVec2, role: QueueRole| {
                     pos.push(p);
@@ -297,8 +314,8 @@ impl Layout {
                 let approach = node(DVec2::new(x, y - dir * s), QueueRole::Approach);
                 let service = node(DVec2::new(x, y), QueueRole::Service);
                 let exit = node(DVec2::new(x, y + dir * s), QueueRole::Exit);
-                let entry = at(edge_c, nearest_row(y - dir * s));
-                let leave = at(edge_c, nearest_row(y + dir * s));
+                let entry = at(edge_c, (row as f64 - dir) as usize);
+                let leave = at(edge_c, (row as f64 + dir) as usize);
                 edges.extend([(entry, approach), (approach, service), (service, exit), (exit, leave)]);
                 stations.push(StationSite { kind: kind_s, pos: DVec2::new(x, y), approach, service, exit });
             }
