@@ -1,1 +1,64 @@
-fn main(){}
+//! The cost of one `Simulation::step()` at 20, 200, 2,000 and 10,000 robots.
+//!
+//! Each world is scaled with its robot count (`world.scale = robots / 20`) so
+//! the robot density stays that of the default world, and is warmed up for
+//! `WARMUP_S` simulated seconds first so that robots are busy (driving,
+//! queueing, avoiding) rather than all idle at the start. The measured loop
+//! then keeps stepping the same simulation; `Throughput::Elements(N)` makes
+//! criterion print robot-steps per second.
+//!
+//! Run: `cargo bench --bench step -- --warm-up-time 1 --measurement-time 5`
+
+use broth::scenario::builtin;
+use broth::sim::Simulation;
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::Duration;
+
+/// Simulated seconds run before measuring.
+const WARMUP_S: f64 = 5.0;
+
+/// Robot counts measured. 10,000 robots is kept: one step there costs a few
+/// milliseconds (well under the 50 ms limit we set for including it).
+const ROBOTS: [u32; 4] = [20, 200, 2_000, 10_000];
+
+/// A warmed-up simulation of `robots` robots in a layout scaled to match.
+fn warmed(robots: u32) -> Simulation {
+    let scale = robots as f64 / 20.0;
+    let s = builtin(&[
+        format!("world.robots={robots}"),
+        format!("world.scale={scale}"),
+        // Long enough that the measured steps never pass the end of the run.
+        "duration=1000000".into(),
+    ])
+    .expect("scaled built-in scenario");
+    let mut sim = Simulation::new(&s).expect("simulation");
+    sim.check_invariants = false;
+    let warm = (WARMUP_S / s.dt).round() as u64;
+    for _ in 0..warm {
+        sim.step();
+    }
+    sim
+}
+
+fn step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("step");
+    for &n in &ROBOTS {
+        let mut sim = warmed(n);
+        g.throughput(Throughput::Elements(n as u64));
+        if n >= 2_000 {
+            g.sample_size(20);
+            g.measurement_time(Duration::from_secs(5));
+        }
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                sim.step();
+                black_box(sim.steps)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, step);
+criterion_main!(benches);

@@ -77,6 +77,9 @@ invalid_files! {
     too_many_buckets => "too_many_buckets.toml",
     too_many_robots => "too_many_robots.toml",
     no_stations => "no_stations.toml",
+    group_unknown_key => "group_unknown_key.toml",
+    groups_too_many_robots => "groups_too_many_robots.toml",
+    bad_group_selector => "bad_group_selector.toml",
 }
 
 #[test]

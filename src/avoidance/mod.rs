@@ -10,6 +10,7 @@
 pub mod aggression;
 pub mod best_evade;
 pub mod conflict;
+pub mod dynamic_window;
 pub mod noise;
 pub mod original;
 pub mod repel;
@@ -31,13 +32,16 @@ pub enum Method {
     BestEvade { duration: f64 },
     /// The original simulator's default (see `original.rs`).
     Original,
+    /// Best admissible velocity for progress and clearance, for `duration` s.
+    DynamicWindow { duration: f64 },
 }
 
 /// Longest duration a method string may give, s.
 pub const MAX_DURATION: f64 = 3600.0;
 
 /// The allowed method strings, for error messages.
-pub const ALLOWED: &str = "repel[:D], noise[:D], aggression[:WAIT], best_evade[:D], original (D, WAIT in seconds, 0 < D <= 3600)";
+pub const ALLOWED: &str =
+    "repel[:D], noise[:D], aggression[:WAIT], best_evade[:D], original, dynamic_window[:D] (D, WAIT in seconds, 0 < D <= 3600)";
 
 impl Method {
     /// Parses a method string such as `"original"` or `"best_evade:0.02"`.
@@ -61,6 +65,7 @@ impl Method {
             "noise" => Ok(Method::Noise { duration: dur(0.02)? }),
             "aggression" => Ok(Method::Aggression { wait: dur(5.0)? }),
             "best_evade" => Ok(Method::BestEvade { duration: dur(0.02)? }),
+            "dynamic_window" => Ok(Method::DynamicWindow { duration: dur(0.5)? }),
             "original" if arg.is_none() => Ok(Method::Original),
             "original" => Err(format!("`{s}`: `original` takes no parameter; allowed: {ALLOWED}")),
             _ => Err(format!("unknown avoidance method `{s}`; allowed: {ALLOWED}")),
@@ -75,6 +80,7 @@ impl Method {
             Method::Aggression { wait } => aggression::start(action, wait, s, rng),
             Method::BestEvade { duration } => best_evade::start(action, duration, s),
             Method::Original => original::start(action, s),
+            Method::DynamicWindow { duration } => dynamic_window::start(action, duration, s),
         }
     }
 
@@ -84,6 +90,7 @@ impl Method {
             Method::Repel { .. } | Method::Noise { .. } | Method::BestEvade { .. } => timed_cruise(a, s),
             Method::Aggression { .. } => aggression::step(a, s),
             Method::Original => original::step(a, s, rng),
+            Method::DynamicWindow { .. } => dynamic_window::step(a, s, s.speed, s.dt),
         }
     }
 }
@@ -97,6 +104,7 @@ impl fmt::Display for Method {
             Method::Aggression { wait } => write!(f, "aggression:{wait}"),
             Method::BestEvade { duration } => write!(f, "best_evade:{duration}"),
             Method::Original => write!(f, "original"),
+            Method::DynamicWindow { duration } => write!(f, "dynamic_window:{duration}"),
         }
     }
 }
@@ -114,6 +122,10 @@ pub struct Sense<'a> {
     pub pos: DVec2,
     /// Unit heading.
     pub heading: DVec2,
+    /// Speed along the heading, u/s.
+    pub speed: f64,
+    /// Time step, s.
+    pub dt: f64,
     pub loaded: bool,
     /// Where the conflicting robot or bucket was at the conflict.
     pub conflict: DVec2,
@@ -145,6 +157,8 @@ pub struct Sense<'a> {
 pub enum Command {
     /// Face the unit direction and accelerate toward full speed.
     Move(DVec2),
+    /// Drive at this velocity (within the caps), u/s.
+    Steer(DVec2),
     /// Brake and stay put.
     Stop,
     /// Avoidance is over; back to the program.

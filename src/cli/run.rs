@@ -117,11 +117,11 @@ fn print_summary(sim: &Simulation, wall: f64) {
     let s = &sim.scenario;
     let m = &sim.metrics;
     let metrics = m.run_metrics(wall);
-    let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| *v);
+    let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
         Some(crate::metrics::Metric::Real(x)) => x,
         Some(crate::metrics::Metric::Int(i)) => i as f64,
-        None => f64::NAN,
+        _ => f64::NAN,
     };
     println!(
         "broth {} · scenario \"{}\" · seed {} · {} robots · actions [{}] · selector {}",

@@ -5,18 +5,25 @@
 //! *coordination overhead* CO = Σ_i (time robot i spent in avoidance in the
 //! window) / window length (Def. 1, Eq. 3); *Σ EI* is the sum over robots of
 //! each robot's mean EI over its cycles closed in the window (the paper's
-//! EI_tot). A cycle belongs to the window in which it closes; cycles still
+//! EI_tot). *Diversity* is the mean, over pairs of robots that spent time
+//! in avoidance, of the total-variation distance between their
+//! distributions of avoidance time over actions: 0 when every robot mixes
+//! its actions in the same proportions (a homogeneous swarm, or every robot
+//! on the same random mix), 1 when every pair uses disjoint actions; a
+//! population mix of two fixed halves gives about 0.5. A cycle belongs to the window in which it closes; cycles still
 //! open at the end of the run are not counted.
 
+use crate::learning::Learner;
 use crate::scenario::Scenario;
 use crate::sim::{Cycle, Event};
 use crate::world::{Mode, TaskKind, World};
 
-/// A metric value: integer count or real number.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A metric value: integer count, real number or label.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Metric {
     Int(i64),
     Real(f64),
+    Text(String),
 }
 
 /// Per-action statistics of one robot.
@@ -28,6 +35,8 @@ pub struct ActionStats {
     /// Σ P, s.
     pub sum_p: f64,
     pub sum_ei: f64,
+    pub sum_aei: f64,
+    pub sum_reward: f64,
 }
 
 /// Everything measured about one robot.
@@ -158,7 +167,39 @@ impl Collector {
         a.cycles += 1;
         a.sum_a += c.a;
         a.sum_p += c.p;
-        a.sum_ei += c.ei();
+        a.sum_ei += c.ei;
+        a.sum_aei += c.aei;
+        a.sum_reward += c.reward;
+    }
+
+    /// The swarm's fraction of action 0 by cycles or by avoidance time.
+    fn swarm_action0(&self, by_time: bool) -> f64 {
+        let pick = |a: &ActionStats| if by_time { a.sum_a } else { a.cycles as f64 };
+        let total: f64 = self.robots.iter().map(|r| r.sum(pick)).sum();
+        let zero: f64 = self.robots.iter().map(|r| pick(&r.actions[0])).sum();
+        if total > 0.0 { zero / total } else { f64::NAN }
+    }
+
+    /// Mean pairwise total-variation distance of robots' action-time mixes.
+    fn diversity(&self) -> f64 {
+        let mixes: Vec<Vec<f64>> = self
+            .robots
+            .iter()
+            .filter_map(|r| {
+                let total = r.sum(|a| a.sum_a);
+                (total > 0.0).then(|| r.actions.iter().map(|a| a.sum_a / total).collect())
+            })
+            .collect();
+        if mixes.len() < 2 {
+            return f64::NAN;
+        }
+        let mut sum = 0.0;
+        for i in 0..mixes.len() {
+            for j in i + 1..mixes.len() {
+                sum += 0.5 * mixes[i].iter().zip(&mixes[j]).map(|(a, b)| (a - b).abs()).sum::<f64>();
+            }
+        }
+        sum / (mixes.len() * (mixes.len() - 1) / 2) as f64
     }
 
     /// The run-level metrics, in column order.
@@ -185,6 +226,10 @@ impl Collector {
             ("preempted_share".into(), Metric::Real(if cycles > 0 { preempted as f64 / cycles as f64 } else { f64::NAN })),
             ("coordination_overhead".into(), Metric::Real(avoid / window)),
             ("sum_ei".into(), Metric::Real(sum_ei)),
+            ("mean_reward".into(), Metric::Real(per_cycle(self.robots.iter().map(|r| r.sum(|a| a.sum_reward)).sum()))),
+            ("action0_fraction_cycles".into(), Metric::Real(self.swarm_action0(false))),
+            ("action0_fraction_time".into(), Metric::Real(self.swarm_action0(true))),
+            ("diversity".into(), Metric::Real(self.diversity())),
             ("mean_a".into(), Metric::Real(per_cycle(sum_a))),
             ("mean_p".into(), Metric::Real(per_cycle(sum_p))),
             ("distance".into(), Metric::Real(distance)),
@@ -200,14 +245,17 @@ impl Collector {
         m
     }
 
-    /// One row of metrics per robot, in column order.
-    pub fn robot_metrics(&self) -> Vec<Vec<(String, Metric)>> {
+    /// One row of metrics per robot, in column order; `groups[i]` is robot
+    /// i's selector group.
+    pub fn robot_metrics(&self, learners: &[Learner], groups: &[u32]) -> Vec<Vec<(String, Metric)>> {
         self.robots
             .iter()
             .enumerate()
             .map(|(i, r)| {
                 let mut m = vec![
                     ("robot".to_string(), Metric::Int(i as i64)),
+                    ("group".into(), Metric::Int(groups[i] as i64)),
+                    ("selector".into(), Metric::Text(learners[i].selector.to_string())),
                     ("distance".into(), Metric::Real(r.distance)),
                     ("letters_placed".into(), Metric::Int(r.letters_placed as i64)),
                     ("collisions".into(), Metric::Int(r.collisions as i64)),
@@ -220,6 +268,8 @@ impl Collector {
                     ("mean_a".into(), Metric::Real(r.mean(|a| a.sum_a))),
                     ("mean_p".into(), Metric::Real(r.mean(|a| a.sum_p))),
                     ("mean_ei".into(), Metric::Real(r.mean(|a| a.sum_ei))),
+                    ("mean_aei".into(), Metric::Real(r.mean(|a| a.sum_aei))),
+                    ("mean_reward".into(), Metric::Real(r.mean(|a| a.sum_reward))),
                     ("action0_fraction_cycles".into(), Metric::Real(r.action0_fraction(false))),
                     ("action0_fraction_time".into(), Metric::Real(r.action0_fraction(true))),
                 ];
@@ -227,8 +277,14 @@ impl Collector {
                     m.push((format!("tasks_{}", kind.name()), Metric::Int(r.tasks[k] as i64)));
                 }
                 for (k, a) in r.actions.iter().enumerate() {
+                    let mean = |x: f64| if a.cycles > 0 { x / a.cycles as f64 } else { f64::NAN };
                     m.push((format!("action{k}_cycles"), Metric::Int(a.cycles as i64)));
                     m.push((format!("action{k}_avoidance_time"), Metric::Real(a.sum_a)));
+                    m.push((format!("action{k}_mean_a"), Metric::Real(mean(a.sum_a))));
+                    m.push((format!("action{k}_mean_p"), Metric::Real(mean(a.sum_p))));
+                    m.push((format!("action{k}_mean_ei"), Metric::Real(mean(a.sum_ei))));
+                    m.push((format!("action{k}_mean_aei"), Metric::Real(mean(a.sum_aei))));
+                    m.push((format!("action{k}_q"), Metric::Real(learners[i].q[k])));
                 }
                 m
             })

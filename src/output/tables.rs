@@ -23,6 +23,7 @@ fn metric(m: Metric) -> Value {
     match m {
         Metric::Int(i) => Value::I64(i),
         Metric::Real(x) => Value::F64(x),
+        Metric::Text(t) => Value::Str(t),
     }
 }
 
@@ -62,7 +63,7 @@ pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, Outp
     let ids = id_columns(&sim.scenario);
     let robot_rows: Vec<Vec<(String, Value)>> = sim
         .metrics
-        .robot_metrics()
+        .robot_metrics(&sim.learners, &sim.groups)
         .into_iter()
         .map(|m| ids.iter().cloned().chain(m.into_iter().map(|(k, v)| (k, metric(v)))).collect())
         .collect();
@@ -82,7 +83,9 @@ pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Table {
     t.push_col("a", ColumnData::F64(log.iter().map(|c| c.a).collect()));
     t.push_col("p", ColumnData::F64(log.iter().map(|c| c.p).collect()));
     t.push_col("n_a", ColumnData::I64(log.iter().map(|c| c.n_a as i64).collect()));
-    t.push_col("ei", ColumnData::F64(log.iter().map(Cycle::ei).collect()));
+    t.push_col("ei", ColumnData::F64(log.iter().map(|c| c.ei).collect()));
+    t.push_col("aei", ColumnData::F64(log.iter().map(|c| c.aei).collect()));
+    t.push_col("reward", ColumnData::F64(log.iter().map(|c| c.reward).collect()));
     t.push_col("preempted", ColumnData::Bool(log.iter().map(|c| c.preempted).collect()));
     t
 }

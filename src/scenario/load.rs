@@ -148,14 +148,21 @@ impl<'a> Source<'a> {
         Location::at(self.label, line, col)
     }
 
-    /// The location of a table key: the `[` of its header when the key is written in one.
+    /// The location of a table key: the `[` of its header when the key is
+    /// written in one (`[world]`, `[[avoidance.groups]]`).
     fn table_loc(&self, key_offset: usize) -> Location {
         let loc = self.loc(key_offset);
         if let Some((line, _)) = loc.line_col {
             let start = self.line_starts[line - 1];
             if let Some(before) = self.text.get(start..key_offset) {
                 let trimmed = before.trim();
-                if trimmed == "[" || trimmed == "[[" {
+                // Only a header puts a `[` before a key on its line with no `=`, `{` or `,`
+                // (`[[avoidance.` before `groups`); an inline value always has one of them.
+                let in_header = trimmed.starts_with('[')
+                    && !trimmed.contains(['=', '{', ',', '#'])
+                    && (trimmed.trim_start_matches('[').trim().is_empty()
+                        || trimmed.ends_with('.'));
+                if in_header {
                     let bracket = start + before.len() - before.trim_start().len();
                     return self.loc(bracket);
                 }
@@ -182,6 +189,8 @@ struct Leaf {
     at: Location,
     /// Where each array element was written, when known.
     items: Vec<Location>,
+    /// Where each key of each table element of an array was written, when known.
+    fields: Vec<BTreeMap<String, Location>>,
 }
 
 impl Leaf {
@@ -190,12 +199,21 @@ impl Leaf {
             value,
             at,
             items: Vec::new(),
+            fields: Vec::new(),
         }
     }
 
     /// The location of array element `i`, or of the key when unknown.
     fn item(&self, i: usize) -> &Location {
         self.items.get(i).unwrap_or(&self.at)
+    }
+
+    /// The location of key `name` of table element `i`, or of the element when unknown.
+    fn field(&self, i: usize, name: &str) -> &Location {
+        self.fields
+            .get(i)
+            .and_then(|f| f.get(name))
+            .unwrap_or_else(|| self.item(i))
     }
 }
 
@@ -274,11 +292,22 @@ impl Doc {
         };
         match to_value(v.get_ref()) {
             Ok(value) => {
-                let items = match v.get_ref() {
-                    DeValue::Array(a) => a.iter().map(|e| src.loc(e.span().start)).collect(),
-                    _ => Vec::new(),
+                let (items, fields) = match v.get_ref() {
+                    DeValue::Array(a) => (
+                        a.iter().map(|e| src.loc(e.span().start)).collect(),
+                        a.iter().map(|e| field_locs(e.get_ref(), src)).collect(),
+                    ),
+                    _ => (Vec::new(), Vec::new()),
                 };
-                self.leaves.insert(spec.key, Leaf { value, at, items });
+                self.leaves.insert(
+                    spec.key,
+                    Leaf {
+                        value,
+                        at,
+                        items,
+                        fields,
+                    },
+                );
             }
             Err(got) => self.errors.push(ScenarioError::OutOfRange {
                 at,
@@ -360,6 +389,22 @@ impl Doc {
                 continue;
             }
             match spec::find(key) {
+                // A list of tables has no bare-string reading, so say why the TOML does not parse.
+                Some(spec) if spec.kind == Kind::Groups && raw.parse::<Value>().is_err() => {
+                    let reason = raw
+                        .parse::<Value>()
+                        .err()
+                        .map_or_else(String::new, |e| e.message().trim().to_string());
+                    self.errors.push(ScenarioError::Invalid {
+                        at: at.clone(),
+                        key: spec.key.to_string(),
+                        message: format!(
+                            "expected {} written as inline TOML, e.g. \
+                             {key}=[{{robots=6, selector=\"fixed:0\"}}]; `{raw}` is not TOML: {reason}",
+                            spec.allowed()
+                        ),
+                    });
+                }
                 Some(spec) => {
                     let value = parse_override(Some(spec), raw);
                     self.leaves.insert(spec.key, Leaf::new(value, at.clone()));
@@ -367,6 +412,17 @@ impl Doc {
                 None => self.errors.push(unknown_key_error(key, at.clone())),
             }
         }
+    }
+}
+
+/// Where each key of a table value was written (empty for other values).
+fn field_locs(v: &DeValue<'_>, src: &Source<'_>) -> BTreeMap<String, Location> {
+    match v {
+        DeValue::Table(t) => t
+            .iter()
+            .map(|(k, _)| (k.get_ref().to_string(), src.table_loc(k.span().start)))
+            .collect(),
+        _ => BTreeMap::new(),
     }
 }
 
@@ -658,7 +714,107 @@ fn check_leaf(spec: &ParamSpec, leaf: &Leaf) -> Result<Value, Vec<ScenarioError>
             }
             _ => Err(wrong_type(spec.allowed())),
         },
+        Kind::Groups => {
+            let Value::Array(items) = &leaf.value else {
+                let hint = if leaf.value.is_table() {
+                    " (write each group as its own [[avoidance.groups]] table, with two brackets)"
+                } else {
+                    ""
+                };
+                return Err(wrong_type(format!("{}{hint}", spec.allowed())));
+            };
+            let errors: Vec<ScenarioError> = items
+                .iter()
+                .enumerate()
+                .flat_map(|(i, item)| check_group(&key, leaf, i, item))
+                .collect();
+            if errors.is_empty() {
+                Ok(leaf.value.clone())
+            } else {
+                Err(errors)
+            }
+        }
     }
+}
+
+/// The key naming group `i` (0-based) in errors: groups are numbered from 1, e.g. `avoidance.groups[1]`.
+fn group_key(key: &str, i: usize) -> String {
+    format!("{key}[{}]", i + 1)
+}
+
+/// Checks one group table (element `i` of the `avoidance.groups` leaf) on its
+/// own; its selector is checked against the action set in `build`.
+fn check_group(key: &str, leaf: &Leaf, i: usize, item: &Value) -> Vec<ScenarioError> {
+    let group = group_key(key, i);
+    let Value::Table(t) = item else {
+        return vec![ScenarioError::WrongType {
+            at: leaf.item(i).clone(),
+            key: group,
+            expected: format!("a table with the keys {}", spec::GROUP_KEYS.join(" and ")),
+            got: describe_type(item),
+        }];
+    };
+    let mut errors = Vec::new();
+    // Required keys an unknown key looks like a typo of; they are not reported missing too.
+    let mut suggested = Vec::new();
+    for (name, v) in t {
+        let at = leaf.field(i, name).clone();
+        let field = format!("{group}.{name}");
+        let robots = format!("an integer in 1..={}", spec::MAX_GROUP_ROBOTS);
+        match (name.as_str(), v) {
+            ("robots", Value::Integer(n)) if (1..=spec::MAX_GROUP_ROBOTS).contains(n) => {}
+            ("robots", Value::Integer(_)) => errors.push(ScenarioError::OutOfRange {
+                at,
+                key: field,
+                expected: robots,
+                got: describe_value(v),
+            }),
+            ("robots", _) => errors.push(ScenarioError::WrongType {
+                at,
+                key: field,
+                expected: robots,
+                got: describe_type(v),
+            }),
+            ("selector", Value::String(_)) => {}
+            ("selector", _) => errors.push(ScenarioError::WrongType {
+                at,
+                key: field,
+                expected: "a selector string".into(),
+                got: describe_type(v),
+            }),
+            _ => {
+                let hint = match suggest(name, spec::GROUP_KEYS) {
+                    Some(s) => {
+                        suggested.push(s);
+                        format!(" (did you mean `{s}`?)")
+                    }
+                    None => String::new(),
+                };
+                errors.push(ScenarioError::UnknownKey {
+                    at,
+                    key: field,
+                    message: format!(
+                        "unknown key{hint}; allowed keys in [[{key}]]: {}",
+                        spec::GROUP_KEYS.join(", ")
+                    ),
+                    allowed: spec::GROUP_KEYS.iter().map(|s| s.to_string()).collect(),
+                });
+            }
+        }
+    }
+    for name in spec::GROUP_KEYS {
+        if !t.contains_key(*name) && !suggested.contains(name) {
+            errors.push(ScenarioError::Invalid {
+                at: leaf.item(i).clone(),
+                key: group.clone(),
+                message: format!(
+                    "missing key `{name}`; every group needs {}",
+                    spec::GROUP_KEYS.join(" and ")
+                ),
+            });
+        }
+    }
+    errors
 }
 
 /// Checks every leaf and the cross-key rules and builds the scenario.
@@ -763,6 +919,44 @@ fn build(
             });
         }
     }
+    // Group selectors, like the main one, are checked against the action set.
+    if !bad.contains("avoidance.groups") && !bad.contains("avoidance.actions") {
+        let n_actions = s.avoidance.actions.len();
+        for (i, g) in s.avoidance.groups.iter().enumerate() {
+            if let Some(message) = crate::learning::parse_selector(&g.selector, n_actions).err() {
+                let at = leaves
+                    .get("avoidance.groups")
+                    .map_or_else(|| fallback.clone(), |l| l.field(i, "selector").clone());
+                errors.push(ScenarioError::Invalid {
+                    at,
+                    key: format!("{}.selector", group_key("avoidance.groups", i)),
+                    message,
+                });
+            }
+        }
+    }
+    let grouped: u64 = s.avoidance.groups.iter().map(|g| u64::from(g.robots)).sum();
+    if !bad.contains("avoidance.groups")
+        && !bad.contains("world.robots")
+        && grouped > u64::from(s.world.robots)
+    {
+        let sizes: Vec<String> = s
+            .avoidance
+            .groups
+            .iter()
+            .map(|g| g.robots.to_string())
+            .collect();
+        errors.push(ScenarioError::Invalid {
+            at: at("avoidance.groups"),
+            key: "avoidance.groups".into(),
+            message: format!(
+                "the groups hold {grouped} robots ({}), more than world.robots = {}; \
+                 the group sizes must sum to at most the number of robots",
+                sizes.join(" + "),
+                s.world.robots
+            ),
+        });
+    }
     if !bad.iter().any(|k| k.starts_with("world."))
         && let Some(message) = crate::world::layout::check_fits(&s.world).err()
     {
@@ -805,6 +999,9 @@ fn check_axis(
                 .collect();
             let hint = if axis.key == "seed" || axis.key == "seeds" {
                 " (cross seeds with the top-level `seeds` key)"
+            } else if axis.key == "avoidance.groups" {
+                " (avoidance.groups is a list of tables and cannot be swept; \
+                 write one scenario file per grouping)"
             } else {
                 ""
             };

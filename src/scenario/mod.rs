@@ -49,23 +49,40 @@ pub(crate) fn flat_all(s: &Scenario) -> Vec<(String, toml::Value)> {
     out
 }
 
-/// Every leaf key in dotted form with its value (lists kept as lists), sorted
-/// by key, without `seeds` and `sweep`: the per-run parameter columns.
+/// Every leaf key in dotted form with its value, sorted by key, without
+/// `seeds` and `sweep`: the per-run parameter columns. Lists of scalars are
+/// kept as lists; `avoidance.groups` (a list of tables) becomes one string,
+/// its inline TOML text, e.g. `[{ robots = 6, selector = "fixed:0" }]`, or
+/// `[]` when there are no groups.
 pub fn flat_params(s: &Scenario) -> Vec<(String, toml::Value)> {
     flat_all(s)
         .into_iter()
         .filter(|(k, _)| k != "seeds")
+        .map(|(k, v)| match v {
+            toml::Value::Array(_) if k == "avoidance.groups" => {
+                let text = v.to_string();
+                (k, toml::Value::String(text))
+            }
+            v => (k, v),
+        })
         .collect()
 }
 
 /// The canonical text of a scenario: its TOML serialisation (keys sorted)
 /// without `seeds` and `sweep`, and without `seed` unless `with_seed`.
+/// An empty `avoidance.groups` is left out too, so scenarios without groups
+/// keep the hashes they had before groups existed.
 fn canonical_text(s: &Scenario, with_seed: bool) -> String {
     let mut table = to_table(s);
     table.remove("seeds");
     table.remove("sweep");
     if !with_seed {
         table.remove("seed");
+    }
+    if s.avoidance.groups.is_empty()
+        && let Some(toml::Value::Table(avoidance)) = table.get_mut("avoidance")
+    {
+        avoidance.remove("groups");
     }
     toml::to_string(&table).unwrap_or_else(|e| format!("unserialisable scenario: {e}"))
 }

@@ -131,6 +131,20 @@ pub struct AvoidanceParams {
     pub actions: Vec<String>,
     /// The selector string (default "fixed:0").
     pub selector: String,
+    /// Per-group selectors (default none): the first group's `robots` robots
+    /// (lowest ids) use its selector, the next group the following ones, and
+    /// so on; robots in no group use `selector`.
+    pub groups: Vec<GroupParams>,
+}
+
+/// One `[[avoidance.groups]]` entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupParams {
+    /// Robots in the group.
+    pub robots: u32,
+    /// The group's selector string.
+    pub selector: String,
 }
 
 /// Learners and rewards (DESIGN.md §7).
@@ -217,6 +231,7 @@ impl Default for AvoidanceParams {
             stuck_decisions: 3,
             actions: vec!["original".to_string()],
             selector: "fixed:0".to_string(),
+            groups: Vec::new(),
         }
     }
 }

@@ -31,12 +31,19 @@ pub enum Kind {
     Selector,
     /// A seed count in `1..=MAX_SEED_COUNT` or a non-empty list of seeds.
     Seeds,
+    /// A list of robot groups: tables with exactly the keys in `GROUP_KEYS`,
+    /// `robots` in `1..=MAX_GROUP_ROBOTS` and `selector` a selector string.
+    Groups,
 }
 
 /// The largest seed: TOML integers are signed 64-bit.
 pub const MAX_SEED: i64 = i64::MAX;
 /// The largest seed count `seeds = N` accepts.
 pub const MAX_SEED_COUNT: i64 = 1_000_000;
+/// The keys of one `[[avoidance.groups]]` table, all required.
+pub const GROUP_KEYS: &[&str] = &["robots", "selector"];
+/// The largest `robots` of one group (the largest `world.robots`).
+pub const MAX_GROUP_ROBOTS: i64 = 100_000;
 
 /// The specification of one leaf key.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,7 +77,7 @@ impl ParamSpec {
 
     /// Whether the key takes a single value, so that a sweep may cross it.
     pub fn is_scalar(&self) -> bool {
-        !matches!(self.kind, Kind::Methods | Kind::Seeds)
+        !matches!(self.kind, Kind::Methods | Kind::Seeds | Kind::Groups)
     }
 
     /// What the key accepts, phrased to follow "expected", e.g. "an integer in 1..=100000".
@@ -91,6 +98,9 @@ impl Kind {
             Kind::Selector => "a selector string".to_string(),
             Kind::Seeds => format!(
                 "a seed count in 1..={MAX_SEED_COUNT} or a non-empty list of seeds in 0..={MAX_SEED}"
+            ),
+            Kind::Groups => format!(
+                "an array of tables, each with exactly the keys robots (an integer in 1..={MAX_GROUP_ROBOTS}) and selector (a selector string)"
             ),
         }
     }
@@ -397,6 +407,15 @@ pub const PARAMS: &[ParamSpec] = &[
         Kind::Selector,
     ),
     p(
+        "avoidance.groups",
+        "",
+        "Robot groups with their own selector: the first group's robots (lowest ids) use its \
+         selector, the next group the following robots, and robots in no group use selector; \
+         the group sizes sum to at most world.robots. Result tables hold the list as one \
+         column of inline TOML text, \"[]\" when there are no groups.",
+        Kind::Groups,
+    ),
+    p(
         "learning.reward",
         "",
         "Reward signal of the learners.",
@@ -452,6 +471,18 @@ pub fn keys_in(table: &str) -> Vec<&'static str> {
     keys
 }
 
+/// The commented example `defaults_toml()` writes in place of `groups = []`.
+const GROUPS_EXAMPLE: &str = "\
+# Write each group as its own table after the other [avoidance] keys, e.g.
+# [[avoidance.groups]]
+# robots = 6
+# selector = \"fixed:0\"
+# [[avoidance.groups]]
+# robots = 4
+# selector = \"random\"
+# or on one line: groups = [{ robots = 6, selector = \"fixed:0\" }, { robots = 4, selector = \"random\" }]
+";
+
 /// The full default scenario as commented TOML: every key with its doc, unit,
 /// default and allowed values. It parses back to exactly `Scenario::default()`.
 pub fn defaults_toml() -> String {
@@ -485,7 +516,12 @@ pub fn defaults_toml() -> String {
                 spec.doc,
                 spec.allowed()
             );
-            let _ = writeln!(out, "{} = {value}", spec.leaf());
+            if spec.kind == Kind::Groups {
+                // The default is no groups; an example is more use than `groups = []`.
+                out.push_str(GROUPS_EXAMPLE);
+            } else {
+                let _ = writeln!(out, "{} = {value}", spec.leaf());
+            }
         }
     }
     out.push_str(

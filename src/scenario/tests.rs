@@ -429,3 +429,251 @@ fn io_error_names_the_file() {
             .starts_with("/nonexistent/broth/scenario.toml: cannot read the file")
     );
 }
+
+const TWO_GROUPS: &str = "\
+[avoidance]
+actions = [\"best_evade:0.02\", \"best_evade:2.0\"]
+selector = \"ei_adaptation\"
+[[avoidance.groups]]
+robots = 6
+selector = \"fixed:0\"
+[[avoidance.groups]]
+robots = 4
+selector = \"random\"
+";
+
+fn group(robots: u32, selector: &str) -> GroupParams {
+    GroupParams {
+        robots,
+        selector: selector.to_string(),
+    }
+}
+
+#[test]
+fn groups_load_in_order() {
+    let s = load_str(TWO_GROUPS, "x.toml", &[]).expect("two groups load");
+    assert_eq!(
+        s.avoidance.groups,
+        vec![group(6, "fixed:0"), group(4, "random")]
+    );
+    assert_eq!(s.avoidance.selector, "ei_adaptation");
+    let inline = "[avoidance]\nactions = [\"original\", \"best_evade:2.0\"]\n\
+                  groups = [{ robots = 6, selector = \"fixed:0\" }, { selector = \"random\", robots = 4 }]\n";
+    let t = load_str(inline, "x.toml", &[]).expect("inline groups load");
+    assert_eq!(t.avoidance.groups, s.avoidance.groups);
+    // All robots in groups is fine; the default has none.
+    let all = load_str(TWO_GROUPS, "x.toml", &set(&["world.robots=10"])).expect("10 of 10");
+    assert_eq!(all.avoidance.groups.len(), 2);
+    assert!(builtin(&[]).expect("builtin").avoidance.groups.is_empty());
+}
+
+#[test]
+fn groups_override_replaces_file_groups() {
+    let s = load_str(
+        TWO_GROUPS,
+        "x.toml",
+        &set(&[r#"avoidance.groups=[{robots=3, selector="fixed:1"}]"#]),
+    )
+    .expect("override applies");
+    assert_eq!(s.avoidance.groups, vec![group(3, "fixed:1")]);
+    let s = load_str(TWO_GROUPS, "x.toml", &set(&["avoidance.groups = []"])).expect("cleared");
+    assert!(s.avoidance.groups.is_empty());
+    let s = builtin(&set(&[
+        r#"avoidance.groups=[{robots=6, selector="fixed:0"}]"#,
+    ]))
+    .expect("override on the built-in world");
+    assert_eq!(s.avoidance.groups, vec![group(6, "fixed:0")]);
+    let errs = errors_of(
+        "",
+        &[
+            r#"avoidance.groups=[{robots=6, selector="fixed:0"}"#,
+            r#"avoidance.groups=[{robots=0, selectr="fixed:0"}]"#,
+        ],
+    );
+    let lines: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+    assert_eq!(lines.len(), 3, "{lines:#?}");
+    assert!(
+        lines[0].starts_with("--set: avoidance.groups: expected an array of tables")
+            && lines[0].contains("is not TOML"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(
+        lines[1],
+        "--set: avoidance.groups[1].robots: expected an integer in 1..=100000, got 0"
+    );
+    assert!(
+        lines[2].starts_with(
+            "--set: avoidance.groups[1].selectr: unknown key (did you mean `selector`?)"
+        ),
+        "{}",
+        lines[2]
+    );
+}
+
+#[test]
+fn group_errors_are_located() {
+    let text = "\
+[avoidance]
+actions = [\"original\", \"best_evade:2.0\"]
+groups = [{ robots = 2, selector = \"fixed:0\", colour = 1 },
+  { robots = 1.5, selector = 3 }, 7, { robots = 1 }]
+";
+    let errs = errors_of(text, &[]);
+    let got: Vec<(String, usize, usize)> = errs
+        .iter()
+        .map(|e| {
+            (
+                e.key().to_string(),
+                e.line().unwrap_or(0),
+                e.column().unwrap_or(0),
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            ("avoidance.groups[1].colour".to_string(), 3, 47),
+            ("avoidance.groups[2].robots".to_string(), 4, 5),
+            ("avoidance.groups[2].selector".to_string(), 4, 19),
+            ("avoidance.groups[3]".to_string(), 4, 35),
+            ("avoidance.groups[4]".to_string(), 4, 38),
+        ],
+        "{errs:#?}"
+    );
+    assert!(
+        matches!(errs[0], ScenarioError::UnknownKey { .. }),
+        "{}",
+        errs[0]
+    );
+    assert!(
+        errs[4].message().contains("missing key `selector`"),
+        "{}",
+        errs[4]
+    );
+    // A single-bracket [avoidance.groups] is a table, not a list of them.
+    let errs = errors_of(
+        "[avoidance.groups]\nrobots = 1\nselector = \"fixed:0\"\n",
+        &[],
+    );
+    assert_eq!(errs.len(), 1, "{errs:?}");
+    assert_eq!(errs[0].key(), "avoidance.groups");
+    assert_eq!((errs[0].line(), errs[0].column()), (Some(1), Some(1)));
+    assert!(errs[0].message().contains("two brackets"), "{}", errs[0]);
+}
+
+#[test]
+fn group_selectors_and_sizes_are_checked_against_the_world() {
+    let text = format!(
+        "[world]\nrobots = 9\n{TWO_GROUPS}[[avoidance.groups]]\nrobots = 1\nselector = \"population_mix:0.5\"\n"
+    );
+    let errs = errors_of(&text, &["avoidance.actions=[\"original\", \"x:1\"]"]);
+    // The bad action hides the selector checks but not the size check.
+    assert_eq!(errs.len(), 2, "{errs:#?}");
+    assert_eq!(
+        errs[0].to_string(),
+        "x.toml:6:1: avoidance.groups: the groups hold 11 robots (6 + 4 + 1), more than \
+         world.robots = 9; the group sizes must sum to at most the number of robots"
+    );
+    assert_eq!(errs[1].key(), "avoidance.actions");
+    let errs = errors_of(
+        &text.replace("robots = 9", "robots = 11"),
+        &["avoidance.actions=[\"original\", \"original\", \"original\"]"],
+    );
+    let got: Vec<(String, usize)> = errs
+        .iter()
+        .map(|e| (e.key().to_string(), e.line().unwrap_or(0)))
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            ("avoidance.selector".to_string(), 5),
+            ("avoidance.groups[3].selector".to_string(), 14),
+        ],
+        "{errs:#?}"
+    );
+    assert!(
+        errs[1].message().contains("needs exactly 2 actions"),
+        "{}",
+        errs[1]
+    );
+}
+
+#[test]
+fn groups_are_one_column_and_part_of_the_hash() {
+    let base = Scenario::default();
+    let s = load_str(TWO_GROUPS, "x.toml", &[]).expect("loads");
+    let column = |s: &Scenario| {
+        flat_params(s)
+            .into_iter()
+            .find(|(k, _)| k == "avoidance.groups")
+            .map(|(_, v)| v)
+    };
+    assert_eq!(column(&base), Some(toml::Value::String("[]".into())));
+    assert_eq!(
+        column(&s),
+        Some(toml::Value::String(
+            "[{ robots = 6, selector = \"fixed:0\" }, { robots = 4, selector = \"random\" }]"
+                .into()
+        ))
+    );
+    // The column text is itself a valid override.
+    let text = column(&s)
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap();
+    let again = load_str(TWO_GROUPS, "x.toml", &[format!("avoidance.groups={text}")])
+        .expect("column text as override");
+    assert_eq!(again, s);
+    let mut no_groups = s.clone();
+    no_groups.avoidance.groups.clear();
+    assert_ne!(scenario_hash(&s), scenario_hash(&no_groups));
+    let mut other = s.clone();
+    other.avoidance.groups[1].robots = 5;
+    assert_ne!(scenario_hash(&s), scenario_hash(&other));
+    assert_ne!(run_id(&s), run_id(&other));
+    // Without groups the canonical text is what it was before groups existed.
+    assert!(!canonical_text(&base, true).contains("groups"));
+    assert!(canonical_text(&s, false).contains("[[avoidance.groups]]"));
+}
+
+#[test]
+fn groups_cannot_be_swept_but_are_kept_by_sweeps() {
+    let text = format!(
+        "{TWO_GROUPS}[sweep]\n\"avoidance.groups\" = [[], [{{ robots = 1, selector = \"random\" }}]]\n"
+    );
+    let errs = errors_of(&text, &[]);
+    assert_eq!(errs.len(), 1, "{errs:#?}");
+    assert_eq!(errs[0].key(), "sweep.\"avoidance.groups\"");
+    assert!(errs[0].message().contains("cannot be swept"), "{}", errs[0]);
+    let s = load_str(TWO_GROUPS, "x.toml", &[]).expect("loads");
+    let t = with_value(&s, "world.robots", &toml::Value::Integer(12)).expect("applies");
+    assert_eq!(t.avoidance.groups, s.avoidance.groups);
+    let errs = with_value(&s, "world.robots", &toml::Value::Integer(9))
+        .expect_err("fewer robots than grouped")
+        .0;
+    assert_eq!(errs[0].key(), "avoidance.groups", "{errs:?}");
+    let text = format!("{TWO_GROUPS}[sweep]\n\"world.robots\" = [10, 8]\n");
+    let errs = errors_of(&text, &[]);
+    assert_eq!(errs.len(), 1, "{errs:#?}");
+    assert!(
+        errs[0]
+            .message()
+            .starts_with("with this value, avoidance.groups:"),
+        "{}",
+        errs[0]
+    );
+}
+
+#[test]
+fn learning_choice_errors_list_allowed_values() {
+    let errs = errors_of("[learning]\nreward = \"ie\"\na0 = \"mean\"\n", &[]);
+    let lines: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+    assert_eq!(
+        lines,
+        vec![
+            "x.toml:2:1: learning.reward: expected one of \"ei\", \"aei\", got \"ie\"",
+            "x.toml:3:1: learning.a0: expected one of \"zero\", \"same\", \"avg_time\", \
+             \"avg_actions\", \"min_actions\", \"max_actions\", got \"mean\"",
+        ]
+    );
+}

@@ -20,14 +20,12 @@ pub struct Cycle {
     pub preempted: bool,
     /// Time it was closed, s.
     pub end: f64,
-}
-
-impl Cycle {
-    /// EI = A / (A + P) (Eq. 5); 0 for an empty cycle.
-    pub fn ei(&self) -> f64 {
-        let d = self.a + self.p;
-        if d > 0.0 { self.a / d } else { 0.0 }
-    }
+    /// EI = A / (A + P) (Eq. 5).
+    pub ei: f64,
+    /// AEI-hat = (A + n_a · A0) / (A + P) with the scenario's A0 estimator.
+    pub aei: f64,
+    /// The learner's reward, −cost (EI or AEI-hat, windowed if configured).
+    pub reward: f64,
 }
 
 /// Something that happened during a step.

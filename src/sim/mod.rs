@@ -24,13 +24,14 @@ pub use events::{Cycle, Event};
 use crate::allocation::Allocator;
 use crate::avoidance::Method;
 use crate::avoidance::conflict::ConflictParams;
-use crate::learning::{Learner, Selector};
+use crate::learning::{A0Estimator, Learner, LearningDefaults, RewardKind, RewardSpec, Selector};
 use crate::metrics::Collector;
 use crate::motion::{Grid, Kinematics, MoveCheck, MoveOutcome, try_move};
 use crate::planning::Planner;
 use crate::scenario::Scenario;
 use crate::world::{NodeId, RobotId, World};
 use glam::DVec2;
+use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 /// A run in progress.
@@ -43,6 +44,9 @@ pub struct Simulation {
     pub methods: Vec<Method>,
     /// One learner per robot.
     pub learners: Vec<Learner>,
+    /// Each robot's selector group: index into `avoidance.groups`, or
+    /// `groups.len()` for robots on the default selector.
+    pub groups: Vec<u32>,
     /// Simulated time at the start of the next step, s.
     pub t: f64,
     /// Steps taken.
@@ -95,9 +99,8 @@ impl Simulation {
         if methods.is_empty() {
             return Err("avoidance.actions is empty; at least one method is needed".into());
         }
-        let selector = Selector::parse(&scenario.avoidance.selector, methods.len())?;
         let n = world.robots.len();
-        let learners = (0..n).map(|_| Learner::new(selector, methods.len())).collect();
+        let (learners, groups) = build_learners(scenario, n, methods.len())?;
         let planner = Planner::new(&world.layout, w.max_velocity, w.max_acceleration, scenario.planning.crowding_cost);
         let evade = scenario.avoidance.evade_distance * w.robot_radius;
         let conflict = ConflictParams {
@@ -125,6 +128,7 @@ impl Simulation {
             planner,
             methods,
             learners,
+            groups,
             t: 0.0,
             steps: 0,
             total_steps,
@@ -272,4 +276,41 @@ impl Simulation {
         self.node_load[last.idx()] += 1;
         r.last = last;
     }
+}
+
+/// One learner per robot: groups first (lowest ids), then the default
+/// selector; a population mix is resolved within its group by the
+/// `population_mix` stream (round(p · group size) robots on action 0).
+fn build_learners(s: &Scenario, n: usize, n_actions: usize) -> Result<(Vec<Learner>, Vec<u32>), String> {
+    let l = &s.learning;
+    let defaults = LearningDefaults { alpha: l.alpha, epsilon: l.epsilon, tau: l.tau, gamma: l.gamma };
+    let spec = RewardSpec { kind: RewardKind::parse(&l.reward)?, a0: A0Estimator::parse(&l.a0)?, window: l.window as usize };
+    let mut plan: Vec<(&str, usize)> = s.avoidance.groups.iter().map(|g| (g.selector.as_str(), g.robots as usize)).collect();
+    let in_groups: usize = plan.iter().map(|g| g.1).sum();
+    if in_groups > n {
+        return Err(format!("avoidance.groups hold {in_groups} robots but the world has only {n}"));
+    }
+    plan.push((s.avoidance.selector.as_str(), n - in_groups));
+    let mut learners = Vec::with_capacity(n);
+    let mut groups = Vec::with_capacity(n);
+    for (g, (text, size)) in plan.into_iter().enumerate() {
+        let selector = Selector::parse_with(text, n_actions, defaults)?;
+        let mut chosen = vec![false; size];
+        if let Selector::PopulationMix(p) = selector {
+            let mut ids: Vec<usize> = (0..size).collect();
+            ids.shuffle(&mut rng::stream(s.seed, "population_mix", g as u64));
+            for &k in &ids[..(p * size as f64).round() as usize] {
+                chosen[k] = true;
+            }
+        }
+        for &on_zero in &chosen {
+            let own = match selector {
+                Selector::PopulationMix(_) => Selector::Fixed(if on_zero { 0 } else { 1 }),
+                ref other => other.clone(),
+            };
+            learners.push(Learner::new(own, n_actions, spec));
+            groups.push(g as u32);
+        }
+    }
+    Ok((learners, groups))
 }

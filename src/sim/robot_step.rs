@@ -72,8 +72,21 @@ impl Simulation {
             None => (t - c.start, 0.0, true),
             Some(end) => (end - c.start, t - end, false),
         };
-        let cycle = Cycle { robot: r.id, start: c.start, action: c.action, a, p, n_a: c.n_a, preempted, end: t };
-        self.learners[i].observe(&cycle);
+        let robot = r.id;
+        let costs = self.learners[i].observe(c.action, a, p, c.n_a);
+        let cycle = Cycle {
+            robot,
+            start: c.start,
+            action: c.action,
+            a,
+            p,
+            n_a: c.n_a,
+            preempted,
+            end: t,
+            ei: costs.ei,
+            aei: costs.aei,
+            reward: -costs.cost,
+        };
         self.events.push(Event::CycleEnd(cycle));
     }
 
@@ -141,6 +154,13 @@ impl Simulation {
                 r.vel = dir * r.speed;
                 true
             }
+            Command::Steer(v) => {
+                let speed = v.length().min(kin.v_max);
+                r.heading = unit_or(v, r.heading);
+                r.speed = speed;
+                r.vel = r.heading * speed;
+                speed > 0.0
+            }
             Command::Stop | Command::Done => {
                 r.speed = (r.speed - kin.a_max * kin.dt).max(0.0);
                 r.vel = r.heading * r.speed;
@@ -191,6 +211,8 @@ impl Simulation {
             t,
             pos: self.snapshot[i],
             heading: r.heading,
+            speed: r.speed,
+            dt: self.kin.dt,
             loaded: r.carrying.is_some(),
             conflict: r.conflict_point,
             blocker: r.blocker.map(|b| self.snapshot[b.idx()]),

@@ -1,0 +1,171 @@
+//! Rewards (DESIGN.md §7, the paper's §4.1 and §4.3): EI, AEI-hat with the A0
+//! estimators, and optional averaging over the last W cycles. The learner
+//! maximises r = −cost.
+
+use std::collections::VecDeque;
+use std::fmt;
+
+/// Which cost a learner minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RewardKind {
+    /// EI = A / (A + P) (Eq. 5).
+    Ei,
+    /// AEI-hat = (A + n_a · A0) / (A + P) (§4.1).
+    Aei,
+}
+
+/// Estimators of A0, the avoidance time a robot's action costs each of its
+/// neighbours (§4.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum A0Estimator {
+    /// A0 = 0: AEI-hat equals EI.
+    Zero,
+    /// A0 = A of this cycle.
+    Same,
+    /// Mean A over all of this robot's cycles.
+    AvgTime,
+    /// Mean over actions of the per-action mean A.
+    AvgActions,
+    /// Least per-action mean A.
+    MinActions,
+    /// Greatest per-action mean A.
+    MaxActions,
+}
+
+impl A0Estimator {
+    pub const ALL: [A0Estimator; 6] = [
+        A0Estimator::Zero,
+        A0Estimator::Same,
+        A0Estimator::AvgTime,
+        A0Estimator::AvgActions,
+        A0Estimator::MinActions,
+        A0Estimator::MaxActions,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            A0Estimator::Zero => "zero",
+            A0Estimator::Same => "same",
+            A0Estimator::AvgTime => "avg_time",
+            A0Estimator::AvgActions => "avg_actions",
+            A0Estimator::MinActions => "min_actions",
+            A0Estimator::MaxActions => "max_actions",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<A0Estimator, String> {
+        A0Estimator::ALL.into_iter().find(|e| e.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = A0Estimator::ALL.iter().map(|e| e.name()).collect();
+            format!("unknown A0 estimator `{s}`; allowed: {}", names.join(", "))
+        })
+    }
+}
+
+impl fmt::Display for A0Estimator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl RewardKind {
+    pub fn parse(s: &str) -> Result<RewardKind, String> {
+        match s {
+            "ei" => Ok(RewardKind::Ei),
+            "aei" => Ok(RewardKind::Aei),
+            _ => Err(format!("unknown reward `{s}`; allowed: ei, aei")),
+        }
+    }
+}
+
+/// The reward a learner uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RewardSpec {
+    pub kind: RewardKind,
+    pub a0: A0Estimator,
+    /// Cycles averaged into the cost; 0 = this cycle only.
+    pub window: usize,
+}
+
+/// EI = A / (A + P); 0 when A + P = 0.
+pub fn ei(a: f64, p: f64) -> f64 {
+    if a + p > 0.0 { a / (a + p) } else { 0.0 }
+}
+
+/// AEI-hat = (A + n_a · A0) / (A + P); 0 when A + P = 0.
+pub fn aei_hat(a: f64, p: f64, n_a: u32, a0: f64) -> f64 {
+    if a + p > 0.0 { (a + n_a as f64 * a0) / (a + p) } else { 0.0 }
+}
+
+/// What one robot remembers of its cycles, for the A0 estimators and the window.
+#[derive(Debug, Clone, Default)]
+pub struct CycleHistory {
+    sum_a: Vec<f64>,
+    count: Vec<u64>,
+    /// (A, Aφ = n_a · A0, P) of the last W cycles.
+    recent: VecDeque<(f64, f64, f64)>,
+}
+
+/// The costs of one cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleCosts {
+    pub ei: f64,
+    pub aei: f64,
+    /// The A0 estimate used, s.
+    pub a0: f64,
+    /// The cost the learner minimises (EI or AEI-hat, averaged over the window).
+    pub cost: f64,
+}
+
+impl CycleHistory {
+    pub fn new(n_actions: usize) -> Self {
+        CycleHistory { sum_a: vec![0.0; n_actions], count: vec![0; n_actions], recent: VecDeque::new() }
+    }
+
+    fn action_means(&self) -> impl Iterator<Item = f64> + '_ {
+        self.sum_a.iter().zip(&self.count).filter(|(_, n)| **n > 0).map(|(s, n)| s / *n as f64)
+    }
+
+    /// A0 for a cycle whose own A is `a` (history already includes it).
+    pub fn a0(&self, est: A0Estimator, a: f64) -> f64 {
+        let n: u64 = self.count.iter().sum();
+        let k = self.action_means().count();
+        match est {
+            A0Estimator::Zero => 0.0,
+            A0Estimator::Same => a,
+            A0Estimator::AvgTime if n > 0 => self.sum_a.iter().sum::<f64>() / n as f64,
+            A0Estimator::AvgActions if k > 0 => self.action_means().sum::<f64>() / k as f64,
+            A0Estimator::MinActions if k > 0 => self.action_means().fold(f64::INFINITY, f64::min),
+            A0Estimator::MaxActions if k > 0 => self.action_means().fold(f64::NEG_INFINITY, f64::max),
+            _ => a,
+        }
+    }
+
+    /// Records a cycle and returns its costs under `spec`. The estimators
+    /// include the cycle itself, so they are defined from the first cycle on.
+    pub fn record(&mut self, spec: &RewardSpec, action: u16, a: f64, p: f64, n_a: u32) -> CycleCosts {
+        self.sum_a[action as usize] += a;
+        self.count[action as usize] += 1;
+        let a0 = self.a0(spec.a0, a);
+        let (e, ae) = (ei(a, p), aei_hat(a, p, n_a, a0));
+        let phi = match spec.kind {
+            RewardKind::Ei => 0.0,
+            RewardKind::Aei => n_a as f64 * a0,
+        };
+        let cost = if spec.window == 0 {
+            match spec.kind {
+                RewardKind::Ei => e,
+                RewardKind::Aei => ae,
+            }
+        } else {
+            self.recent.push_back((a, phi, p));
+            while self.recent.len() > spec.window {
+                self.recent.pop_front();
+            }
+            let m = self.recent.len() as f64;
+            let (sa, sphi, sp) = self.recent.iter().fold((0.0, 0.0, 0.0), |(x, y, z), &(a, f, p)| (x + a, y + f, z + p));
+            let (ma, mphi, mp) = (sa / m, sphi / m, sp / m);
+            if ma + mp > 0.0 { (ma + mphi) / (ma + mp) } else { 0.0 }
+        };
+        CycleCosts { ei: e, aei: ae, a0, cost }
+    }
+}

@@ -1,0 +1,242 @@
+//! CLI: the `broth` binary end to end — `run --json`, `run --out` files and
+//! the refusal to overwrite, `validate`, `defaults`, and the exit status and
+//! message of bad `--set` values (0 ok, 2 bad input).
+
+use super::{TempDir, root};
+use broth::output::read_parquet;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn broth(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run broth")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn run_out(dir: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        "--set",
+        "duration=10",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    broth(&args)
+}
+
+#[test]
+fn run_json_prints_one_object() {
+    let out = broth(&["run", "--json", "--set", "duration=30"]);
+    assert!(out.status.success(), "stderr: {}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        stdout.trim().lines().count(),
+        1,
+        "stdout is not one line: {stdout}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"));
+    let obj = v.as_object().expect("a JSON object");
+    for k in [
+        "letters_placed",
+        "words_completed",
+        "collisions",
+        "conflicts",
+        "coordination_overhead",
+        "sim_seconds_per_wall_second",
+    ] {
+        let x = obj
+            .get(k)
+            .unwrap_or_else(|| panic!("key {k} missing from {stdout}"));
+        assert!(x.is_number(), "{k} = {x} is not a number");
+        assert!(x.as_f64().unwrap() >= 0.0, "{k} = {x} is negative");
+    }
+    assert!(
+        obj["letters_placed"].as_u64().is_some(),
+        "letters_placed is not an integer"
+    );
+    assert_eq!(obj["duration"].as_f64(), Some(30.0));
+}
+
+#[test]
+fn run_out_writes_tables_and_refuses_to_overwrite() {
+    let tmp = TempDir::new("cli-out");
+    let dir = tmp.path().join("run");
+    let out = run_out(&dir, &[]);
+    assert!(out.status.success(), "stderr: {}", text(&out.stderr));
+    let runs = read_parquet(&dir.join("runs.parquet")).expect("runs.parquet");
+    let robots = read_parquet(&dir.join("robots.parquet")).expect("robots.parquet");
+    assert_eq!(runs.n_rows(), 1);
+    assert_eq!(robots.n_rows(), 20);
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("manifest.json")).expect("manifest.json"),
+    )
+    .expect("manifest is JSON");
+    assert!(manifest.is_object());
+    let files = ["runs.parquet", "robots.parquet", "manifest.json"];
+    let snapshot = |d: &Path| {
+        files
+            .iter()
+            .map(|f| {
+                let p = d.join(f);
+                (
+                    std::fs::read(&p).unwrap(),
+                    std::fs::metadata(&p).unwrap().modified().unwrap(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let before = snapshot(&dir);
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    // Again, with another seed so that an overwrite would change the bytes.
+    let again = run_out(&dir, &["--seed", "9"]);
+    assert_eq!(
+        again.status.code(),
+        Some(2),
+        "second run without --force: stderr {}",
+        text(&again.stderr)
+    );
+    assert!(
+        text(&again.stderr).contains("--force"),
+        "the refusal does not mention --force: {}",
+        text(&again.stderr)
+    );
+    assert!(
+        before == snapshot(&dir),
+        "a refused run touched the existing files"
+    );
+    let forced = run_out(&dir, &["--seed", "9", "--force"]);
+    assert!(
+        forced.status.success(),
+        "--force failed: {}",
+        text(&forced.stderr)
+    );
+    let after = snapshot(&dir);
+    assert!(
+        before[0].0 != after[0].0,
+        "--force did not replace runs.parquet"
+    );
+    let runs = read_parquet(&dir.join("runs.parquet")).unwrap();
+    assert_eq!(
+        runs.get("seed"),
+        Some(&broth::output::ColumnData::U64(vec![9]))
+    );
+    // No temp files left behind by the atomic writes.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| files.contains(&n.as_str())),
+        "unexpected files: {names:?}"
+    );
+}
+
+#[test]
+fn validate_reports_file_line_and_key() {
+    let out = broth(&["validate", "scenarios/invalid/unknown_key.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains("unknown_key.toml"), "file not named: {err}");
+    assert!(
+        err.contains(":5:") || err.contains("line 5"),
+        "line not given: {err}"
+    );
+    assert!(err.contains("robtos"), "key not named: {err}");
+    assert!(
+        out.stdout.is_empty(),
+        "stdout on error: {}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn validate_accepts_the_default_scenario() {
+    let out = broth(&["validate", "scenarios/default.toml"]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("ok"));
+}
+
+#[test]
+fn validate_rejects_every_invalid_scenario() {
+    for e in std::fs::read_dir(root().join("scenarios/invalid")).unwrap() {
+        let p = e.unwrap().path();
+        let out = broth(&["validate", p.to_str().unwrap()]);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{}: stderr {}",
+            p.display(),
+            text(&out.stderr)
+        );
+        assert!(!out.stderr.is_empty(), "{}: no message", p.display());
+    }
+}
+
+#[test]
+fn defaults_output_validates() {
+    let out = broth(&["defaults"]);
+    assert!(out.status.success());
+    let tmp = TempDir::new("cli-defaults");
+    let file = tmp.path().join("defaults.toml");
+    std::fs::write(&file, &out.stdout).unwrap();
+    let v = broth(&["validate", file.to_str().unwrap()]);
+    assert_eq!(
+        v.status.code(),
+        Some(0),
+        "defaults do not validate: {}",
+        text(&v.stderr)
+    );
+    let s = broth::scenario::load(&file, &[]).expect("defaults load");
+    assert_eq!(s, broth::scenario::Scenario::default());
+}
+
+#[test]
+fn bad_set_value_names_the_key() {
+    let out = broth(&["run", "--set", "world.robots=abc"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(err.contains("world.robots"), "key not named: {err}");
+    assert!(
+        out.stdout.is_empty(),
+        "a run started: {}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn unknown_set_key_is_bad_input() {
+    let out = broth(&["run", "--set", "nonsense.key=1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("nonsense.key"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = broth(&[
+        "validate",
+        "scenarios/default.toml",
+        "--set",
+        "world.robots=0",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "out-of-range --set accepted");
+    assert!(text(&out.stderr).contains("world.robots"));
+}
+
+#[test]
+fn missing_scenario_file_is_an_error() {
+    let out = broth(&["run", "no/such/file.toml", "--set", "duration=1"]);
+    assert_ne!(out.status.code(), Some(0));
+    assert!(
+        text(&out.stderr).contains("no/such/file.toml"),
+        "{}",
+        text(&out.stderr)
+    );
+}

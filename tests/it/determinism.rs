@@ -1,0 +1,150 @@
+//! Determinism: a run is fully determined by (scenario, seed): the same
+//! inputs give bit-identical `runs` and `robots` tables, in process and
+//! through the CLI's Parquet files; a different seed gives a different run.
+
+use super::{TempDir, run, scenario};
+use broth::output::{RunTables, Table, read_parquet, run_tables};
+use std::process::Command;
+
+/// Tables of one run; the same wall time for every run so wall columns agree.
+fn tables(overrides: &[&str]) -> RunTables {
+    let sim = run(&scenario(overrides));
+    run_tables(&sim, 1.0).expect("run tables")
+}
+
+/// `t` without the named columns.
+fn without(t: &Table, cols: &[&str]) -> Table {
+    Table {
+        columns: t
+            .columns
+            .iter()
+            .filter(|(n, _)| !cols.contains(&n.as_str()))
+            .cloned()
+            .collect(),
+    }
+}
+
+#[test]
+fn same_seed_gives_identical_tables() {
+    let a = tables(&["duration=60", "seed=7"]);
+    let b = tables(&["duration=60", "seed=7"]);
+    assert_eq!(a.runs.n_rows(), 1);
+    assert_eq!(a.robots.n_rows(), 20);
+    assert_eq!(
+        a.runs, b.runs,
+        "runs tables differ between two identical runs"
+    );
+    assert_eq!(
+        a.robots, b.robots,
+        "robots tables differ between two identical runs"
+    );
+}
+
+#[test]
+fn same_seed_gives_identical_final_state() {
+    let s = scenario(&["duration=30", "seed=3"]);
+    let (a, b) = (run(&s), run(&s));
+    for (ra, rb) in a.world.robots.iter().zip(&b.world.robots) {
+        assert_eq!(
+            ra.pos.x.to_bits(),
+            rb.pos.x.to_bits(),
+            "robot {:?} x",
+            ra.id
+        );
+        assert_eq!(
+            ra.pos.y.to_bits(),
+            rb.pos.y.to_bits(),
+            "robot {:?} y",
+            ra.id
+        );
+        assert_eq!(ra.task, rb.task, "robot {:?} task", ra.id);
+    }
+    assert_eq!(a.world.letters_placed, b.world.letters_placed);
+    assert_eq!(a.world.requests.len(), b.world.requests.len());
+}
+
+#[test]
+fn different_seeds_give_different_runs() {
+    let ids = ["run_id", "seed", "scenario_hash"];
+    let a = tables(&["duration=60", "seed=0"]);
+    let b = tables(&["duration=60", "seed=1"]);
+    // The configuration is the same, so the hash is the same ...
+    assert_eq!(a.runs.get("scenario_hash"), b.runs.get("scenario_hash"));
+    assert_ne!(a.runs.get("run_id"), b.runs.get("run_id"));
+    // ... but what happened differs, not just the id columns.
+    assert_ne!(
+        without(&a.runs, &ids),
+        without(&b.runs, &ids),
+        "seeds 0 and 1 gave the same run metrics"
+    );
+    assert_ne!(
+        without(&a.robots, &ids),
+        without(&b.robots, &ids),
+        "seeds 0 and 1 gave the same robot metrics"
+    );
+}
+
+#[test]
+fn invariant_checks_and_cycle_log_do_not_change_the_run() {
+    let s = scenario(&["duration=30", "seed=5"]);
+    let a = run(&s);
+    let mut b = broth::sim::Simulation::new(&s).unwrap();
+    b.check_invariants = false;
+    b.keep_cycles = true;
+    b.run(|_| {});
+    let (ta, tb) = (run_tables(&a, 1.0).unwrap(), run_tables(&b, 1.0).unwrap());
+    assert_eq!(ta.runs, tb.runs);
+    assert_eq!(ta.robots, tb.robots);
+    // The kept cycle log agrees with the metrics.
+    let cycles = ta.runs.get("cycles").and_then(|c| c.value(0));
+    assert!(
+        matches!(cycles, Some(broth::output::Value::I64(n)) if n as usize == b.cycle_log.len()),
+        "cycles column {cycles:?} vs {} logged cycles",
+        b.cycle_log.len()
+    );
+}
+
+fn cli_run(dir: &std::path::Path, seed: &str) {
+    let out = Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args(["run", "--seed", seed, "--set", "duration=20", "--out"])
+        .arg(dir)
+        .output()
+        .expect("run broth");
+    assert!(
+        out.status.success(),
+        "broth run failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn cli_runs_with_the_same_seed_write_equal_parquet() {
+    let wall = ["wall_seconds", "sim_seconds_per_wall_second"];
+    let (d1, d2) = (TempDir::new("det1"), TempDir::new("det2"));
+    cli_run(d1.path(), "11");
+    cli_run(d2.path(), "11");
+    for file in ["runs.parquet", "robots.parquet"] {
+        let a = read_parquet(&d1.path().join(file)).expect("read first");
+        let b = read_parquet(&d2.path().join(file)).expect("read second");
+        assert!(a.n_rows() > 0, "{file} is empty");
+        assert_eq!(
+            without(&a, &wall),
+            without(&b, &wall),
+            "{file} differs between two runs of seed 11"
+        );
+    }
+    // The files hold what the library computes for the same scenario.
+    let lib = tables(&["duration=20", "seed=11"]);
+    let runs = read_parquet(&d1.path().join("runs.parquet")).unwrap();
+    let robots = read_parquet(&d1.path().join("robots.parquet")).unwrap();
+    assert_eq!(
+        without(&runs, &wall),
+        without(&lib.runs, &wall),
+        "CLI runs.parquet differs from the library's runs table"
+    );
+    assert_eq!(
+        without(&robots, &wall),
+        without(&lib.robots, &wall),
+        "CLI robots.parquet differs from the library's robots table"
+    );
+}

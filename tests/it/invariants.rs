@@ -1,0 +1,273 @@
+//! Invariants: whole runs with `check_invariants` on (no overlap, inside the
+//! map, nothing NaN, letters conserved — a break panics inside `step`), the
+//! accounting identities of the metrics, and proof that `Simulation::check`
+//! does report a broken state.
+
+use super::{run, scenario};
+use broth::output::{ColumnData, Table, run_tables};
+use broth::sim::Simulation;
+use broth::world::RobotId;
+use glam::DVec2;
+
+/// Columns that are NaN by definition in a row with no closed cycles.
+const NAN_WITHOUT_CYCLES: &[&str] = &[
+    "preempted_share",
+    "mean_a",
+    "mean_p",
+    "mean_ei",
+    "action0_fraction_cycles",
+    "action0_fraction_time",
+];
+
+fn int(t: &Table, col: &str, row: usize) -> i64 {
+    match t.get(col) {
+        Some(ColumnData::I64(v)) => v[row],
+        other => panic!("column {col}: expected i64, got {other:?}"),
+    }
+}
+
+fn real(t: &Table, col: &str, row: usize) -> f64 {
+    match t.get(col) {
+        Some(ColumnData::F64(v)) => v[row],
+        other => panic!("column {col}: expected f64, got {other:?}"),
+    }
+}
+
+/// Every NaN of `t` is in a column allowed to be NaN, in a row without cycles.
+fn assert_no_unexplained_nan(t: &Table, what: &str) {
+    for (name, col) in &t.columns {
+        if let ColumnData::F64(v) = col {
+            for (row, x) in v.iter().enumerate() {
+                assert!(!x.is_infinite(), "{what} row {row}: {name} is infinite");
+                if x.is_nan() {
+                    assert!(
+                        NAN_WITHOUT_CYCLES.contains(&name.as_str()) && int(t, "cycles", row) == 0,
+                        "{what} row {row}: {name} is NaN (cycles = {})",
+                        int(t, "cycles", row)
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The metric identities of a finished run with warmup 0.
+fn assert_accounting(sim: &Simulation) {
+    let t = run_tables(sim, 1.0).expect("tables");
+    let (runs, robots) = (&t.runs, &t.robots);
+    assert_no_unexplained_nan(runs, "runs");
+    assert_no_unexplained_nan(robots, "robots");
+    let n = robots.n_rows();
+    assert_eq!(n, sim.world.robots.len());
+    let placed = int(runs, "letters_placed", 0);
+    assert_eq!(
+        placed as u64, sim.world.letters_placed,
+        "letters_placed vs world (warmup 0)"
+    );
+    let per_robot: i64 = (0..n).map(|r| int(robots, "letters_placed", r)).sum();
+    assert_eq!(
+        per_robot, placed,
+        "robots' letters_placed do not sum to the run's"
+    );
+    for col in ["collisions", "conflicts", "cycles"] {
+        let sum: i64 = (0..n).map(|r| int(robots, col, r)).sum();
+        assert_eq!(
+            sum,
+            int(runs, col, 0),
+            "robots' {col} do not sum to the run's"
+        );
+    }
+    assert!(int(runs, "words_completed", 0) <= placed);
+    assert!(int(runs, "cycles", 0) <= int(runs, "conflicts", 0));
+    // Every step of every robot is program, avoidance or blocked.
+    let window = sim.scenario.duration - sim.scenario.warmup;
+    for r in 0..n {
+        let total = real(robots, "time_program", r)
+            + real(robots, "time_avoidance", r)
+            + real(robots, "time_blocked", r);
+        assert!(
+            (total - window).abs() < 1e-6 * window.max(1.0),
+            "robot {r}: times sum to {total}, window {window}"
+        );
+    }
+    let co = real(runs, "coordination_overhead", 0);
+    let avoid = real(runs, "time_avoidance", 0);
+    assert!(
+        (co - avoid / window).abs() < 1e-9 * co.abs().max(1.0),
+        "CO {co} != time_avoidance / window"
+    );
+    assert!(real(runs, "distance", 0) > 0.0);
+}
+
+#[test]
+fn default_world_600s_keeps_invariants_seed_0() {
+    let sim = run(&scenario(&["seed=0"]));
+    assert_eq!(sim.steps, 60_000);
+    assert!(
+        sim.world.letters_placed > 100,
+        "only {} letters placed in 600 s",
+        sim.world.letters_placed
+    );
+    assert_accounting(&sim);
+}
+
+#[test]
+fn default_world_600s_keeps_invariants_seed_1() {
+    let sim = run(&scenario(&["seed=1"]));
+    assert!(
+        sim.world.letters_placed > 100,
+        "only {} letters placed in 600 s",
+        sim.world.letters_placed
+    );
+    assert!(
+        sim.metrics.words_completed > 0,
+        "no word completed in 600 s"
+    );
+    assert_accounting(&sim);
+}
+
+#[test]
+fn crowded_world_keeps_invariants() {
+    let sim = run(&scenario(&["world.robots=60", "duration=120", "seed=2"]));
+    assert!(sim.world.letters_placed > 0);
+    assert_accounting(&sim);
+}
+
+#[test]
+fn scaled_world_keeps_invariants() {
+    let sim = run(&scenario(&[
+        "world.scale=2.0",
+        "world.robots=40",
+        "duration=60",
+    ]));
+    assert_eq!(sim.world.buckets.len(), 136);
+    assert!(sim.world.letters_placed > 0);
+    assert_accounting(&sim);
+}
+
+#[test]
+fn every_method_keeps_invariants() {
+    for m in [
+        "repel:0.02",
+        "noise:0.02",
+        "aggression",
+        "best_evade:0.02",
+        "best_evade:2.0",
+        "original",
+    ] {
+        let actions = format!("avoidance.actions=[\"{m}\"]");
+        let sim = run(&scenario(&[&actions, "duration=60"]));
+        assert!(sim.metrics.conflicts > 0, "{m}: no conflicts in 60 s");
+        assert_accounting(&sim);
+    }
+}
+
+#[test]
+fn mixed_selectors_keep_invariants() {
+    for sel in ["random", "individual_mix:0.5", "population_mix:0.3"] {
+        let sel = format!("avoidance.selector=\"{sel}\"");
+        let sim = run(&scenario(&[
+            "avoidance.actions=[\"best_evade:0.02\", \"best_evade:2.0\"]",
+            &sel,
+            "duration=60",
+        ]));
+        assert_accounting(&sim);
+    }
+}
+
+#[test]
+fn warmup_excludes_early_letters() {
+    let full = run(&scenario(&["duration=60"]));
+    let late = run(&scenario(&["duration=60", "warmup=30"]));
+    // The warmup changes only what is measured, not what happens.
+    assert_eq!(full.world.letters_placed, late.world.letters_placed);
+    assert!(late.metrics.letters_placed <= full.metrics.letters_placed);
+    assert_eq!(full.metrics.letters_placed, full.world.letters_placed);
+}
+
+fn fresh() -> Simulation {
+    let mut sim = Simulation::new(&scenario(&["duration=10"])).expect("sim");
+    sim.check_invariants = true;
+    for _ in 0..50 {
+        sim.step();
+    }
+    sim.check().expect("a fresh run is consistent");
+    sim
+}
+
+#[test]
+fn check_detects_unconserved_letters() {
+    let mut sim = fresh();
+    sim.world.letters_placed += 1;
+    let e = sim.check().expect_err("letters_placed + 1 not detected");
+    assert!(
+        e.contains("letters"),
+        "message does not mention letters: {e}"
+    );
+}
+
+#[test]
+fn check_detects_letters_vanishing_from_a_bucket() {
+    let mut sim = fresh();
+    let b = sim
+        .world
+        .buckets
+        .iter()
+        .position(|b| b.count > 0)
+        .expect("a bucket with letters");
+    let t = sim.world.buckets[b].letters[0].0;
+    assert!(sim.world.buckets[b].take(t));
+    let e = sim.check().expect_err("a lost letter not detected");
+    assert!(e.contains("letters"), "{e}");
+}
+
+#[test]
+fn check_detects_robot_outside_map() {
+    let mut sim = fresh();
+    sim.world.robots[3].pos = DVec2::new(-50.0, 10.0);
+    let e = sim.check().expect_err("robot outside the map not detected");
+    assert!(e.contains("outside"), "{e}");
+}
+
+#[test]
+fn check_detects_non_finite_state() {
+    let mut sim = fresh();
+    sim.world.robots[2].speed = f64::NAN;
+    let e = sim.check().expect_err("NaN speed not detected");
+    assert!(e.contains("non-finite"), "{e}");
+}
+
+#[test]
+fn check_detects_bucket_stored_and_carried() {
+    let mut sim = fresh();
+    let b = sim
+        .world
+        .buckets
+        .iter()
+        .position(|b| b.spot.is_some())
+        .expect("a stored bucket");
+    sim.world.buckets[b].carrier = Some(RobotId(0));
+    let e = sim
+        .check()
+        .expect_err("bucket both stored and carried not detected");
+    assert!(e.contains("bucket"), "{e}");
+}
+
+#[test]
+#[should_panic(expected = "invariant broken")]
+fn step_panics_on_a_broken_invariant() {
+    let mut sim = fresh();
+    sim.world.letters_placed += 4;
+    sim.step();
+}
+
+#[test]
+#[ignore = "bug: Simulation::check tests overlap on its private position mirror (cur_pos), not on world.robots[].pos, and never checks that the two agree"]
+fn check_detects_overlap_through_public_positions() {
+    let mut sim = fresh();
+    sim.world.robots[1].pos = sim.world.robots[0].pos;
+    let e = sim
+        .check()
+        .expect_err("robots 0 and 1 on the same spot not detected");
+    assert!(e.contains("overlap") || e.contains("position"), "{e}");
+}

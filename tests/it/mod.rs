@@ -1,0 +1,71 @@
+//! Integration tests of broth, one module per concern, plus the helpers they
+//! share (scenarios, whole runs, temporary folders).
+//!
+//! * `determinism` — same scenario and seed → identical tables; other seeds differ.
+//! * `invariants` — whole runs keep the step invariants; `check()` catches breaks.
+//! * `planning` — A* on the default layout: one-way edges, loaded rule, queues.
+//! * `allocation` — the greedy allocator's tasks and claims.
+//! * `stations` — station service: one robot at a time, timings, capacities.
+//! * `scenarios` — every shipped scenario file loads and runs.
+//! * `cli` — the `broth` binary: output, files, exit codes and messages.
+
+mod allocation;
+mod cli;
+mod determinism;
+mod invariants;
+mod planning;
+mod scenarios;
+mod stations;
+
+use broth::scenario::{Scenario, builtin};
+use broth::sim::Simulation;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The built-in default scenario with `--set`-style overrides.
+pub fn scenario(overrides: &[&str]) -> Scenario {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    builtin(&o).unwrap_or_else(|e| panic!("overrides {overrides:?}: {e}"))
+}
+
+/// Builds a simulation with invariant checks on, and runs it to the end.
+pub fn run(s: &Scenario) -> Simulation {
+    let mut sim = Simulation::new(s).unwrap_or_else(|e| panic!("Simulation::new: {e}"));
+    sim.check_invariants = true;
+    sim.run(|_| {});
+    sim
+}
+
+/// The repository root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh, uniquely named folder under the system temp dir, removed on drop.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    pub fn new(tag: &str) -> TempDir {
+        static N: AtomicU64 = AtomicU64::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let dir = std::env::temp_dir().join(format!(
+            "broth-test-{tag}-{}-{}-{nanos}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir_all(&dir).expect("create temp dir");
+        TempDir(dir)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}

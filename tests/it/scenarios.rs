@@ -1,0 +1,81 @@
+//! Scenarios: every shipped scenario file outside `scenarios/invalid/` loads
+//! and runs (shortened to 30 s), and `scenarios/default.toml` is exactly the
+//! built-in default.
+
+use super::root;
+use broth::scenario::{Scenario, builtin, defaults_toml, load, load_str};
+use broth::sim::Simulation;
+use std::path::{Path, PathBuf};
+
+fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("read scenarios dir")
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            if p.file_name().is_some_and(|n| n == "invalid") {
+                continue;
+            }
+            toml_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_scenario_file_loads_and_runs() {
+    let mut files = Vec::new();
+    toml_files(&root().join("scenarios"), &mut files);
+    assert!(
+        files.iter().any(|p| p.ends_with("scenarios/default.toml")),
+        "scenarios/default.toml missing: {files:?}"
+    );
+    let overrides = ["duration=30".to_string(), "warmup=0".to_string()];
+    for p in &files {
+        let s = load(p, &overrides).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!(s.duration, 30.0);
+        let mut sim =
+            Simulation::new(&s).unwrap_or_else(|e| panic!("{}: Simulation::new: {e}", p.display()));
+        sim.check_invariants = true;
+        sim.run(|_| {});
+        assert_eq!(sim.steps, (30.0 / s.dt).round() as u64, "{}", p.display());
+        assert_eq!(
+            sim.metrics.letters_placed,
+            sim.world.letters_placed,
+            "{}",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn default_toml_is_the_builtin_default() {
+    let path = root().join("scenarios/default.toml");
+    let loaded = load(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded, Scenario::default());
+    assert_eq!(builtin(&[]).unwrap(), Scenario::default());
+    // The file is the generated text, so it documents every key with its default.
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        text,
+        defaults_toml(),
+        "scenarios/default.toml is out of date; regenerate it with `broth defaults`"
+    );
+    assert_eq!(
+        load_str(&defaults_toml(), "defaults", &[]).unwrap(),
+        Scenario::default()
+    );
+}
+
+#[test]
+fn overrides_change_only_their_key() {
+    let base = Scenario::default();
+    let s = builtin(&["world.robots=33".to_string()]).unwrap();
+    assert_eq!(s.world.robots, 33);
+    let mut back = s.clone();
+    back.world.robots = base.world.robots;
+    assert_eq!(back, base);
+}

@@ -1,0 +1,214 @@
+//! Stations: observed step by step through a run — one robot at a time on a
+//! service waypoint and served only there, letters placed no faster than one
+//! per `letter_time` per station, nothing placed for `word_completion_time`
+//! after a word completes, letter stations within their bundle capacity.
+
+use super::scenario;
+use broth::sim::Simulation;
+use broth::world::{ReqState, Stage, StationKind, Task};
+
+/// The station of a robot's Deliver or Refill task.
+fn task_station(t: &Task) -> Option<usize> {
+    match t {
+        Task::Deliver { station, .. } | Task::Refill { station, .. } => Some(station.idx()),
+        _ => None,
+    }
+}
+
+struct Watch {
+    /// Time of the last placement per station.
+    last_letter: Vec<Option<f64>>,
+    /// Time of the last word completion per station.
+    last_word: Vec<Option<f64>>,
+    states: Vec<ReqState>,
+    letters: u64,
+    words: u64,
+}
+
+#[test]
+fn station_service_rules_hold_through_a_run() {
+    let s = scenario(&["duration=240", "seed=4"]);
+    let w = s.world.clone();
+    let mut sim = Simulation::new(&s).expect("sim");
+    sim.check_invariants = true;
+    let dt = s.dt;
+    let n_st = sim.world.stations.len();
+    let mut watch = Watch {
+        last_letter: vec![None; n_st],
+        last_word: vec![None; n_st],
+        states: sim.world.requests.iter().map(|q| q.state).collect(),
+        letters: 0,
+        words: 0,
+    };
+    let mut served_refills = 0;
+    while !sim.finished() {
+        let t = sim.t;
+        let before = sim.world.requests.len();
+        sim.step();
+        let world = &sim.world;
+        // Placements and word completions of this step, per station.
+        let mut placed = vec![0u32; n_st];
+        for (i, q) in world.requests.iter().enumerate().take(before) {
+            if q.state == ReqState::Placed && watch.states[i] != ReqState::Placed {
+                placed[q.station.idx()] += 1;
+            }
+            watch.states[i] = q.state;
+        }
+        let mut completed = vec![false; n_st];
+        for q in &world.requests[before..] {
+            completed[q.station.idx()] = true;
+            watch.states.push(q.state);
+        }
+        for st in 0..n_st {
+            if placed[st] == 0 {
+                assert!(
+                    !completed[st],
+                    "t = {t:.2}: station {st} opened a word without placing a letter"
+                );
+                continue;
+            }
+            assert_eq!(
+                placed[st], 1,
+                "t = {t:.2}: station {st} placed {} letters in one step",
+                placed[st]
+            );
+            assert_eq!(
+                world.stations[st].kind,
+                StationKind::Word,
+                "a letter placed at letter station {st}"
+            );
+            watch.letters += 1;
+            if let Some(prev) = watch.last_letter[st] {
+                assert!(
+                    t - prev >= w.letter_time - dt / 2.0,
+                    "station {st}: letters at {prev:.2} s and {t:.2} s, less than letter_time {} apart",
+                    w.letter_time
+                );
+            }
+            if let Some(done) = watch.last_word[st] {
+                assert!(
+                    t - done >= w.word_completion_time + w.letter_time - dt / 2.0,
+                    "station {st}: word completed at {done:.2} s, next letter at {t:.2} s (completion time {}, letter time {})",
+                    w.word_completion_time,
+                    w.letter_time
+                );
+            }
+            watch.last_letter[st] = Some(t);
+            if completed[st] {
+                watch.words += 1;
+                watch.last_word[st] = Some(t);
+            }
+        }
+        // Service waypoints: one holder, and only the holder is on its way there or served.
+        for (st, station) in world.stations.iter().enumerate() {
+            let site = &world.layout.stations[st];
+            let at_service: Vec<usize> = world
+                .robots
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| {
+                    matches!(r.stage, Stage::ToService | Stage::Serving)
+                        && task_station(&r.task) == Some(st)
+                })
+                .map(|(i, _)| i)
+                .collect();
+            assert!(
+                at_service.len() <= 1,
+                "t = {t:.2}: robots {at_service:?} all hold station {st}'s service waypoint"
+            );
+            if let Some(&i) = at_service.first() {
+                assert_eq!(
+                    station.service_holder.map(|h| h.idx()),
+                    Some(i),
+                    "t = {t:.2}: station {st}"
+                );
+            }
+            for &i in &at_service {
+                let r = &world.robots[i];
+                if r.stage == Stage::Serving {
+                    let d = r.pos.distance(site.pos);
+                    assert!(
+                        d <= w.tolerance,
+                        "t = {t:.2}: robot {i} served at station {st} from {d:.2} u away"
+                    );
+                    assert!(r.carrying.is_some(), "robot {i} served without a bucket");
+                    if matches!(r.task, Task::Refill { .. }) {
+                        served_refills += 1;
+                    }
+                }
+            }
+            if let Some(h) = station.service_holder {
+                let r = &world.robots[h.idx()];
+                assert_eq!(
+                    task_station(&r.task),
+                    Some(st),
+                    "t = {t:.2}: holder {h:?} of station {st} has task {:?}",
+                    r.task
+                );
+            }
+            if let Some(h) = station.approach_holder {
+                assert_eq!(
+                    task_station(&world.robots[h.idx()].task),
+                    Some(st),
+                    "approach holder of station {st}"
+                );
+            }
+            match station.kind {
+                StationKind::Letter => {
+                    assert!(
+                        station.bundles.len() <= w.letter_station_capacity as usize,
+                        "t = {t:.2}: letter station {st} holds {} bundles",
+                        station.bundles.len()
+                    );
+                    assert!(station.bundles_claimed as usize <= station.bundles.len());
+                    assert!(station.words.is_empty());
+                }
+                StationKind::Word => {
+                    assert_eq!(
+                        station.words.len(),
+                        w.word_station_capacity as usize,
+                        "open words at station {st}"
+                    );
+                    assert!(station.bundles.is_empty());
+                }
+            }
+        }
+    }
+    assert_eq!(
+        watch.letters, sim.world.letters_placed,
+        "placements observed vs world"
+    );
+    assert_eq!(
+        watch.words, sim.metrics.words_completed,
+        "word completions observed vs metrics"
+    );
+    assert!(
+        watch.words >= 3,
+        "only {} words completed: the timing checks saw too little",
+        watch.words
+    );
+    assert!(
+        served_refills > 0,
+        "no refill was served at a letter station"
+    );
+}
+
+#[test]
+fn slower_service_places_fewer_letters() {
+    // The service times are honoured: with 4x slower letters, fewer are placed.
+    let fast = super::run(&scenario(&["duration=120"]));
+    let slow = super::run(&scenario(&["duration=120", "world.letter_time=8.0"]));
+    assert!(
+        slow.world.letters_placed < fast.world.letters_placed,
+        "letter_time 8 s placed {} letters, 2 s placed {}",
+        slow.world.letters_placed,
+        fast.world.letters_placed
+    );
+    // At most one letter per letter_time per station, whatever the robots do.
+    let bound = 7.0 * 120.0 / 8.0;
+    assert!(
+        (slow.world.letters_placed as f64) <= bound,
+        "{} letters > bound {bound}",
+        slow.world.letters_placed
+    );
+}
