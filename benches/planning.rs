@@ -111,33 +111,51 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
     (pos, size.width, size.length, cell, s)
 }
 
+/// The neighbour queries the step makes: collision check (2·r + slack),
+/// conflict sensing (evade distance) and the vicinity count.
+const QUERIES: [&str; 3] = ["query_collision", "query_evade", "query_vicinity"];
+
+/// What the grid benches of one size need, built on first use so that a
+/// filter skips the minutes-long warm-up of the 2,000-robot world.
+struct GridCase {
+    pos: Vec<DVec2>,
+    grid: Grid,
+    /// Query radii, u, parallel to `QUERIES`.
+    radii: [f64; 3],
+}
+
+fn grid_case(robots: u32) -> GridCase {
+    let (pos, width, length, cell, s) = positions(robots);
+    let w = &s.world;
+    let evade = s.avoidance.evade_distance * w.robot_radius;
+    let mut grid = Grid::new(width, length, cell);
+    grid.rebuild(pos.iter().copied());
+    let radii = [
+        2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt,
+        evade,
+        s.avoidance.vicinity * evade,
+    ];
+    GridCase { pos, grid, radii }
+}
+
 fn grid(c: &mut Criterion) {
     let mut g = c.benchmark_group("grid");
     for robots in [20u32, 2_000] {
-        let (pos, width, length, cell, s) = positions(robots);
-        let w = &s.world;
-        let evade = s.avoidance.evade_distance * w.robot_radius;
-        let mut grid = Grid::new(width, length, cell);
+        let mut case: Option<GridCase> = None;
         g.throughput(Throughput::Elements(robots as u64));
-        g.bench_with_input(BenchmarkId::new("rebuild", robots), &robots, |b, _| {
-            b.iter(|| grid.rebuild(black_box(&pos).iter().copied()))
+        g.bench_with_input(BenchmarkId::new("rebuild", robots), &robots, |b, &n| {
+            let GridCase { pos, grid, .. } = case.get_or_insert_with(|| grid_case(n));
+            b.iter(|| grid.rebuild(black_box(&*pos).iter().copied()))
         });
-        grid.rebuild(pos.iter().copied());
-        let radii = [
-            (
-                "query_collision",
-                2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt,
-            ),
-            ("query_evade", evade),
-            ("query_vicinity", s.avoidance.vicinity * evade),
-        ];
-        for (name, r) in radii {
-            let r2 = r * r;
+        for (k, name) in QUERIES.into_iter().enumerate() {
             // One query per robot per iteration: the throughput is queries/s.
-            g.bench_with_input(BenchmarkId::new(name, robots), &robots, |b, _| {
+            g.bench_with_input(BenchmarkId::new(name, robots), &robots, |b, &n| {
+                let GridCase { pos, grid, radii } = case.get_or_insert_with(|| grid_case(n));
+                let r = radii[k];
+                let r2 = r * r;
                 b.iter(|| {
                     let mut hits = 0u32;
-                    for &p in &pos {
+                    for &p in pos.iter() {
                         grid.for_each_near(p, r, |j| {
                             hits += (pos[j as usize].distance_squared(p) <= r2) as u32
                         });

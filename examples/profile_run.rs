@@ -4,28 +4,43 @@
 //! `cargo build --release --example profile_run`, then e.g.
 //! `perf record -F 2000 -g target/release/examples/profile_run` or
 //! `valgrind --tool=callgrind target/release/examples/profile_run`.
-//! An optional argument repeats the run (more samples for `perf`).
+//!
+//! Arguments (all optional): `REPS ROBOTS DURATION`: repeat the run REPS
+//! times (more samples for `perf`), with ROBOTS robots in a layout scaled by
+//! ROBOTS / 20, for DURATION simulated seconds. Defaults: 1, 20, 600.
 
-use broth::scenario::Scenario;
+use broth::scenario::builtin;
 use broth::sim::Simulation;
 use std::time::Instant;
 
 fn main() {
-    let reps: u32 = std::env::args()
-        .nth(1)
-        .map_or(1, |a| a.parse().expect("repetitions"));
-    let s = Scenario::default();
+    let arg = |i: usize, default: &str| {
+        std::env::args()
+            .nth(i)
+            .unwrap_or_else(|| default.to_string())
+    };
+    let reps: u32 = arg(1, "1").parse().expect("REPS");
+    let robots: u32 = arg(2, "20").parse().expect("ROBOTS");
+    let duration: f64 = arg(3, "600").parse().expect("DURATION");
+    let s = builtin(&[
+        format!("world.robots={robots}"),
+        format!("world.scale={}", robots as f64 / 20.0),
+        format!("duration={duration}"),
+    ])
+    .expect("scenario");
     for _ in 0..reps {
         let t0 = Instant::now();
         let mut sim = Simulation::new(&s).expect("simulation");
         sim.check_invariants = false;
+        let built = t0.elapsed().as_secs_f64();
         sim.run(|_| {});
+        let wall = t0.elapsed().as_secs_f64();
         eprintln!(
-            "{} steps, {} letters placed, {} conflicts, {:.3} s wall",
+            "{robots} robots, {} steps, {} letters placed, {} conflicts: {built:.3} s to build, {wall:.3} s wall, {:.1} µs/step",
             sim.steps,
             sim.metrics.letters_placed,
             sim.metrics.conflicts,
-            t0.elapsed().as_secs_f64()
+            (wall - built) / sim.steps as f64 * 1e6
         );
     }
 }

@@ -20,6 +20,8 @@ pub mod metrics;
 pub mod motion;
 pub mod output;
 pub mod planning;
+pub mod render;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod world;

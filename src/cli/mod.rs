@@ -5,6 +5,8 @@
 //! failure.
 
 mod run;
+mod render;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -32,6 +34,16 @@ pub enum Command {
     },
     /// Print the full default scenario as commented TOML.
     Defaults,
+    /// Run every point of a scenario's [sweep] × seeds into a Parquet dataset.
+    Sweep(sweep::SweepArgs),
+    /// Summarise a sweep folder: n, mean, sd, 95% CI, min, max per configuration.
+    Summarize(sweep::SummarizeArgs),
+    /// Run a scenario and write a self-contained HTML replay viewer.
+    Replay(render::ReplayArgs),
+    /// Write a still of the world at a time, as SVG or PNG.
+    Snapshot(render::SnapshotArgs),
+    /// Plot a metric of a sweep folder, as SVG or PNG.
+    Plot(render::PlotArgs),
 }
 
 /// Arguments of `broth run`.
@@ -85,6 +97,11 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Validate { scenario, set } => run::validate(&scenario, &set),
+        Command::Sweep(args) => sweep::sweep(&args),
+        Command::Summarize(args) => sweep::summarize_cmd(&args),
+        Command::Replay(args) => render::replay(&args),
+        Command::Snapshot(args) => render::snapshot(&args),
+        Command::Plot(args) => render::plot(&args),
         Command::Defaults => {
             print!("{}", crate::scenario::defaults_toml());
             Ok(())

@@ -4,6 +4,7 @@
 //! [`write_manifest`] serialise them atomically into an output folder that
 //! [`prepare_out_dir`] has checked first (see DESIGN.md §9).
 
+pub mod dataset;
 pub mod dir;
 pub mod error;
 pub mod manifest;

@@ -47,7 +47,12 @@ fn id_columns(s: &Scenario) -> Vec<(String, Value)> {
     ]
 }
 
-/// The `runs` row as (column, value) pairs: ids, version, parameters, metrics.
+/// Metrics that measure the machine, not the run: in `--json` and the
+/// summary, never in the tables, so that tables are bit-identical across runs.
+pub const WALL_CLOCK_METRICS: [&str; 2] = ["sim_seconds_per_wall_second", "wall_seconds"];
+
+/// The `runs` row as (column, value) pairs: ids, version, parameters,
+/// metrics (with the wall-clock ones).
 pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
     let s = &sim.scenario;
     let mut row = id_columns(s);
@@ -59,7 +64,9 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
 
 /// All tables of a finished run.
 pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, OutputError> {
-    let runs = Table::from_rows(&[run_row(sim, wall_seconds)])?;
+    let mut row = run_row(sim, wall_seconds);
+    row.retain(|(k, _)| !WALL_CLOCK_METRICS.contains(&k.as_str()));
+    let runs = Table::from_rows(&[row])?;
     let ids = id_columns(&sim.scenario);
     let robot_rows: Vec<Vec<(String, Value)>> = sim
         .metrics

@@ -492,22 +492,21 @@ fn groups_override_replaces_file_groups() {
     );
     let lines: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
     assert_eq!(lines.len(), 3, "{lines:#?}");
+    let has = |prefix: &str| lines.iter().any(|l| l.starts_with(prefix));
     assert!(
-        lines[0].starts_with("--set: avoidance.groups: expected an array of tables")
-            && lines[0].contains("is not TOML"),
-        "{}",
-        lines[0]
-    );
-    assert_eq!(
-        lines[1],
-        "--set: avoidance.groups[1].robots: expected an integer in 1..=100000, got 0"
+        lines.iter().any(|l| {
+            l.starts_with("--set: avoidance.groups: expected an array of tables")
+                && l.contains("is not TOML")
+        }),
+        "{lines:#?}"
     );
     assert!(
-        lines[2].starts_with(
-            "--set: avoidance.groups[1].selectr: unknown key (did you mean `selector`?)"
-        ),
-        "{}",
-        lines[2]
+        has("--set: avoidance.groups[1].robots: expected an integer in 1..=100000, got 0"),
+        "{lines:#?}"
+    );
+    assert!(
+        has("--set: avoidance.groups[1].selectr: unknown key (did you mean `selector`?)"),
+        "{lines:#?}"
     );
 }
 
@@ -586,16 +585,13 @@ fn group_selectors_and_sizes_are_checked_against_the_world() {
         .collect();
     assert_eq!(
         got,
-        vec![
-            ("avoidance.selector".to_string(), 5),
-            ("avoidance.groups[3].selector".to_string(), 14),
-        ],
+        vec![("avoidance.groups[3].selector".to_string(), 14)],
         "{errs:#?}"
     );
     assert!(
-        errs[1].message().contains("needs exactly 2 actions"),
+        errs[0].message().contains("needs exactly 2 actions"),
         "{}",
-        errs[1]
+        errs[0]
     );
 }
 

@@ -19,20 +19,25 @@ impl Simulation {
                 return Err(format!("robot {i} at {:?} is outside the map", a.pos));
             }
         }
-        // All pairs through the grid of the current positions.
+        // The move phase's position mirror must agree with the robots.
+        if let Some(i) = (0..self.cur_pos.len()).find(|&i| self.cur_pos[i] != self.world.robots[i].pos) {
+            return Err(format!("robot {i}'s position {:?} disagrees with the step's mirror {:?}", self.world.robots[i].pos, self.cur_pos[i]));
+        }
+        // All pairs through a grid of the robots' positions.
+        let pos: Vec<glam::DVec2> = self.world.robots.iter().map(|a| a.pos).collect();
         let mut grid = self.robot_grid.clone();
-        grid.rebuild(self.cur_pos.iter().copied());
-        for (i, &p) in self.cur_pos.iter().enumerate() {
+        grid.rebuild(pos.iter().copied());
+        for (i, &p) in pos.iter().enumerate() {
             let mut bad = None;
             grid.for_each_near(p, 2.0 * r, |j| {
-                if (j as usize) > i && self.cur_pos[j as usize].distance_squared(p) < min_d2 {
+                if (j as usize) > i && pos[j as usize].distance_squared(p) < min_d2 {
                     bad = Some(j);
                 }
             });
             if let Some(j) = bad {
                 return Err(format!(
                     "robots {i} and {j} overlap: centres {:.4} u apart, radius {r}",
-                    p.distance(self.cur_pos[j as usize])
+                    p.distance(pos[j as usize])
                 ));
             }
         }

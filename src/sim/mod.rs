@@ -314,3 +314,6 @@ fn build_learners(s: &Scenario, n: usize, n_actions: usize) -> Result<(Vec<Learn
     }
     Ok((learners, groups))
 }
+
+#[cfg(test)]
+mod tests;

@@ -91,8 +91,17 @@ impl Simulation {
     }
 
     /// A conflict: close the cycle, choose an action, start its method.
-    fn start_avoidance(&mut self, i: usize, t: f64, cause: Cause) {
+    pub(super) fn start_avoidance(&mut self, i: usize, t: f64, cause: Cause) {
         self.close_cycle(i, t);
+        // A robot pushed off its way gives up a station approach it was
+        // driving to; it claims it again when it drives there (program mode).
+        if self.world.robots[i].stage == Stage::ToStation {
+            for st in &mut self.world.stations {
+                if st.approach_holder == Some(RobotId(i as u32)) {
+                    st.approach_holder = None;
+                }
+            }
+        }
         let action = self.learners[i].choose(&mut self.rng_learners[i]);
         let pos = self.snapshot[i];
         let n_a = conflict::count_within(i, pos, self.conflict.vicinity_radius, &self.robot_grid, &self.snapshot);

@@ -9,15 +9,49 @@ use broth::sim::Simulation;
 use broth::world::RobotId;
 use glam::DVec2;
 
-/// Columns that are NaN by definition in a row with no closed cycles.
-const NAN_WITHOUT_CYCLES: &[&str] = &[
-    "preempted_share",
-    "mean_a",
-    "mean_p",
-    "mean_ei",
-    "action0_fraction_cycles",
-    "action0_fraction_time",
-];
+/// Σ A over the actions of a robots-table row (the `action{k}_avoidance_time` columns).
+fn row_sum_a(robots: &Table, row: usize) -> f64 {
+    robots
+        .columns
+        .iter()
+        .filter(|(n, _)| n.starts_with("action") && n.ends_with("_avoidance_time"))
+        .map(|(n, _)| real(robots, n, row))
+        .sum()
+}
+
+/// What a row's NaNs are judged against: its own Σ A, and how many robots of
+/// the run had any avoidance time in their cycles.
+struct NanContext {
+    sum_a: f64,
+    robots_with_a: usize,
+}
+
+/// Why a NaN in column `name` of row `row` is legitimate, if it is: per-cycle
+/// means of a row (or of one action) with no closed cycles, time fractions of
+/// a row with no avoidance time in its cycles, and the diversity of a swarm in
+/// which fewer than two robots had any.
+fn nan_reason(t: &Table, name: &str, row: usize, cx: &NanContext) -> Option<String> {
+    if name == "diversity" {
+        return (cx.robots_with_a < 2)
+            .then(|| format!("{} robots with avoidance time", cx.robots_with_a));
+    }
+    if name == "action0_fraction_time" {
+        return (cx.sum_a == 0.0).then(|| "no avoidance time in cycles".to_string());
+    }
+    // `action{k}_mean_*`: no cycles of action k in this row.
+    if let Some(rest) = name.strip_prefix("action")
+        && let Some((k, what)) = rest.split_once('_')
+        && k.parse::<u32>().is_ok()
+        && what.starts_with("mean_")
+    {
+        let n = int(t, &format!("action{k}_cycles"), row);
+        return (n == 0).then(|| format!("action{k}_cycles = 0"));
+    }
+    let per_cycle =
+        name == "preempted_share" || name.starts_with("mean_") || name == "action0_fraction_cycles";
+    let n = int(t, "cycles", row);
+    (per_cycle && n == 0).then(|| "cycles = 0".to_string())
+}
 
 fn int(t: &Table, col: &str, row: usize) -> i64 {
     match t.get(col) {
@@ -33,16 +67,16 @@ fn real(t: &Table, col: &str, row: usize) -> f64 {
     }
 }
 
-/// Every NaN of `t` is in a column allowed to be NaN, in a row without cycles.
-fn assert_no_unexplained_nan(t: &Table, what: &str) {
+/// Every NaN of `t` is legitimate (see `nan_reason`); nothing is infinite.
+fn assert_no_unexplained_nan(t: &Table, what: &str, cx: impl Fn(usize) -> NanContext) {
     for (name, col) in &t.columns {
         if let ColumnData::F64(v) = col {
             for (row, x) in v.iter().enumerate() {
                 assert!(!x.is_infinite(), "{what} row {row}: {name} is infinite");
                 if x.is_nan() {
                     assert!(
-                        NAN_WITHOUT_CYCLES.contains(&name.as_str()) && int(t, "cycles", row) == 0,
-                        "{what} row {row}: {name} is NaN (cycles = {})",
+                        nan_reason(t, name, row, &cx(row)).is_some(),
+                        "{what} row {row}: {name} is NaN though it has cycles (cycles = {})",
                         int(t, "cycles", row)
                     );
                 }
@@ -55,9 +89,18 @@ fn assert_no_unexplained_nan(t: &Table, what: &str) {
 fn assert_accounting(sim: &Simulation) {
     let t = run_tables(sim, 1.0).expect("tables");
     let (runs, robots) = (&t.runs, &t.robots);
-    assert_no_unexplained_nan(runs, "runs");
-    assert_no_unexplained_nan(robots, "robots");
     let n = robots.n_rows();
+    let sum_a: Vec<f64> = (0..n).map(|r| row_sum_a(robots, r)).collect();
+    let robots_with_a = sum_a.iter().filter(|&&a| a > 0.0).count();
+    let swarm_a: f64 = sum_a.iter().sum();
+    assert_no_unexplained_nan(runs, "runs", |_| NanContext {
+        sum_a: swarm_a,
+        robots_with_a,
+    });
+    assert_no_unexplained_nan(robots, "robots", |r| NanContext {
+        sum_a: sum_a[r],
+        robots_with_a,
+    });
     assert_eq!(n, sim.world.robots.len());
     let placed = int(runs, "letters_placed", 0);
     assert_eq!(
@@ -158,6 +201,10 @@ fn every_method_keeps_invariants() {
         let actions = format!("avoidance.actions=[\"{m}\"]");
         let sim = run(&scenario(&[&actions, "duration=60"]));
         assert!(sim.metrics.conflicts > 0, "{m}: no conflicts in 60 s");
+        assert!(
+            sim.world.letters_placed > 0,
+            "{m}: no letters placed in 60 s"
+        );
         assert_accounting(&sim);
     }
 }

@@ -212,3 +212,62 @@ fn slower_service_places_fewer_letters() {
         slow.world.letters_placed
     );
 }
+
+/// Runs the default world for 600 s with `seed`, calling `each` after every step.
+fn watch_run(seed: u64, mut each: impl FnMut(&Simulation)) {
+    let mut sim = Simulation::new(&scenario(&[&format!("seed={seed}")])).expect("sim");
+    sim.check_invariants = true;
+    while !sim.finished() {
+        sim.step();
+        each(&sim);
+    }
+}
+
+#[test]
+#[ignore = "bug: traffic deadlocks — seed 1 places 1 letter in 300..400 s, seed 6 one in 500..600 s (see station_approach_claims_do_not_outlive_the_trip)"]
+fn letters_keep_being_placed_in_every_100s_window() {
+    for seed in 0..10 {
+        let mut per_window = [0u64; 6];
+        let mut last = 0;
+        watch_run(seed, |sim| {
+            let placed = sim.world.letters_placed;
+            if placed > last {
+                per_window[((sim.t - sim.scenario.dt) / 100.0) as usize] += placed - last;
+                last = placed;
+            }
+        });
+        assert!(
+            per_window.iter().all(|&n| n >= 5),
+            "seed {seed}: letters per 100 s window {per_window:?}"
+        );
+    }
+}
+
+#[test]
+#[ignore = "bug: a robot keeps a station's approach_holder claim while avoidance pushes it away (robot_step.rs navigate), and the next robot waits on the only entry waypoint, so neither moves (seed 0: station 3 held > 120 s from 21.6 u away; seed 6: station 4 jammed from ~375 s to the end)"]
+fn station_approach_claims_do_not_outlive_the_trip() {
+    for seed in 0..10 {
+        let mut since: Vec<Option<(u32, f64)>> = Vec::new();
+        watch_run(seed, |sim| {
+            since.resize(sim.world.stations.len(), None);
+            for (st, s) in sim.world.stations.iter().enumerate() {
+                match (s.approach_holder, since[st]) {
+                    (None, _) => since[st] = None,
+                    (Some(h), Some((k, t0))) if h.0 == k => {
+                        let r = &sim.world.robots[h.idx()];
+                        assert!(
+                            sim.t - t0 <= 120.0,
+                            "seed {seed}: robot {k} has held station {st}'s approach since {t0:.1} s (now {:.1} s), stage {:?}, {:.1} u from it",
+                            sim.t,
+                            r.stage,
+                            r.pos.distance(
+                                sim.world.layout.pos[sim.world.layout.stations[st].approach.idx()]
+                            )
+                        );
+                    }
+                    (Some(h), _) => since[st] = Some((h.0, sim.t)),
+                }
+            }
+        });
+    }
+}

@@ -1,0 +1,132 @@
+//! Hive-partitioned datasets: `DIR/<table>/<key>=<value>/…/part-<run_id>.parquet`.
+//!
+//! Following the Hive convention, a part file does not repeat its partition
+//! columns; readers (polars with `hive_partitioning=True`, DuckDB with
+//! `hive_partitioning = true`, pandas/pyarrow) take them from the path.
+//! Values are written as their plain text (`20`, `0.5`, `population_mix:0.3`)
+//! with `%XX` escapes for characters other than `A–Z a–z 0–9 . _ - : +`.
+
+use crate::output::{OutputError, Table, Value, read_parquet};
+use std::path::{Path, PathBuf};
+
+/// The text of a partition value in a path.
+pub fn encode_value(v: &toml::Value) -> String {
+    let raw = match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    let mut out = String::with_capacity(raw.len());
+    for b in raw.bytes() {
+        if b.is_ascii_alphanumeric() || b".-_:+".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+/// Undoes `encode_value`'s escapes.
+pub fn decode_value(s: &str) -> String {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            if let Ok(b) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
+                out.push(b);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// The part file of one run in `table` (`runs`, `robots`, `cycles`).
+pub fn part_path(root: &Path, table: &str, partition: &[(String, String)], run_id: &str) -> PathBuf {
+    let mut p = root.join(table);
+    for (k, v) in partition {
+        p.push(format!("{k}={v}"));
+    }
+    p.push(format!("part-{run_id}.parquet"));
+    p
+}
+
+/// Every part file under `root/table`, sorted by path.
+pub fn part_files(root: &Path, table: &str) -> Result<Vec<PathBuf>, OutputError> {
+    let mut out = Vec::new();
+    let mut stack = vec![root.join(table)];
+    while let Some(dir) = stack.pop() {
+        let entries = match std::fs::read_dir(&dir) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(source) => return Err(OutputError::io(dir, "read the dataset folder", source)),
+        };
+        for e in entries {
+            let e = e.map_err(|source| OutputError::io(dir.clone(), "read the dataset folder", source))?;
+            let p = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') {
+                continue;
+            }
+            if p.is_dir() {
+                stack.push(p);
+            } else if name.ends_with(".parquet") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// A partition value read back from a path: integer, float or text.
+fn typed(s: &str) -> Value {
+    if let Ok(i) = s.parse::<i64>() {
+        Value::I64(i)
+    } else if let Ok(x) = s.parse::<f64>() {
+        Value::F64(x)
+    } else {
+        Value::Str(s.to_string())
+    }
+}
+
+/// Reads a whole dataset table as one table: the partition columns first
+/// (from the paths), then the file columns. Files must share their columns.
+pub fn read_dataset(root: &Path, table: &str) -> Result<Table, OutputError> {
+    let mut rows: Vec<Vec<(String, Value)>> = Vec::new();
+    let base = root.join(table);
+    for file in part_files(root, table)? {
+        let t = read_parquet(&file)?;
+        let mut part: Vec<(String, Value)> = Vec::new();
+        if let Ok(rel) = file.strip_prefix(&base) {
+            for c in rel.parent().into_iter().flat_map(|p| p.components()) {
+                let c = c.as_os_str().to_string_lossy();
+                if let Some((k, v)) = c.split_once('=') {
+                    part.push((k.to_string(), typed(&decode_value(v))));
+                }
+            }
+        }
+        for i in 0..t.n_rows() {
+            let mut row = part.clone();
+            row.extend(t.columns.iter().map(|(n, c)| (n.clone(), c.value(i).expect("row in range"))));
+            rows.push(row);
+        }
+    }
+    // Files of one sweep share their columns; a mismatch is an error from `from_rows`.
+    Table::from_rows(&rows)
+}
+
+/// Drops the named columns (e.g. partition columns before writing a part file).
+pub fn without_columns(t: &Table, drop: &[&str]) -> Table {
+    let mut out = Table::new();
+    for (n, c) in &t.columns {
+        if !drop.contains(&n.as_str()) {
+            out.push_col(n.clone(), c.clone());
+        }
+    }
+    out
+}

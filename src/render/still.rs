@@ -1,0 +1,385 @@
+//! A still of the world at one time (`broth snapshot`): the same drawing and
+//! colours as the replay viewer, as a [`Picture`] for SVG or PNG.
+//!
+//! Layout of the picture: a 2-line header (scenario, seed, clock, letters
+//! placed), the map at `scale` px per u with a [`MARGIN`] on each side (map
+//! y grows upwards, as in the world), then the legend rows. Its width is
+//! `2·MARGIN + scale·width` px; [`size`] gives both numbers.
+
+use super::canvas::{Anchor, Picture, Shape};
+use super::frame::{BucketView, Frame, Look, Scene};
+use super::style::{self, Rgb};
+use crate::world::StationKind;
+use glam::DVec2;
+
+/// Margin round the map, px.
+pub const MARGIN: f64 = 10.0;
+/// Height of the header, px.
+pub const HEADER: f64 = 40.0;
+/// Height of one legend row, px.
+pub const LEGEND_ROW: f64 = 18.0;
+/// Default scale, px per u.
+pub const DEFAULT_SCALE: f64 = 3.0;
+
+const FONT: f64 = 11.0;
+
+/// Mapping from map units to picture pixels.
+#[derive(Debug, Clone, Copy)]
+struct View {
+    s: f64,
+    x0: f64,
+    y0: f64,
+    length: f64,
+}
+
+impl View {
+    fn p(&self, v: DVec2) -> (f64, f64) {
+        (
+            self.x0 + v.x * self.s,
+            self.y0 + (self.length - v.y) * self.s,
+        )
+    }
+}
+
+/// Legend entries: label and how to draw its swatch.
+enum Swatch {
+    Robot(Rgb),
+    Carrying,
+    Action(Rgb),
+    Bucket,
+    Station(Rgb, bool),
+}
+
+/// Width a legend entry takes, px.
+fn item_width(label: &str) -> f64 {
+    15.0 + text_width(label, FONT) + 10.0
+}
+
+/// The legend entries in rows that fit `width` px: the picture's items,
+/// then the actions on rows of their own.
+fn legend_items(scene: &Scene, width: f64) -> Vec<Vec<(String, Swatch)>> {
+    let things = vec![
+        ("program".to_string(), Swatch::Robot(style::PROGRAM)),
+        ("avoidance".into(), Swatch::Robot(style::AVOIDANCE)),
+        ("blocked".into(), Swatch::Robot(style::BLOCKED)),
+        ("carrying".into(), Swatch::Carrying),
+        ("bucket (fill)".into(), Swatch::Bucket),
+        (
+            "word st.".into(),
+            Swatch::Station(style::WORD_STATION, true),
+        ),
+        (
+            "letter st.".into(),
+            Swatch::Station(style::LETTER_STATION, true),
+        ),
+    ];
+    let actions = scene
+        .actions
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            (
+                format!("action {k}: {a}"),
+                Swatch::Action(style::action_color(k)),
+            )
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for group in [things, actions] {
+        let mut row = Vec::new();
+        let mut x = MARGIN;
+        for item in group {
+            let w = item_width(&item.0);
+            if !row.is_empty() && x + w > width - MARGIN {
+                rows.push(std::mem::take(&mut row));
+                x = MARGIN;
+            }
+            x += w;
+            row.push(item);
+        }
+        if !row.is_empty() {
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+fn text_width(s: &str, size: f64) -> f64 {
+    s.chars().count() as f64 * size * 0.6
+}
+
+/// Width and height of a still of `scene` at `scale` px per u.
+pub fn size(scene: &Scene, scale: f64) -> (u32, u32) {
+    let w = 2.0 * MARGIN + scale * scene.width;
+    let rows = legend_items(scene, w.round()).len() as f64;
+    let h = HEADER + scale * scene.length + 2.0 * MARGIN + rows * LEGEND_ROW;
+    (w.round() as u32, h.round() as u32)
+}
+
+fn bucket_shapes(out: &mut Vec<Shape>, c: (f64, f64), half: f64, fill: f64) {
+    let (x, y, side) = (c.0 - half, c.1 - half, 2.0 * half);
+    out.push(Shape::Rect {
+        x,
+        y,
+        w: side,
+        h: side,
+        fill: Some(style::BUCKET),
+        stroke: None,
+    });
+    let fh = side * fill.clamp(0.0, 1.0);
+    if fh > 0.0 {
+        out.push(Shape::Rect {
+            x,
+            y: y + side - fh,
+            w: side,
+            h: fh,
+            fill: Some(style::BUCKET_FILL),
+            stroke: None,
+        });
+    }
+    out.push(Shape::Rect {
+        x,
+        y,
+        w: side,
+        h: side,
+        fill: None,
+        stroke: Some((style::BUCKET_EDGE, 1.0)),
+    });
+}
+
+/// Draws a robot disc with its marks.
+fn robot_shapes(
+    out: &mut Vec<Shape>,
+    c: (f64, f64),
+    r: f64,
+    look: Look,
+    heading: DVec2,
+    action: Option<u16>,
+    carrying: bool,
+) {
+    let fill = match look {
+        Look::Program => style::PROGRAM,
+        Look::Avoidance => style::AVOIDANCE,
+        Look::Blocked => style::BLOCKED,
+    };
+    let edge = if carrying { 2.5 } else { 1.0 };
+    out.push(Shape::Circle {
+        cx: c.0,
+        cy: c.1,
+        r,
+        fill: Some(fill),
+        stroke: Some((style::ROBOT_EDGE, edge)),
+    });
+    let tip = (c.0 + heading.x * r * 0.95, c.1 - heading.y * r * 0.95);
+    out.push(Shape::Line {
+        pts: vec![c, tip],
+        color: style::HEADING,
+        width: (r * 0.25).max(1.0),
+    });
+    if let Some(a) = action {
+        out.push(Shape::Circle {
+            cx: c.0,
+            cy: c.1,
+            r: (r * 0.42).max(1.5),
+            fill: Some(style::action_color(a as usize)),
+            stroke: None,
+        });
+    }
+}
+
+/// The still of `frame` at `scale` px per u.
+pub fn picture(scene: &Scene, frame: &Frame, scale: f64) -> Picture {
+    let (width, height) = size(scene, scale);
+    let v = View {
+        s: scale,
+        x0: MARGIN,
+        y0: HEADER + MARGIN,
+        length: scene.length,
+    };
+    let mut sh = Vec::new();
+    // Header.
+    sh.push(Shape::Text {
+        x: MARGIN,
+        y: 12.0,
+        text: format!(
+            "broth · \"{}\" · seed {} · {} robots",
+            scene.name, scene.seed, scene.n_robots
+        ),
+        size: 12.0,
+        color: style::INK,
+        anchor: Anchor::Start,
+    });
+    sh.push(Shape::Text {
+        x: MARGIN,
+        y: 30.0,
+        text: format!(
+            "t = {:.1} s · letters placed {}",
+            frame.t, frame.letters_placed
+        ),
+        size: 12.0,
+        color: style::INK,
+        anchor: Anchor::Start,
+    });
+    // Floor and walls.
+    let (mx, my) = v.p(DVec2::new(0.0, scene.length));
+    sh.push(Shape::Rect {
+        x: mx,
+        y: my,
+        w: scene.width * scale,
+        h: scene.length * scale,
+        fill: Some(style::FLOOR),
+        stroke: Some((style::WALL, 1.0)),
+    });
+    // Lanes, with an arrow at the middle of each one-way lane.
+    let lane_w = (0.25 * scale).max(1.0);
+    for l in &scene.lanes {
+        sh.push(Shape::Line {
+            pts: vec![v.p(l.from), v.p(l.to)],
+            color: style::LANE,
+            width: lane_w,
+        });
+    }
+    let arrow = 1.3 * scale;
+    for l in scene.lanes.iter().filter(|l| l.one_way) {
+        let d = (l.to - l.from).normalize_or_zero();
+        let m = (l.from + l.to) * 0.5;
+        let n = DVec2::new(-d.y, d.x);
+        let a = arrow / scale;
+        let pts = [
+            m + d * a,
+            m - d * a * 0.8 + n * a * 0.8,
+            m - d * a * 0.8 - n * a * 0.8,
+        ];
+        sh.push(Shape::Polygon {
+            pts: pts.iter().map(|&q| v.p(q)).collect(),
+            fill: style::ARROW,
+        });
+    }
+    // Storage spots.
+    let half = scene.bucket_radius * scale;
+    for &(p, k) in &scene.nodes {
+        if k == 1 {
+            let (x, y) = v.p(p);
+            sh.push(Shape::Rect {
+                x: x - half,
+                y: y - half,
+                w: 2.0 * half,
+                h: 2.0 * half,
+                fill: None,
+                stroke: Some((style::SPOT, 1.0)),
+            });
+        }
+    }
+    // Stations: filled when busy, the number of queued robots inside.
+    for (site, st) in scene.sites.iter().zip(&frame.stations) {
+        let c = v.p(site.pos);
+        let col = match site.kind {
+            StationKind::Word => style::WORD_STATION,
+            StationKind::Letter => style::LETTER_STATION,
+        };
+        let r = scene.station_radius * scale;
+        let fill = if st.busy { col } else { style::PAPER };
+        sh.push(Shape::Circle {
+            cx: c.0,
+            cy: c.1,
+            r,
+            fill: Some(fill),
+            stroke: Some((col, 2.0)),
+        });
+        if st.queue > 0 {
+            let tc = if st.busy { style::PAPER } else { col };
+            sh.push(Shape::Text {
+                x: c.0,
+                y: c.1,
+                text: st.queue.to_string(),
+                size: (r * 1.1).clamp(7.0, 16.0),
+                color: tc,
+                anchor: Anchor::Middle,
+            });
+        }
+    }
+    // Stored buckets.
+    let cap = scene.bucket_capacity.max(1) as f64;
+    for b in frame.buckets.iter().filter(|b| b.carrier.is_none()) {
+        bucket_shapes(&mut sh, v.p(b.pos), half, b.count as f64 / cap);
+    }
+    // Robots, each carried bucket under its robot.
+    let carried: Vec<Option<&BucketView>> = (0..frame.robots.len())
+        .map(|i| frame.buckets.iter().find(|b| b.carrier == Some(i as u32)))
+        .collect();
+    let r = scene.robot_radius * scale;
+    for (i, rv) in frame.robots.iter().enumerate() {
+        let c = v.p(rv.pos);
+        if let Some(b) = carried[i] {
+            bucket_shapes(&mut sh, c, half, b.count as f64 / cap);
+        }
+        robot_shapes(&mut sh, c, r, rv.look, rv.heading, rv.action, rv.carrying);
+    }
+    // Legend.
+    let mut y = HEADER + scene.length * scale + 2.0 * MARGIN + LEGEND_ROW / 2.0 - 2.0;
+    for row in legend_items(scene, width as f64) {
+        let mut x = MARGIN;
+        for (label, sw) in row {
+            let c = (x + 6.0, y);
+            match sw {
+                Swatch::Robot(col) => {
+                    robot_shapes(&mut sh, c, 6.0, look_of(col), DVec2::X, None, false)
+                }
+                Swatch::Carrying => {
+                    bucket_shapes(&mut sh, c, 6.0, 0.5);
+                    robot_shapes(&mut sh, c, 6.0, Look::Program, DVec2::X, None, true);
+                }
+                Swatch::Action(col) => {
+                    sh.push(Shape::Circle {
+                        cx: c.0,
+                        cy: c.1,
+                        r: 6.0,
+                        fill: Some(style::AVOIDANCE),
+                        stroke: Some((style::ROBOT_EDGE, 1.0)),
+                    });
+                    sh.push(Shape::Circle {
+                        cx: c.0,
+                        cy: c.1,
+                        r: 2.6,
+                        fill: Some(col),
+                        stroke: None,
+                    });
+                }
+                Swatch::Bucket => bucket_shapes(&mut sh, c, 6.0, 0.5),
+                Swatch::Station(col, busy) => sh.push(Shape::Circle {
+                    cx: c.0,
+                    cy: c.1,
+                    r: 6.0,
+                    fill: Some(if busy { col } else { style::PAPER }),
+                    stroke: Some((col, 2.0)),
+                }),
+            }
+            sh.push(Shape::Text {
+                x: x + 15.0,
+                y,
+                text: label.clone(),
+                size: FONT,
+                color: style::INK,
+                anchor: Anchor::Start,
+            });
+            x += item_width(&label);
+        }
+        y += LEGEND_ROW;
+    }
+    Picture {
+        width,
+        height,
+        background: style::PAPER,
+        shapes: sh,
+    }
+}
+
+fn look_of(c: Rgb) -> Look {
+    if c == style::AVOIDANCE {
+        Look::Avoidance
+    } else if c == style::BLOCKED {
+        Look::Blocked
+    } else {
+        Look::Program
+    }
+}

@@ -1,0 +1,466 @@
+//! Pictures (issue 5): the replay viewer plays in headless Chromium, stays
+//! under its size bound and fetches nothing; snapshots decode at the
+//! expected size in both formats; `broth plot` draws one series per `--by`
+//! value with axis labels.
+//!
+//! The Chromium tests need Debian's `chromium` (`apt-get install -y
+//! chromium`; `.ci/run` installs it); set `BROTH_CHROMIUM` to use another
+//! binary. Without it they fail and say so.
+
+use broth::render::frame::Look;
+use broth::render::{Frame, Scene, still, style};
+use broth::sim::Simulation;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// A temporary folder removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static N: AtomicU32 = AtomicU32::new(0);
+        let p = std::env::temp_dir().join(format!(
+            "broth-render-{tag}-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).expect("create temp dir");
+        TempDir(p)
+    }
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn broth(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run broth");
+    assert!(
+        out.status.success(),
+        "broth {} failed: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn chromium() -> PathBuf {
+    let p = std::env::var_os("BROTH_CHROMIUM")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"));
+    assert!(
+        p.is_file(),
+        "headless Chromium is needed for the replay viewer tests and was not found at {}: \
+         install it with `apt-get install -y chromium` (CI's .ci/run does), or point BROTH_CHROMIUM at a Chromium binary",
+        p.display()
+    );
+    p
+}
+
+/// Runs headless Chromium on `url` with the brief's flags plus `extra`.
+fn run_chromium(url: &str, extra: &[&str]) -> Output {
+    let profile = TempDir::new("chromium-profile");
+    let user_data = format!("--user-data-dir={}", profile.path().display());
+    let mut cmd = Command::new(chromium());
+    cmd.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        // Any name lookup fails: nothing can reach the network.
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        &user_data,
+    ]);
+    cmd.args(extra).arg(url);
+    let out = cmd.output().expect("start chromium");
+    assert!(
+        out.status.success(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The `data-*` attributes of the page's `#status` element in a dumped DOM.
+fn status_attrs(dom: &str) -> std::collections::BTreeMap<String, String> {
+    let start = dom
+        .find("<div id=\"status\"")
+        .unwrap_or_else(|| panic!("no #status element in the DOM:\n{dom:.2000}"));
+    let tag = &dom[start..start + dom[start..].find('>').expect("end of tag")];
+    let mut m = std::collections::BTreeMap::new();
+    let mut rest = tag;
+    while let Some(i) = rest.find(" data-") {
+        rest = &rest[i + 6..];
+        let eq = rest.find("=\"").expect("attribute value");
+        let name = rest[..eq].to_string();
+        let end = rest[eq + 2..].find('"').expect("end of value");
+        m.insert(name, rest[eq + 2..eq + 2 + end].to_string());
+        rest = &rest[eq + 2 + end..];
+    }
+    m
+}
+
+fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<[u8; 3]>) {
+    let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = dec.read_info().expect("a PNG header");
+    let mut buf = vec![0; reader.output_buffer_size().expect("buffer size")];
+    let info = reader.next_frame(&mut buf).expect("PNG pixels");
+    let ch = info.color_type.samples();
+    assert!(ch >= 3, "expected a colour PNG, got {:?}", info.color_type);
+    let px = buf[..info.buffer_size()]
+        .chunks(ch)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (info.width, info.height, px)
+}
+
+/// Pixels within a small distance of colour `c`.
+fn count_near(px: &[[u8; 3]], c: style::Rgb) -> usize {
+    px.iter()
+        .filter(|p| {
+            (p[0] as i32 - c.0 as i32).abs() <= 6
+                && (p[1] as i32 - c.1 as i32).abs() <= 6
+                && (p[2] as i32 - c.2 as i32).abs() <= 6
+        })
+        .count()
+}
+
+/// The first sampled time (every 0.1 s) at which some robot is in avoidance
+/// and not blocked, in the default world with `duration` 30 s.
+fn first_avoidance_time() -> f64 {
+    let s = broth::scenario::builtin(&["duration=30".to_string()]).expect("scenario");
+    let mut sim = Simulation::new(&s).expect("sim");
+    while !sim.finished() {
+        sim.step();
+        if sim.steps.is_multiple_of(10) {
+            let f = Frame::capture(&sim);
+            if f.robots.iter().any(|r| r.look == Look::Avoidance) {
+                return sim.t;
+            }
+        }
+    }
+    panic!("no robot went into avoidance in 30 s of the default world");
+}
+
+#[test]
+fn replay_plays_in_headless_chromium() {
+    let dir = TempDir::new("replay");
+    let html = dir.path().join("run.html");
+    broth(&[
+        "replay",
+        "--set",
+        "duration=30",
+        "--every",
+        "0.1",
+        "--out",
+        html.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&html).unwrap();
+
+    // Self-contained: the policy forbids every fetch, and nothing points outside.
+    assert!(text.contains("Content-Security-Policy") && text.contains("default-src 'none'"));
+    for bad in [
+        "http://",
+        "https://",
+        "src=",
+        "href=",
+        "url(",
+        "fetch(",
+        "XMLHttpRequest",
+        "<link",
+        "import(",
+        "WebSocket",
+    ] {
+        assert!(!text.contains(bad), "the replay page contains `{bad}`");
+    }
+
+    // Played for 5 s of (virtual) time: every robot drawn, the clock advanced, no error.
+    let url = format!("file://{}", html.display());
+    let out = run_chromium(&url, &["--virtual-time-budget=5000", "--dump-dom"]);
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let st = status_attrs(&dom);
+    let get = |k: &str| {
+        st.get(k)
+            .unwrap_or_else(|| panic!("status has no data-{k}: {st:?}"))
+    };
+    assert_eq!(get("error"), "", "script errors: {st:?}");
+    assert_eq!(
+        get("csp-violations"),
+        "0",
+        "the page tried to load something: {st:?}"
+    );
+    assert_eq!(get("robots"), "20");
+    assert_eq!(
+        get("robots-drawn"),
+        "20",
+        "not every robot was drawn: {st:?}"
+    );
+    let draws: u32 = get("draws").parse().unwrap();
+    assert!(draws >= 10, "only {draws} frames were drawn: {st:?}");
+    let (c0, c1): (f64, f64) = (
+        get("clock-start").parse().unwrap(),
+        get("clock").parse().unwrap(),
+    );
+    assert!(c1 > c0 + 1.0, "the clock did not advance: {st:?}");
+
+    // A screenshot of a paused moment with a robot in avoidance shows the
+    // floor, buckets and robots in their mode colours.
+    let t = first_avoidance_time();
+    let shot = dir.path().join("shot.png");
+    let url = format!("file://{}#t={:.3}&paused", html.display(), t + 0.025);
+    run_chromium(
+        &url,
+        &[
+            "--virtual-time-budget=2000",
+            "--window-size=1200,900",
+            &format!("--screenshot={}", shot.display()),
+        ],
+    );
+    let (w, h, px) = decode_png(&std::fs::read(&shot).expect("screenshot written"));
+    assert_eq!((w, h), (1200, 900));
+    let mut distinct: Vec<[u8; 3]> = px.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert!(
+        distinct.len() > 50,
+        "the screenshot looks blank ({} colours)",
+        distinct.len()
+    );
+    for (name, c, min) in [
+        ("floor", style::FLOOR, 10_000),
+        ("bucket fill", style::BUCKET_FILL, 500),
+        ("robot in program", style::PROGRAM, 300),
+        ("robot in avoidance", style::AVOIDANCE, 100),
+    ] {
+        let n = count_near(&px, c);
+        assert!(
+            n >= min,
+            "the screenshot has {n} pixels of the {name} colour {}, expected at least {min}",
+            c.hex()
+        );
+    }
+}
+
+#[test]
+fn viewer_shows_a_selected_robot() {
+    let dir = TempDir::new("select");
+    let html = dir.path().join("run.html");
+    broth(&[
+        "replay",
+        "--set",
+        "duration=20",
+        "--out",
+        html.to_str().unwrap(),
+    ]);
+    let url = format!("file://{}#t=10&robot=3&paused", html.display());
+    let out = run_chromium(&url, &["--virtual-time-budget=2000", "--dump-dom"]);
+    let dom = String::from_utf8_lossy(&out.stdout);
+    assert!(dom.contains("#3"), "the robot panel does not name robot 3");
+    for k in ["task", "stage", "time share", "original"] {
+        assert!(dom.contains(k), "the robot panel lacks `{k}`");
+    }
+    let st = status_attrs(&dom);
+    assert_eq!(
+        st.get("clock").map(String::as_str),
+        Some("10.000"),
+        "{st:?}"
+    );
+}
+
+#[test]
+fn default_replay_stays_under_ten_megabytes() {
+    let dir = TempDir::new("size");
+    let html = dir.path().join("run.html");
+    broth(&["replay", "--out", html.to_str().unwrap()]);
+    let len = std::fs::metadata(&html).unwrap().len();
+    assert!(len < 10_000_000, "the default 600 s replay is {len} bytes");
+    assert!(
+        len > 1_000_000,
+        "the default 600 s replay is only {len} bytes: frames missing?"
+    );
+}
+
+#[test]
+fn snapshots_decode_with_the_expected_size() {
+    let dir = TempDir::new("snap");
+    let svg = dir.path().join("frame.svg");
+    let png = dir.path().join("frame.png");
+    broth(&["snapshot", "--at", "12.5", "--out", svg.to_str().unwrap()]);
+    broth(&["snapshot", "--at", "12.5", "--out", png.to_str().unwrap()]);
+
+    let s = broth::scenario::builtin(&[]).unwrap();
+    let scene = Scene::of(&Simulation::new(&s).unwrap());
+    let (w, h) = still::size(&scene, still::DEFAULT_SCALE);
+    assert_eq!(w, 620, "2·10 px margin + 3 px/u × 200 u");
+
+    let (pw, ph, px) = decode_png(&std::fs::read(&png).unwrap());
+    assert_eq!((pw, ph), (w, h));
+    assert!(
+        count_near(&px, style::PROGRAM) + count_near(&px, style::AVOIDANCE) > 300,
+        "no robots in the PNG"
+    );
+    assert!(
+        count_near(&px, style::FLOOR) > 100_000,
+        "no floor in the PNG"
+    );
+
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    assert!(
+        text.contains(&format!("width=\"{w}\" height=\"{h}\"")),
+        "SVG size is not {w}×{h}"
+    );
+    assert!(text.contains("t = 12.5 s"), "the SVG lacks the clock");
+    let robots = text
+        .matches(&format!("fill=\"{}\"", style::PROGRAM.hex()))
+        .count()
+        + text
+            .matches(&format!("fill=\"{}\"", style::AVOIDANCE.hex()))
+            .count()
+        + text
+            .matches(&format!("fill=\"{}\"", style::BLOCKED.hex()))
+            .count();
+    // 20 robots, plus one swatch each in the legend (and the action swatch).
+    assert!(robots >= 20 + 3, "the SVG draws {robots} robot discs");
+
+    // Bad input: exit status 2 and a message.
+    let out = Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args(["snapshot", "--at", "1", "--out"])
+        .arg(dir.path().join("frame.jpg"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains(".svg or .png"));
+}
+
+/// A small sweep folder: world.robots × avoidance.selector × 2 seeds, 20 s each.
+fn fake_sweep(dir: &Path) {
+    let mut n = 0;
+    for robots in ["6", "12"] {
+        for sel in ["fixed:0", "random"] {
+            for seed in ["1", "2"] {
+                let run = dir.join(format!("tmp-{n}"));
+                broth(&[
+                    "run",
+                    "--set",
+                    "duration=20",
+                    "--set",
+                    &format!("world.robots={robots}"),
+                    "--set",
+                    &format!("avoidance.selector={sel}"),
+                    "--seed",
+                    seed,
+                    "--out",
+                    run.to_str().unwrap(),
+                ]);
+                let part = dir
+                    .join("runs")
+                    .join(format!("world.robots={robots}"))
+                    .join(format!("avoidance.selector={}", sel.replace(':', "%3A")));
+                std::fs::create_dir_all(&part).unwrap();
+                std::fs::rename(
+                    run.join("runs.parquet"),
+                    part.join(format!("part-{n}.parquet")),
+                )
+                .unwrap();
+                std::fs::remove_dir_all(&run).unwrap();
+                n += 1;
+            }
+        }
+    }
+}
+
+#[test]
+fn plot_draws_one_series_per_by_value() {
+    let dir = TempDir::new("plot");
+    fake_sweep(dir.path());
+    let svg = dir.path().join("fig.svg");
+    broth(&[
+        "plot",
+        dir.path().to_str().unwrap(),
+        "--x",
+        "world.robots",
+        "--y",
+        "letters_placed",
+        "--by",
+        "avoidance.selector",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "world.robots",
+        "letters_placed",
+        "avoidance.selector = fixed:0",
+        "avoidance.selector = random",
+    ] {
+        assert!(text.contains(label), "the plot lacks the text `{label}`");
+    }
+    let stroke = |k: usize| format!("stroke=\"{}\"", style::series_color(k).hex()).to_lowercase();
+    let lower = text.to_lowercase();
+    let lines: Vec<&str> = lower.lines().filter(|l| l.contains("<polyline")).collect();
+    for k in 0..2 {
+        assert!(
+            lines.iter().any(|l| l.contains(&stroke(k))),
+            "no line in series colour {k}"
+        );
+    }
+    assert!(
+        !lines.iter().any(|l| l.contains(&stroke(2))),
+        "a third series was drawn"
+    );
+
+    // A metric on x: each run a point, with trend lines; and PNG output.
+    let png = dir.path().join("fig.png");
+    broth(&[
+        "plot",
+        dir.path().to_str().unwrap(),
+        "--x",
+        "conflicts",
+        "--y",
+        "letters_placed",
+        "--by",
+        "world.robots",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    let (w, h, px) = decode_png(&std::fs::read(&png).unwrap());
+    assert_eq!((w, h), broth::render::plot::SIZE);
+    assert!(
+        count_near(&px, style::series_color(0)) > 50
+            && count_near(&px, style::series_color(1)) > 50
+    );
+
+    // A column that is not there: exit status 2 naming it.
+    let out = Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args([
+            "plot",
+            dir.path().to_str().unwrap(),
+            "--x",
+            "world.robtos",
+            "--y",
+            "letters_placed",
+            "--out",
+        ])
+        .arg(dir.path().join("bad.svg"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("world.robtos"));
+}
