@@ -15,7 +15,9 @@ pub use stock::Stock;
 
 use crate::planning::edge_time;
 use crate::scenario::WorldParams;
-use crate::world::{BucketId, NodeId, RequestId, ReqState, RobotId, StationId, StationKind, Task, World};
+use crate::world::{
+    BucketId, NodeId, ReqState, RequestId, RobotId, StationId, StationKind, Task, World,
+};
 use glam::DVec2;
 
 /// Estimates of travel and service used to rank candidate tasks.
@@ -26,6 +28,10 @@ pub struct Estimates {
     pub pickup: f64,
     pub letter: f64,
     pub bundle: f64,
+    /// Robots a station takes at a time.
+    pub station_robots: u32,
+    /// Letters one delivery places (0 = all the bucket can serve there).
+    pub letters_per_delivery: u32,
 }
 
 impl Estimates {
@@ -35,6 +41,8 @@ impl Estimates {
             pickup: w.pickup_time,
             letter: w.letter_time,
             bundle: w.bundle_time,
+            station_robots: w.station_robots,
+            letters_per_delivery: w.letters_per_delivery,
         }
     }
 
@@ -56,18 +64,31 @@ struct Candidate {
     cost: f64,
     bucket: BucketId,
     station: StationId,
+    /// The request a delivery is for.
+    request: Option<RequestId>,
 }
 
 impl Allocator {
     pub fn new(world: &World, w: &WorldParams) -> Self {
-        Allocator { stock: Stock::new(world, w), est: Estimates::new(w, world.layout.spacing) }
+        Allocator {
+            stock: Stock::new(world, w),
+            est: Estimates::new(w, world.layout.spacing),
+        }
     }
 
-    /// Expected wait at a station: grows with the robots already sent there.
-    fn wait(&self, world: &World, s: StationId) -> f64 {
+    /// Expected wait at a station: grows with the robots already sent
+    /// there; None when the station already has its fill of robots.
+    fn wait(&self, world: &World, s: StationId) -> Option<f64> {
         let st = &world.stations[s.idx()];
-        let per = if st.kind == StationKind::Word { self.est.letter } else { self.est.bundle };
-        st.assigned as f64 * per
+        if st.assigned >= self.est.station_robots {
+            return None;
+        }
+        let per = if st.kind == StationKind::Word {
+            self.est.letter
+        } else {
+            self.est.bundle
+        };
+        Some(st.assigned as f64 * per)
     }
 
     /// Gives robot `r` its best task, claims what it needs and returns it;
@@ -79,35 +100,63 @@ impl Allocator {
         let deliver = self.best_deliver(world, pos, carried);
         let refill = self.best_refill(world, pos, carried);
         let pick = match (deliver, refill) {
-            (Some(d), Some(f)) => Some(if f.cost < d.cost { (f, false) } else { (d, true) }),
+            (Some(d), Some(f)) => Some(if f.cost < d.cost {
+                (f, false)
+            } else {
+                (d, true)
+            }),
             (Some(d), None) => Some((d, true)),
             (None, Some(f)) => Some((f, false)),
             (None, None) => None,
         };
-        let Some((c, is_deliver)) = pick else { return Task::Idle };
+        let Some((c, is_deliver)) = pick else {
+            return Task::Idle;
+        };
         if carried.is_none() {
             self.stock.reserve_bucket(world, c.bucket, r);
         }
         world.stations[c.station.idx()].assigned += 1;
         if is_deliver {
-            let requests = self.stock.claim_requests(world, c.bucket, c.station, r);
-            Task::Deliver { bucket: c.bucket, station: c.station, requests }
+            let first = c.request.expect("a delivery has a request");
+            let limit = self.est.letters_per_delivery as usize;
+            let requests = self
+                .stock
+                .claim_requests(world, c.bucket, c.station, r, first, limit);
+            Task::Deliver {
+                bucket: c.bucket,
+                station: c.station,
+                requests,
+            }
         } else {
             let st = &mut world.stations[c.station.idx()];
             let room = world.buckets[c.bucket.idx()].room(self.stock.capacity) / st.bundle_size;
             let bundles = room.min(st.unclaimed_bundles());
             st.bundles_claimed += bundles;
-            Task::Refill { bucket: c.bucket, station: c.station, bundles }
+            Task::Refill {
+                bucket: c.bucket,
+                station: c.station,
+                bundles,
+            }
         }
     }
 
     /// The cheapest delivery: from the carried bucket, or from any available
     /// bucket holding a requested letter.
-    fn best_deliver(&self, world: &World, pos: DVec2, carried: Option<BucketId>) -> Option<Candidate> {
+    fn best_deliver(
+        &self,
+        world: &World,
+        pos: DVec2,
+        carried: Option<BucketId>,
+    ) -> Option<Candidate> {
         let mut best: Option<Candidate> = None;
-        let mut consider = |cost: f64, bucket: BucketId, station: StationId| {
+        let mut consider = |cost: f64, bucket: BucketId, station: StationId, request: RequestId| {
             if best.as_ref().is_none_or(|b| cost < b.cost) {
-                best = Some(Candidate { cost, bucket, station });
+                best = Some(Candidate {
+                    cost,
+                    bucket,
+                    station,
+                    request: Some(request),
+                });
             }
         };
         let station_pos = |s: StationId| world.layout.stations[s.idx()].pos;
@@ -115,7 +164,9 @@ impl Allocator {
             for &(t, _) in &world.buckets[b.idx()].letters {
                 for &q in &self.stock.open_by_type[t.0 as usize] {
                     let s = world.requests[q.idx()].station;
-                    consider(self.est.travel(pos, station_pos(s)) + self.wait(world, s), b, s);
+                    if let Some(wait) = self.wait(world, s) {
+                        consider(self.est.travel(pos, station_pos(s)) + wait, b, s, q);
+                    }
                 }
             }
             return best;
@@ -130,7 +181,14 @@ impl Allocator {
                 let to_bucket = self.est.travel(pos, bpos) + self.est.pickup;
                 for &q in &self.stock.open_by_type[t as usize] {
                     let s = world.requests[q.idx()].station;
-                    consider(to_bucket + self.est.travel(bpos, station_pos(s)) + self.wait(world, s), b, s);
+                    if let Some(wait) = self.wait(world, s) {
+                        consider(
+                            to_bucket + self.est.travel(bpos, station_pos(s)) + wait,
+                            b,
+                            s,
+                            q,
+                        );
+                    }
                 }
             }
         }
@@ -139,7 +197,12 @@ impl Allocator {
 
     /// The cheapest refill: a letter station with unclaimed bundles and a
     /// bucket (the carried one, or an available one) with room for a bundle.
-    fn best_refill(&self, world: &World, pos: DVec2, carried: Option<BucketId>) -> Option<Candidate> {
+    fn best_refill(
+        &self,
+        world: &World,
+        pos: DVec2,
+        carried: Option<BucketId>,
+    ) -> Option<Candidate> {
         let bundle = self.stock.bundle_size;
         let mut best: Option<Candidate> = None;
         for (i, st) in world.stations.iter().enumerate() {
@@ -148,10 +211,17 @@ impl Allocator {
             }
             let s = StationId(i as u32);
             let spos = world.layout.stations[i].pos;
-            let wait = self.wait(world, s);
+            let Some(wait) = self.wait(world, s) else {
+                continue;
+            };
             let mut consider = |cost: f64, bucket: BucketId| {
                 if best.as_ref().is_none_or(|b| cost < b.cost) {
-                    best = Some(Candidate { cost, bucket, station: s });
+                    best = Some(Candidate {
+                        cost,
+                        bucket,
+                        station: s,
+                        request: None,
+                    });
                 }
             };
             match carried {
@@ -163,7 +233,10 @@ impl Allocator {
                 None => {
                     for &b in &self.stock.avail_room {
                         let bpos = world.buckets[b.idx()].pos;
-                        let cost = self.est.travel(pos, bpos) + self.est.pickup + self.est.travel(bpos, spos) + wait;
+                        let cost = self.est.travel(pos, bpos)
+                            + self.est.pickup
+                            + self.est.travel(bpos, spos)
+                            + wait;
                         consider(cost, b);
                     }
                 }
@@ -179,7 +252,10 @@ impl Allocator {
         let pos = world.robots[r.idx()].pos;
         let nearest = |spots: &mut dyn Iterator<Item = NodeId>| {
             spots.min_by(|&a, &b| {
-                let (da, db) = (world.layout.pos[a.idx()].distance_squared(pos), world.layout.pos[b.idx()].distance_squared(pos));
+                let (da, db) = (
+                    world.layout.pos[a.idx()].distance_squared(pos),
+                    world.layout.pos[b.idx()].distance_squared(pos),
+                );
                 da.total_cmp(&db).then(a.cmp(&b))
             })
         };
@@ -196,7 +272,10 @@ impl Allocator {
     pub fn park_spot(&mut self, world: &World, r: RobotId) -> Option<NodeId> {
         let pos = world.robots[r.idx()].pos;
         let n = self.stock.free_spots.iter().copied().min_by(|&a, &b| {
-            let (da, db) = (world.layout.pos[a.idx()].distance_squared(pos), world.layout.pos[b.idx()].distance_squared(pos));
+            let (da, db) = (
+                world.layout.pos[a.idx()].distance_squared(pos),
+                world.layout.pos[b.idx()].distance_squared(pos),
+            );
             da.total_cmp(&db).then(a.cmp(&b))
         })?;
         self.stock.free_spots.remove(&n);

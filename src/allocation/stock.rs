@@ -3,7 +3,8 @@
 
 use crate::scenario::WorldParams;
 use crate::world::{
-    BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind, Word, World,
+    BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind,
+    Word, World,
 };
 use rand::Rng;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
@@ -90,7 +91,10 @@ impl Stock {
         for i in 0..world.stations.len() {
             if world.stations[i].kind == StationKind::Word {
                 for slot in 0..self.word_capacity {
-                    world.stations[i].words.push(Word { letters: Vec::new(), remaining: 0 });
+                    world.stations[i].words.push(Word {
+                        letters: Vec::new(),
+                        remaining: 0,
+                    });
                     self.open_word(world, StationId(i as u32), slot, rng);
                 }
             }
@@ -104,7 +108,12 @@ impl Stock {
         let mut ids = Vec::with_capacity(letters.len());
         for t in letters {
             let q = RequestId(world.requests.len() as u32);
-            world.requests.push(Request { station: s, word: slot, ty: t, state: ReqState::Open });
+            world.requests.push(Request {
+                station: s,
+                word: slot,
+                ty: t,
+                state: ReqState::Open,
+            });
             ids.push(q);
             let ti = t.0 as usize;
             self.demand[ti] += 1;
@@ -178,28 +187,44 @@ impl Stock {
         self.make_available(world, b);
     }
 
-    /// Claims for robot `r` every open request at station `s` that bucket
-    /// `b` can serve, in request order.
-    pub fn claim_requests(&mut self, world: &mut World, b: BucketId, s: StationId, r: RobotId) -> Vec<RequestId> {
+    /// Claims for robot `r` request `first`, then further open requests at
+    /// station `s` that bucket `b` can serve, in request order, up to `limit`
+    /// in all (0 = no limit).
+    pub fn claim_requests(
+        &mut self,
+        world: &mut World,
+        b: BucketId,
+        s: StationId,
+        r: RobotId,
+        first: RequestId,
+        limit: usize,
+    ) -> Vec<RequestId> {
         let mut left: Vec<(LetterType, u32)> = world.buckets[b.idx()].letters.clone();
         let mut claimed = Vec::new();
-        for w in 0..world.stations[s.idx()].words.len() {
-            for k in 0..world.stations[s.idx()].words[w].letters.len() {
-                let q = world.stations[s.idx()].words[w].letters[k];
-                let req = &mut world.requests[q.idx()];
-                if req.state != ReqState::Open {
-                    continue;
+        let st = &world.stations[s.idx()];
+        let others = st
+            .words
+            .iter()
+            .flat_map(|w| w.letters.iter().copied())
+            .filter(|&q| q != first);
+        let candidates: Vec<RequestId> = std::iter::once(first).chain(others).collect();
+        for q in candidates {
+            if limit > 0 && claimed.len() >= limit {
+                break;
+            }
+            let req = &mut world.requests[q.idx()];
+            if req.state != ReqState::Open {
+                continue;
+            }
+            if let Some(e) = left.iter_mut().find(|e| e.0 == req.ty && e.1 > 0) {
+                e.1 -= 1;
+                req.state = ReqState::Claimed(r);
+                let ti = req.ty.0 as usize;
+                self.open_by_type[ti].remove(&q);
+                if self.open_by_type[ti].is_empty() {
+                    self.demand_types.remove(&req.ty.0);
                 }
-                if let Some(e) = left.iter_mut().find(|e| e.0 == req.ty && e.1 > 0) {
-                    e.1 -= 1;
-                    req.state = ReqState::Claimed(r);
-                    let ti = req.ty.0 as usize;
-                    self.open_by_type[ti].remove(&q);
-                    if self.open_by_type[ti].is_empty() {
-                        self.demand_types.remove(&req.ty.0);
-                    }
-                    claimed.push(q);
-                }
+                claimed.push(q);
             }
         }
         claimed
@@ -207,7 +232,14 @@ impl Stock {
 
     /// Places the letter of request `q` from bucket `b`; opens a new word
     /// when it completes one (the station is then busy for the completion time).
-    pub fn place_letter<R: Rng>(&mut self, world: &mut World, q: RequestId, b: BucketId, t: f64, rng: &mut R) -> Placed {
+    pub fn place_letter<R: Rng>(
+        &mut self,
+        world: &mut World,
+        q: RequestId,
+        b: BucketId,
+        t: f64,
+        rng: &mut R,
+    ) -> Placed {
         let req = &mut world.requests[q.idx()];
         req.state = ReqState::Placed;
         let (ty, s, slot) = (req.ty, req.station, req.word);
@@ -222,9 +254,13 @@ impl Stock {
             let st = &mut world.stations[s.idx()];
             st.busy_until = st.busy_until.max(t + self.word_time);
             self.open_word(world, s, slot, rng);
-            Placed { word_completed: true }
+            Placed {
+                word_completed: true,
+            }
         } else {
-            Placed { word_completed: false }
+            Placed {
+                word_completed: false,
+            }
         }
     }
 
@@ -232,7 +268,9 @@ impl Stock {
     /// refills the station from the backlog.
     pub fn load_bundle(&mut self, world: &mut World, s: StationId, b: BucketId) {
         let st = &mut world.stations[s.idx()];
-        let Some(t) = st.bundles.pop_front() else { return };
+        let Some(t) = st.bundles.pop_front() else {
+            return;
+        };
         st.bundles_claimed = st.bundles_claimed.saturating_sub(1);
         if let Some(next) = self.backlog.pop_front() {
             st.bundles.push_back(next);

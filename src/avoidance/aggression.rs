@@ -14,7 +14,13 @@ pub fn start(action: u16, wait: f64, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Act
         let away = unit_or(s.pos - s.conflict, -s.heading);
         Active::cruise(action, s.t, BACK_OFF, away)
     } else {
-        Active { action, started: s.t, phase: Phase::Hold, until: s.t + wait, dir: s.heading }
+        Active {
+            action,
+            started: s.t,
+            phase: Phase::Hold,
+            until: s.t + wait,
+            dir: s.heading,
+        }
     }
 }
 
@@ -26,7 +32,11 @@ pub fn step(a: &mut Active, s: &Sense<'_>) -> Command {
                 let l = d.length();
                 l <= s.evade_distance && d.dot(s.heading) >= s.cone_cos * l
             });
-            if still_blocking && s.t + 1e-9 < a.until { Command::Stop } else { Command::Done }
+            if still_blocking && s.t + 1e-9 < a.until {
+                Command::Stop
+            } else {
+                Command::Done
+            }
         }
         _ => timed_cruise(a, s),
     }

@@ -40,7 +40,10 @@ pub fn most_vacant_direction(s: &Sense<'_>) -> DVec2 {
     }
     angles.sort_by(f64::total_cmp);
     // The gap after the last angle wraps around to the first.
-    let mut best = (angles[0] + TAU - angles[angles.len() - 1], angles[angles.len() - 1]);
+    let mut best = (
+        angles[0] + TAU - angles[angles.len() - 1],
+        angles[angles.len() - 1],
+    );
     for w in angles.windows(2) {
         let gap = w[1] - w[0];
         if gap > best.0 {

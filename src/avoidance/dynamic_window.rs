@@ -23,7 +23,9 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
         return Command::Done;
     }
     let v_now = s.heading * speed;
-    let goal_dir = s.target.map_or(s.heading, |t| unit_or(t - s.pos, s.heading));
+    let goal_dir = s
+        .target
+        .map_or(s.heading, |t| unit_or(t - s.pos, s.heading));
     let dv = s.a_max * dt;
     // Gap to the nearest sensed obstacle if the robot kept velocity `v` for `h` s, u.
     let gap = |v: DVec2, h: f64| {
@@ -36,11 +38,19 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
     };
     // Admissible: no overlap after the next step; score: clearance over the horizon.
     let clearance = |v: DVec2| {
-        if gap(v, dt) <= 0.0 { f64::NEG_INFINITY } else { (gap(v, HORIZON) / s.evade_distance).clamp(-1.0, 1.0) }
+        if gap(v, dt) <= 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            (gap(v, HORIZON) / s.evade_distance).clamp(-1.0, 1.0)
+        }
     };
     let mut best = (f64::NEG_INFINITY, v_now);
     for k in 0..=SAMPLES {
-        let mut v = if k == SAMPLES { v_now } else { v_now + DVec2::from_angle(std::f64::consts::TAU * k as f64 / SAMPLES as f64) * dv };
+        let mut v = if k == SAMPLES {
+            v_now
+        } else {
+            v_now + DVec2::from_angle(std::f64::consts::TAU * k as f64 / SAMPLES as f64) * dv
+        };
         if v.length() > s.v_max {
             v = v.normalize() * s.v_max;
         }

@@ -40,8 +40,7 @@ pub enum Method {
 pub const MAX_DURATION: f64 = 3600.0;
 
 /// The allowed method strings, for error messages.
-pub const ALLOWED: &str =
-    "repel[:D], noise[:D], aggression[:WAIT], best_evade[:D], original, dynamic_window[:D] (D, WAIT in seconds, 0 < D <= 3600)";
+pub const ALLOWED: &str = "repel[:D], noise[:D], aggression[:WAIT], best_evade[:D], original, dynamic_window[:D] (D, WAIT in seconds, 0 < D <= 3600)";
 
 impl Method {
     /// Parses a method string such as `"original"` or `"best_evade:0.02"`.
@@ -52,23 +51,37 @@ impl Method {
         };
         let dur = |default: f64| -> Result<f64, String> {
             let Some(a) = arg else { return Ok(default) };
-            let d: f64 = a
-                .parse()
-                .map_err(|_| format!("`{s}`: the duration `{a}` is not a number; allowed: {ALLOWED}"))?;
+            let d: f64 = a.parse().map_err(|_| {
+                format!("`{s}`: the duration `{a}` is not a number; allowed: {ALLOWED}")
+            })?;
             if !(d > 0.0 && d <= MAX_DURATION) {
-                return Err(format!("`{s}`: duration {d} s is out of range; allowed 0 < D <= {MAX_DURATION} s"));
+                return Err(format!(
+                    "`{s}`: duration {d} s is out of range; allowed 0 < D <= {MAX_DURATION} s"
+                ));
             }
             Ok(d)
         };
         match name {
-            "repel" => Ok(Method::Repel { duration: dur(0.02)? }),
-            "noise" => Ok(Method::Noise { duration: dur(0.02)? }),
+            "repel" => Ok(Method::Repel {
+                duration: dur(0.02)?,
+            }),
+            "noise" => Ok(Method::Noise {
+                duration: dur(0.02)?,
+            }),
             "aggression" => Ok(Method::Aggression { wait: dur(5.0)? }),
-            "best_evade" => Ok(Method::BestEvade { duration: dur(0.02)? }),
-            "dynamic_window" => Ok(Method::DynamicWindow { duration: dur(0.5)? }),
+            "best_evade" => Ok(Method::BestEvade {
+                duration: dur(0.02)?,
+            }),
+            "dynamic_window" => Ok(Method::DynamicWindow {
+                duration: dur(0.5)?,
+            }),
             "original" if arg.is_none() => Ok(Method::Original),
-            "original" => Err(format!("`{s}`: `original` takes no parameter; allowed: {ALLOWED}")),
-            _ => Err(format!("unknown avoidance method `{s}`; allowed: {ALLOWED}")),
+            "original" => Err(format!(
+                "`{s}`: `original` takes no parameter; allowed: {ALLOWED}"
+            )),
+            _ => Err(format!(
+                "unknown avoidance method `{s}`; allowed: {ALLOWED}"
+            )),
         }
     }
 
@@ -87,7 +100,9 @@ impl Method {
     /// One decision of a running method.
     pub fn step(&self, a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
         match *self {
-            Method::Repel { .. } | Method::Noise { .. } | Method::BestEvade { .. } => timed_cruise(a, s),
+            Method::Repel { .. } | Method::Noise { .. } | Method::BestEvade { .. } => {
+                timed_cruise(a, s)
+            }
             Method::Aggression { .. } => aggression::step(a, s),
             Method::Original => original::step(a, s, rng),
             Method::DynamicWindow { .. } => dynamic_window::step(a, s, s.speed, s.dt),
@@ -192,13 +207,23 @@ pub struct Active {
 
 impl Active {
     fn cruise(action: u16, t: f64, duration: f64, dir: DVec2) -> Self {
-        Active { action, started: t, phase: Phase::Cruise, until: t + duration, dir }
+        Active {
+            action,
+            started: t,
+            phase: Phase::Cruise,
+            until: t + duration,
+            dir,
+        }
     }
 }
 
 /// Shared step of the timed methods: cruise in `dir` until `until`.
 fn timed_cruise(a: &mut Active, s: &Sense<'_>) -> Command {
-    if s.t + 1e-9 >= a.until { Command::Done } else { Command::Move(a.dir) }
+    if s.t + 1e-9 >= a.until {
+        Command::Done
+    } else {
+        Command::Move(a.dir)
+    }
 }
 
 /// A unit vector, or `fallback` when `v` is (nearly) zero.

@@ -31,7 +31,11 @@ pub fn start(action: u16, s: &Sense<'_>) -> Active {
 
 pub fn step(a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
     if s.t + 1e-9 < a.until {
-        return if a.phase == Phase::Cruise { Command::Move(a.dir) } else { Command::Stop };
+        return if a.phase == Phase::Cruise {
+            Command::Move(a.dir)
+        } else {
+            Command::Stop
+        };
     }
     if s.target_occupied && rng.random_bool(P_WAIT) {
         a.phase = Phase::Wait;

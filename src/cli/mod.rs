@@ -4,8 +4,8 @@
 //! `--set`, an output folder that already holds results), 1 for any other
 //! failure.
 
-mod run;
 mod render;
+mod run;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -81,13 +81,19 @@ pub struct Failure {
 impl Failure {
     /// Bad input (status 2).
     pub fn input(error: impl Into<anyhow::Error>) -> Self {
-        Failure { code: 2, error: error.into() }
+        Failure {
+            code: 2,
+            error: error.into(),
+        }
     }
 }
 
 impl<E: Into<anyhow::Error>> From<E> for Failure {
     fn from(e: E) -> Self {
-        Failure { code: 1, error: e.into() }
+        Failure {
+            code: 1,
+            error: e.into(),
+        }
     }
 }
 

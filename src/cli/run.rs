@@ -11,7 +11,11 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Loads the scenario named on the command line (or the built-in one).
-pub fn load_scenario(path: Option<&Path>, set: &[String], seed: Option<u64>) -> Result<Scenario, Failure> {
+pub fn load_scenario(
+    path: Option<&Path>,
+    set: &[String],
+    seed: Option<u64>,
+) -> Result<Scenario, Failure> {
     let mut overrides = set.to_vec();
     if let Some(seed) = seed {
         overrides.push(format!("seed={seed}"));
@@ -26,7 +30,8 @@ pub fn load_scenario(path: Option<&Path>, set: &[String], seed: Option<u64>) -> 
 /// `broth validate`: report every problem, or say the file is fine.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     let s = load_scenario(Some(path), set, None)?;
-    crate::world::Layout::generate(&s.world).map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
+    crate::world::Layout::generate(&s.world)
+        .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
     println!(
         "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
         path.display(),
@@ -74,7 +79,8 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     if let Some(dir) = &args.out {
         let mut files = vec!["runs.parquet".to_string(), "robots.parquet".to_string()];
         write_parquet(&tables.runs, &dir.join("runs.parquet")).context("writing runs.parquet")?;
-        write_parquet(&tables.robots, &dir.join("robots.parquet")).context("writing robots.parquet")?;
+        write_parquet(&tables.robots, &dir.join("robots.parquet"))
+            .context("writing robots.parquet")?;
         if let Some(c) = &tables.cycles {
             write_parquet(c, &dir.join("cycles.parquet")).context("writing cycles.parquet")?;
             files.push("cycles.parquet".into());
@@ -106,9 +112,11 @@ fn progress_bar(total: u64) -> Option<ProgressBar> {
     }
     let bar = ProgressBar::new(total);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
-            .expect("valid template")
-            .progress_chars("=> "),
+        ProgressStyle::with_template(
+            "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
     );
     Some(bar)
 }
@@ -132,11 +140,20 @@ fn print_summary(sim: &Simulation, wall: f64) {
         s.avoidance.actions.join(", "),
         s.avoidance.selector
     );
-    println!("  simulated {:.0} s, measured over [{:.0}, {:.0}] s", s.duration, s.warmup, s.duration);
+    println!(
+        "  simulated {:.0} s, measured over [{:.0}, {:.0}] s",
+        s.duration, s.warmup, s.duration
+    );
     println!("  letters placed          {:>10}", m.letters_placed);
     println!("  words completed         {:>10}", m.words_completed);
     println!("  physical collisions     {:>10}", m.collisions);
     println!("  conflicts               {:>10}", m.conflicts);
-    println!("  coordination overhead   {:>10.3}", real("coordination_overhead"));
-    println!("  sim seconds / wall s    {:>10.0}   ({wall:.3} s wall)", real("sim_seconds_per_wall_second"));
+    println!(
+        "  coordination overhead   {:>10.3}",
+        real("coordination_overhead")
+    );
+    println!(
+        "  sim seconds / wall s    {:>10.0}   ({wall:.3} s wall)",
+        real("sim_seconds_per_wall_second")
+    );
 }

@@ -69,14 +69,24 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let base = load_scenario(Some(&args.scenario), &args.set, None)?;
     let plan = SweepPlan::new(&base).map_err(|e| Failure::input(anyhow!("{e}")))?;
     let shard = match &args.shard {
-        Some(s) => s.parse::<Shard>().map_err(|e| Failure::input(anyhow!("--shard: {e}")))?,
+        Some(s) => s
+            .parse::<Shard>()
+            .map_err(|e| Failure::input(anyhow!("--shard: {e}")))?,
         None => Shard { k: 0, n: 1 },
     };
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if jobs == 0 {
         return Err(Failure::input(anyhow!("--jobs must be at least 1")));
     }
-    let opts = SweepOptions { out: args.out.clone(), jobs, shard, force: args.force, cycles: args.cycles };
+    let opts = SweepOptions {
+        out: args.out.clone(),
+        jobs,
+        shard,
+        force: args.force,
+        cycles: args.cycles,
+    };
     let clock = Instant::now();
     let reporter = Reporter::new(std::io::stderr().is_terminal());
     let (ran, skipped) = run_sweep(&plan, &opts, |p| reporter.update(p, clock.elapsed()))?;
@@ -104,13 +114,18 @@ impl Reporter {
         let bar = terminal.then(|| {
             let b = ProgressBar::new(0);
             b.set_style(
-                ProgressStyle::with_template("{spinner} runs [{bar:40}] {pos}/{len} {per_sec} eta {eta}")
-                    .expect("valid template")
-                    .progress_chars("=> "),
+                ProgressStyle::with_template(
+                    "{spinner} runs [{bar:40}] {pos}/{len} {per_sec} eta {eta}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
             );
             b
         });
-        Reporter { bar, last_line: Mutex::new(None) }
+        Reporter {
+            bar,
+            last_line: Mutex::new(None),
+        }
     }
 
     fn update(&self, p: Progress, elapsed: Duration) {
@@ -124,8 +139,15 @@ impl Reporter {
         if due {
             *last = Some(Instant::now());
             let rate = p.done as f64 / elapsed.as_secs_f64().max(1e-9);
-            let eta = if rate > 0.0 { (p.todo - p.done) as f64 / rate } else { f64::NAN };
-            eprintln!("sweep: {}/{} runs ({} skipped), {rate:.1} runs/s, eta {eta:.0} s", p.done, p.todo, p.skipped);
+            let eta = if rate > 0.0 {
+                (p.todo - p.done) as f64 / rate
+            } else {
+                f64::NAN
+            };
+            eprintln!(
+                "sweep: {}/{} runs ({} skipped), {rate:.1} runs/s, eta {eta:.0} s",
+                p.done, p.todo, p.skipped
+            );
         }
     }
 
@@ -147,14 +169,27 @@ fn swept_keys(dir: &Path) -> Vec<String> {
 
 /// `broth summarize`.
 pub fn summarize_cmd(args: &SummarizeArgs) -> Result<(), Failure> {
-    let runs = output::dataset::read_dataset(&args.dir, "runs").with_context(|| format!("reading {}/runs", args.dir.display()))?;
+    let runs = output::dataset::read_dataset(&args.dir, "runs")
+        .with_context(|| format!("reading {}/runs", args.dir.display()))?;
     if runs.n_rows() == 0 {
-        return Err(Failure::input(anyhow!("{}: no runs found under {}/runs", args.dir.display(), args.dir.display())));
+        return Err(Failure::input(anyhow!(
+            "{}: no runs found under {}/runs",
+            args.dir.display(),
+            args.dir.display()
+        )));
     }
-    let by = if args.by.is_empty() { swept_keys(&args.dir) } else { args.by.clone() };
-    let metrics: Vec<String> =
-        if args.metric.is_empty() { DEFAULT_METRICS.iter().map(|s| s.to_string()).collect() } else { args.metric.clone() };
-    let summary = summarize(&runs, &by, &metrics).map_err(|e| Failure::input(anyhow!("{}: {e}", args.dir.display())))?;
+    let by = if args.by.is_empty() {
+        swept_keys(&args.dir)
+    } else {
+        args.by.clone()
+    };
+    let metrics: Vec<String> = if args.metric.is_empty() {
+        DEFAULT_METRICS.iter().map(|s| s.to_string()).collect()
+    } else {
+        args.metric.clone()
+    };
+    let summary = summarize(&runs, &by, &metrics)
+        .map_err(|e| Failure::input(anyhow!("{}: {e}", args.dir.display())))?;
     match args.format {
         Format::Table => print!("{}", summary.to_text()),
         Format::Csv => print!("{}", summary.to_csv()),

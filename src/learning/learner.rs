@@ -20,14 +20,26 @@ pub struct Learner {
 
 impl Learner {
     pub fn new(selector: Selector, n_actions: usize, spec: RewardSpec) -> Self {
-        Learner { selector, n_actions: n_actions as u16, q: vec![0.0; n_actions], spec, history: CycleHistory::new(n_actions) }
+        Learner {
+            selector,
+            n_actions: n_actions as u16,
+            q: vec![0.0; n_actions],
+            spec,
+            history: CycleHistory::new(n_actions),
+        }
     }
 
     /// The greedy action, ties broken uniformly by the robot's own RNG.
     fn greedy(&self, rng: &mut ChaCha8Rng) -> u16 {
         let best = self.q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let ties: Vec<u16> = (0..self.n_actions).filter(|&k| self.q[k as usize] == best).collect();
-        if ties.len() == 1 { ties[0] } else { ties[rng.random_range(0..ties.len())] }
+        let ties: Vec<u16> = (0..self.n_actions)
+            .filter(|&k| self.q[k as usize] == best)
+            .collect();
+        if ties.len() == 1 {
+            ties[0]
+        } else {
+            ties[rng.random_range(0..ties.len())]
+        }
     }
 
     /// The action for a new conflict.
@@ -48,7 +60,11 @@ impl Learner {
             }
             Selector::PopulationMix(_) => unreachable!("population mixes are resolved per robot"),
             Selector::QLearning { epsilon, .. } | Selector::Ctql { epsilon, .. } => {
-                if rng.random_bool(*epsilon) { rng.random_range(0..self.n_actions) } else { self.greedy(rng) }
+                if rng.random_bool(*epsilon) {
+                    rng.random_range(0..self.n_actions)
+                } else {
+                    self.greedy(rng)
+                }
             }
         }
     }
@@ -58,7 +74,9 @@ impl Learner {
         let costs = self.history.record(&self.spec, action, a, p, n_a);
         let k = action as usize;
         match self.selector {
-            Selector::QLearning { alpha, .. } => self.q[k] = q_update(self.q[k], alpha, -costs.cost),
+            Selector::QLearning { alpha, .. } => {
+                self.q[k] = q_update(self.q[k], alpha, -costs.cost)
+            }
             Selector::Ctql { tau, gamma, .. } => {
                 let max_q = self.q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let a0 = match self.spec.kind {

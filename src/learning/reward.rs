@@ -54,10 +54,13 @@ impl A0Estimator {
     }
 
     pub fn parse(s: &str) -> Result<A0Estimator, String> {
-        A0Estimator::ALL.into_iter().find(|e| e.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = A0Estimator::ALL.iter().map(|e| e.name()).collect();
-            format!("unknown A0 estimator `{s}`; allowed: {}", names.join(", "))
-        })
+        A0Estimator::ALL
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = A0Estimator::ALL.iter().map(|e| e.name()).collect();
+                format!("unknown A0 estimator `{s}`; allowed: {}", names.join(", "))
+            })
     }
 }
 
@@ -93,7 +96,11 @@ pub fn ei(a: f64, p: f64) -> f64 {
 
 /// AEI-hat = (A + n_a · A0) / (A + P); 0 when A + P = 0.
 pub fn aei_hat(a: f64, p: f64, n_a: u32, a0: f64) -> f64 {
-    if a + p > 0.0 { (a + n_a as f64 * a0) / (a + p) } else { 0.0 }
+    if a + p > 0.0 {
+        (a + n_a as f64 * a0) / (a + p)
+    } else {
+        0.0
+    }
 }
 
 /// What one robot remembers of its cycles, for the A0 estimators and the window.
@@ -118,11 +125,19 @@ pub struct CycleCosts {
 
 impl CycleHistory {
     pub fn new(n_actions: usize) -> Self {
-        CycleHistory { sum_a: vec![0.0; n_actions], count: vec![0; n_actions], recent: VecDeque::new() }
+        CycleHistory {
+            sum_a: vec![0.0; n_actions],
+            count: vec![0; n_actions],
+            recent: VecDeque::new(),
+        }
     }
 
     fn action_means(&self) -> impl Iterator<Item = f64> + '_ {
-        self.sum_a.iter().zip(&self.count).filter(|(_, n)| **n > 0).map(|(s, n)| s / *n as f64)
+        self.sum_a
+            .iter()
+            .zip(&self.count)
+            .filter(|(_, n)| **n > 0)
+            .map(|(s, n)| s / *n as f64)
     }
 
     /// A0 for a cycle whose own A is `a` (history already includes it).
@@ -135,14 +150,23 @@ impl CycleHistory {
             A0Estimator::AvgTime if n > 0 => self.sum_a.iter().sum::<f64>() / n as f64,
             A0Estimator::AvgActions if k > 0 => self.action_means().sum::<f64>() / k as f64,
             A0Estimator::MinActions if k > 0 => self.action_means().fold(f64::INFINITY, f64::min),
-            A0Estimator::MaxActions if k > 0 => self.action_means().fold(f64::NEG_INFINITY, f64::max),
+            A0Estimator::MaxActions if k > 0 => {
+                self.action_means().fold(f64::NEG_INFINITY, f64::max)
+            }
             _ => a,
         }
     }
 
     /// Records a cycle and returns its costs under `spec`. The estimators
     /// include the cycle itself, so they are defined from the first cycle on.
-    pub fn record(&mut self, spec: &RewardSpec, action: u16, a: f64, p: f64, n_a: u32) -> CycleCosts {
+    pub fn record(
+        &mut self,
+        spec: &RewardSpec,
+        action: u16,
+        a: f64,
+        p: f64,
+        n_a: u32,
+    ) -> CycleCosts {
         self.sum_a[action as usize] += a;
         self.count[action as usize] += 1;
         let a0 = self.a0(spec.a0, a);
@@ -162,10 +186,24 @@ impl CycleHistory {
                 self.recent.pop_front();
             }
             let m = self.recent.len() as f64;
-            let (sa, sphi, sp) = self.recent.iter().fold((0.0, 0.0, 0.0), |(x, y, z), &(a, f, p)| (x + a, y + f, z + p));
+            let (sa, sphi, sp) = self
+                .recent
+                .iter()
+                .fold((0.0, 0.0, 0.0), |(x, y, z), &(a, f, p)| {
+                    (x + a, y + f, z + p)
+                });
             let (ma, mphi, mp) = (sa / m, sphi / m, sp / m);
-            if ma + mp > 0.0 { (ma + mphi) / (ma + mp) } else { 0.0 }
+            if ma + mp > 0.0 {
+                (ma + mphi) / (ma + mp)
+            } else {
+                0.0
+            }
         };
-        CycleCosts { ei: e, aei: ae, a0, cost }
+        CycleCosts {
+            ei: e,
+            aei: ae,
+            a0,
+            cost,
+        }
     }
 }

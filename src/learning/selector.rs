@@ -43,21 +43,29 @@ impl Selector {
             None => (s.trim(), None),
         };
         let prob = |a: &str| -> Result<f64, String> {
-            let p: f64 = a.parse().map_err(|_| format!("`{s}`: `{a}` is not a number; allowed: {ALLOWED}"))?;
+            let p: f64 = a
+                .parse()
+                .map_err(|_| format!("`{s}`: `{a}` is not a number; allowed: {ALLOWED}"))?;
             if !(0.0..=1.0).contains(&p) {
-                return Err(format!("`{s}`: p = {p} is out of range; allowed 0 <= p <= 1"));
+                return Err(format!(
+                    "`{s}`: p = {p} is out of range; allowed 0 <= p <= 1"
+                ));
             }
             Ok(p)
         };
         let need_two = |what: &str| -> Result<(), String> {
             if n_actions != 2 {
-                return Err(format!("`{s}`: {what} needs exactly 2 actions, but the action set has {n_actions}"));
+                return Err(format!(
+                    "`{s}`: {what} needs exactly 2 actions, but the action set has {n_actions}"
+                ));
             }
             Ok(())
         };
         match (name, arg) {
             ("fixed", Some(a)) => {
-                let k: usize = a.parse().map_err(|_| format!("`{s}`: `{a}` is not an action index; allowed: {ALLOWED}"))?;
+                let k: usize = a.parse().map_err(|_| {
+                    format!("`{s}`: `{a}` is not an action index; allowed: {ALLOWED}")
+                })?;
                 if k >= n_actions {
                     return Err(format!(
                         "`{s}`: action {k} does not exist; the action set has {n_actions} action(s), so K must be in 0..{n_actions}"
@@ -72,13 +80,21 @@ impl Selector {
                 Ok(Selector::IndividualMix(vec![p, 1.0 - p]))
             }
             ("individual_mix", Some(a)) => {
-                let w: Vec<f64> = a.split(',').map(|x| prob(x.trim())).collect::<Result<_, _>>()?;
+                let w: Vec<f64> = a
+                    .split(',')
+                    .map(|x| prob(x.trim()))
+                    .collect::<Result<_, _>>()?;
                 if w.len() != n_actions {
-                    return Err(format!("`{s}`: {} weights for {n_actions} actions; give one weight per action", w.len()));
+                    return Err(format!(
+                        "`{s}`: {} weights for {n_actions} actions; give one weight per action",
+                        w.len()
+                    ));
                 }
                 let sum: f64 = w.iter().sum();
                 if (sum - 1.0).abs() > 1e-6 {
-                    return Err(format!("`{s}`: the weights sum to {sum}; they must sum to 1"));
+                    return Err(format!(
+                        "`{s}`: the weights sum to {sum}; they must sum to 1"
+                    ));
                 }
                 Ok(Selector::IndividualMix(w))
             }
@@ -86,10 +102,23 @@ impl Selector {
                 need_two("population_mix")?;
                 Ok(Selector::PopulationMix(prob(a)?))
             }
-            ("q_learning", None) => Ok(Selector::QLearning { alpha: l.alpha, epsilon: l.epsilon }),
-            ("ei_adaptation", None) => Ok(Selector::QLearning { alpha: 0.5, epsilon: 0.1 }),
-            ("ei_learning", None) => Ok(Selector::QLearning { alpha: 0.05, epsilon: 0.02 }),
-            ("ctql", None) => Ok(Selector::Ctql { tau: l.tau, epsilon: l.epsilon, gamma: l.gamma }),
+            ("q_learning", None) => Ok(Selector::QLearning {
+                alpha: l.alpha,
+                epsilon: l.epsilon,
+            }),
+            ("ei_adaptation", None) => Ok(Selector::QLearning {
+                alpha: 0.5,
+                epsilon: 0.1,
+            }),
+            ("ei_learning", None) => Ok(Selector::QLearning {
+                alpha: 0.05,
+                epsilon: 0.02,
+            }),
+            ("ctql", None) => Ok(Selector::Ctql {
+                tau: l.tau,
+                epsilon: l.epsilon,
+                gamma: l.gamma,
+            }),
             _ => Err(format!("unknown selector `{s}`; allowed: {ALLOWED}")),
         }
     }
@@ -97,7 +126,16 @@ impl Selector {
     /// Parses with the default learning parameters.
     pub fn parse(s: &str, n_actions: usize) -> Result<Selector, String> {
         let d = crate::scenario::LearningParams::default();
-        Selector::parse_with(s, n_actions, LearningDefaults { alpha: d.alpha, epsilon: d.epsilon, tau: d.tau, gamma: d.gamma })
+        Selector::parse_with(
+            s,
+            n_actions,
+            LearningDefaults {
+                alpha: d.alpha,
+                epsilon: d.epsilon,
+                tau: d.tau,
+                gamma: d.gamma,
+            },
+        )
     }
 
     /// Does this selector learn (keep Q-values)?
@@ -117,8 +155,14 @@ impl fmt::Display for Selector {
                 write!(f, "individual_mix:{}", s.join(","))
             }
             Selector::PopulationMix(p) => write!(f, "population_mix:{p}"),
-            Selector::QLearning { alpha, epsilon } => write!(f, "q_learning(alpha={alpha}, epsilon={epsilon})"),
-            Selector::Ctql { tau, epsilon, gamma } => write!(f, "ctql(tau={tau}, epsilon={epsilon}, gamma={gamma})"),
+            Selector::QLearning { alpha, epsilon } => {
+                write!(f, "q_learning(alpha={alpha}, epsilon={epsilon})")
+            }
+            Selector::Ctql {
+                tau,
+                epsilon,
+                gamma,
+            } => write!(f, "ctql(tau={tau}, epsilon={epsilon}, gamma={gamma})"),
         }
     }
 }

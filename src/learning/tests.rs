@@ -33,8 +33,16 @@ fn a0_estimators_on_hand_computed_cycles() {
         let c = h.record(&s, 0, 2.0, 2.0, 4);
         assert!((c.a0 - a0).abs() < EPS, "{est}: A0 = {}, want {a0}", c.a0);
         let want = (2.0 + 4.0 * a0) / 4.0;
-        assert!((c.aei - want).abs() < EPS, "{est}: AEI-hat = {}, want {want}", c.aei);
-        assert!((c.cost - want).abs() < EPS, "{est}: cost = {}, want {want}", c.cost);
+        assert!(
+            (c.aei - want).abs() < EPS,
+            "{est}: AEI-hat = {}, want {want}",
+            c.aei
+        );
+        assert!(
+            (c.cost - want).abs() < EPS,
+            "{est}: cost = {}, want {want}",
+            c.cost
+        );
         assert_eq!(c.ei, 0.5);
     }
 }
@@ -58,7 +66,12 @@ fn aei_with_zero_equals_ei_exactly() {
     let s_aei = spec(RewardKind::Aei, A0Estimator::Zero, 0);
     let (mut h1, mut h2) = (CycleHistory::new(2), CycleHistory::new(2));
     for _ in 0..1000 {
-        let (k, a, p, n) = (rng.random_range(0..2), rng.random_range(0.0..5.0), rng.random_range(0.0..50.0), rng.random_range(0..10));
+        let (k, a, p, n) = (
+            rng.random_range(0..2),
+            rng.random_range(0.0..5.0),
+            rng.random_range(0.0..50.0),
+            rng.random_range(0..10),
+        );
         let (x, y) = (h1.record(&s_ei, k, a, p, n), h2.record(&s_aei, k, a, p, n));
         assert_eq!(x.cost.to_bits(), y.cost.to_bits());
         assert_eq!(y.aei.to_bits(), ei(a, p).to_bits());
@@ -92,7 +105,8 @@ fn q_update_by_hand() {
 /// A = 2, P = 8, τ = 10, n_a = 3, A0 = 1, γ = 0.5, Q = −0.3, max Q = −0.1.
 #[test]
 fn ctql_update_by_hand() {
-    let (a, p, tau, n_a, a0, gamma, q, max_q) = (2.0f64, 8.0f64, 10.0f64, 3u32, 1.0f64, 0.5, -0.3, -0.1);
+    let (a, p, tau, n_a, a0, gamma, q, max_q) =
+        (2.0f64, 8.0f64, 10.0f64, 3u32, 1.0f64, 0.5, -0.3, -0.1);
     let rate = 1.0 - (-1.0f64).exp(); // Δ/τ = 1
     let a_w = (1.0 - (-0.2f64).exp()) * 2.0;
     let p_w = (-0.2f64).exp() * (1.0 - (-0.8f64).exp()) * 8.0;
@@ -120,11 +134,18 @@ fn q_learning_prefers_the_better_arm() {
     let mut wins = 0;
     for seed in 0..100 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let sel = Selector::QLearning { alpha: 0.05, epsilon: 0.02 };
+        let sel = Selector::QLearning {
+            alpha: 0.05,
+            epsilon: 0.02,
+        };
         let mut l = Learner::new(sel, 2, spec(RewardKind::Ei, A0Estimator::Zero, 0));
         for _ in 0..2000 {
             let k = l.choose(&mut rng);
-            let p = if k == 0 { rng.random_range(2.0..4.0) } else { rng.random_range(0.5..1.5) };
+            let p = if k == 0 {
+                rng.random_range(2.0..4.0)
+            } else {
+                rng.random_range(0.5..1.5)
+            };
             l.observe(k, 1.0, p, 0);
         }
         if l.q[0] > l.q[1] {
@@ -140,11 +161,19 @@ fn ctql_prefers_the_better_arm() {
     let mut wins = 0;
     for seed in 0..100 {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let sel = Selector::Ctql { tau: 10.0, epsilon: 0.02, gamma: 0.0 };
+        let sel = Selector::Ctql {
+            tau: 10.0,
+            epsilon: 0.02,
+            gamma: 0.0,
+        };
         let mut l = Learner::new(sel, 2, spec(RewardKind::Ei, A0Estimator::Zero, 0));
         for _ in 0..2000 {
             let k = l.choose(&mut rng);
-            let p = if k == 0 { rng.random_range(2.0..4.0) } else { rng.random_range(0.5..1.5) };
+            let p = if k == 0 {
+                rng.random_range(2.0..4.0)
+            } else {
+                rng.random_range(0.5..1.5)
+            };
             l.observe(k, 1.0, p, 0);
         }
         if l.q[0] > l.q[1] {
@@ -158,24 +187,65 @@ fn ctql_prefers_the_better_arm() {
 fn selector_strings() {
     assert_eq!(Selector::parse("fixed:1", 2), Ok(Selector::Fixed(1)));
     assert!(Selector::parse("fixed:2", 2).unwrap_err().contains("0..2"));
-    assert_eq!(Selector::parse("individual_mix:0.3", 2), Ok(Selector::IndividualMix(vec![0.3, 0.7])));
-    assert_eq!(Selector::parse("individual_mix:0.2,0.3,0.5", 3), Ok(Selector::IndividualMix(vec![0.2, 0.3, 0.5])));
+    assert_eq!(
+        Selector::parse("individual_mix:0.3", 2),
+        Ok(Selector::IndividualMix(vec![0.3, 0.7]))
+    );
+    assert_eq!(
+        Selector::parse("individual_mix:0.2,0.3,0.5", 3),
+        Ok(Selector::IndividualMix(vec![0.2, 0.3, 0.5]))
+    );
     assert!(Selector::parse("individual_mix:0.2,0.3", 3).is_err());
-    assert!(Selector::parse("individual_mix:0.5,0.6", 2).unwrap_err().contains("sum"));
-    assert!(Selector::parse("population_mix:1.5", 2).unwrap_err().contains("0 <= p <= 1"));
-    assert!(Selector::parse("population_mix:0.5", 3).unwrap_err().contains("exactly 2 actions"));
-    assert_eq!(Selector::parse("ei_adaptation", 2), Ok(Selector::QLearning { alpha: 0.5, epsilon: 0.1 }));
-    assert_eq!(Selector::parse("ei_learning", 2), Ok(Selector::QLearning { alpha: 0.05, epsilon: 0.02 }));
-    assert!(Selector::parse("roulette", 2).unwrap_err().contains("allowed"));
+    assert!(
+        Selector::parse("individual_mix:0.5,0.6", 2)
+            .unwrap_err()
+            .contains("sum")
+    );
+    assert!(
+        Selector::parse("population_mix:1.5", 2)
+            .unwrap_err()
+            .contains("0 <= p <= 1")
+    );
+    assert!(
+        Selector::parse("population_mix:0.5", 3)
+            .unwrap_err()
+            .contains("exactly 2 actions")
+    );
+    assert_eq!(
+        Selector::parse("ei_adaptation", 2),
+        Ok(Selector::QLearning {
+            alpha: 0.5,
+            epsilon: 0.1
+        })
+    );
+    assert_eq!(
+        Selector::parse("ei_learning", 2),
+        Ok(Selector::QLearning {
+            alpha: 0.05,
+            epsilon: 0.02
+        })
+    );
+    assert!(
+        Selector::parse("roulette", 2)
+            .unwrap_err()
+            .contains("allowed")
+    );
 }
 
 /// individual_mix:p picks action 0 at a binomial rate.
 #[test]
 fn individual_mix_rate() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let mut l = Learner::new(Selector::IndividualMix(vec![0.3, 0.7]), 2, spec(RewardKind::Ei, A0Estimator::Zero, 0));
+    let mut l = Learner::new(
+        Selector::IndividualMix(vec![0.3, 0.7]),
+        2,
+        spec(RewardKind::Ei, A0Estimator::Zero, 0),
+    );
     let n = 10_000;
     let zeros = (0..n).filter(|_| l.choose(&mut rng) == 0).count() as f64;
     let sd = (n as f64 * 0.3 * 0.7).sqrt();
-    assert!((zeros - 0.3 * n as f64).abs() < 4.0 * sd, "{zeros} zeros of {n}");
+    assert!(
+        (zeros - 0.3 * n as f64).abs() < 4.0 * sd,
+        "{zeros} zeros of {n}"
+    );
 }

@@ -15,7 +15,17 @@ pub fn q_update(q: f64, alpha: f64, reward: f64) -> f64 {
 ///
 /// When A′ + P′ = 0 (an empty cycle) the cycle carries no information and Q
 /// is returned unchanged.
-pub fn ctql_update(q: f64, max_q: f64, a: f64, p: f64, n_a: u32, a0: f64, tau: f64, gamma: f64) -> f64 {
+#[allow(clippy::too_many_arguments)] // The formula's own inputs.
+pub fn ctql_update(
+    q: f64,
+    max_q: f64,
+    a: f64,
+    p: f64,
+    n_a: u32,
+    a0: f64,
+    tau: f64,
+    gamma: f64,
+) -> f64 {
     let rate = 1.0 - (-(a + p) / tau).exp();
     let ka = 1.0 - (-a / tau).exp();
     let a_w = ka * a;

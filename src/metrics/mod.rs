@@ -65,13 +65,21 @@ impl RobotStats {
     }
     fn mean(&self, f: impl Fn(&ActionStats) -> f64) -> f64 {
         let n = self.cycles();
-        if n == 0 { f64::NAN } else { self.sum(f) / n as f64 }
+        if n == 0 {
+            f64::NAN
+        } else {
+            self.sum(f) / n as f64
+        }
     }
     /// Fraction of this robot's cycles (or of its avoidance time) on action 0.
     fn action0_fraction(&self, by_time: bool) -> f64 {
         let pick = |a: &ActionStats| if by_time { a.sum_a } else { a.cycles as f64 };
         let total = self.sum(pick);
-        if total > 0.0 { pick(&self.actions[0]) / total } else { f64::NAN }
+        if total > 0.0 {
+            pick(&self.actions[0]) / total
+        } else {
+            f64::NAN
+        }
     }
 }
 
@@ -89,7 +97,10 @@ pub struct Collector {
 
 impl Collector {
     pub fn new(s: &Scenario, n_robots: usize, n_actions: usize) -> Self {
-        let robot = RobotStats { actions: vec![ActionStats::default(); n_actions], ..Default::default() };
+        let robot = RobotStats {
+            actions: vec![ActionStats::default(); n_actions],
+            ..Default::default()
+        };
         Collector {
             warmup: s.warmup,
             duration: s.duration,
@@ -150,7 +161,10 @@ impl Collector {
             }
             Event::WordCompleted { t, .. } if self.in_window(t) => self.words_completed += 1,
             Event::TaskDone { robot, kind, t } if self.in_window(t) => {
-                let k = TaskKind::ALL.iter().position(|&x| x == kind).expect("task kind");
+                let k = TaskKind::ALL
+                    .iter()
+                    .position(|&x| x == kind)
+                    .expect("task kind");
                 self.robots[robot.idx()].tasks[k] += 1;
             }
             Event::CycleEnd(c) if self.in_window(c.end) => self.on_cycle(&c),
@@ -196,7 +210,12 @@ impl Collector {
         let mut sum = 0.0;
         for i in 0..mixes.len() {
             for j in i + 1..mixes.len() {
-                sum += 0.5 * mixes[i].iter().zip(&mixes[j]).map(|(a, b)| (a - b).abs()).sum::<f64>();
+                sum += 0.5
+                    * mixes[i]
+                        .iter()
+                        .zip(&mixes[j])
+                        .map(|(a, b)| (a - b).abs())
+                        .sum::<f64>();
             }
         }
         sum / (mixes.len() * (mixes.len() - 1) / 2) as f64
@@ -208,34 +227,85 @@ impl Collector {
         let cycles: u64 = self.robots.iter().map(RobotStats::cycles).sum();
         let preempted: u64 = self.robots.iter().map(|r| r.preempted).sum();
         let avoid: f64 = self.robots.iter().map(|r| r.time_avoidance).sum();
-        let sum_ei: f64 = self.robots.iter().map(|r| r.mean(|a| a.sum_ei)).filter(|x| x.is_finite()).sum();
+        let sum_ei: f64 = self
+            .robots
+            .iter()
+            .map(|r| r.mean(|a| a.sum_ei))
+            .filter(|x| x.is_finite())
+            .sum();
         let sum_a: f64 = self.robots.iter().map(|r| r.sum(|a| a.sum_a)).sum();
         let sum_p: f64 = self.robots.iter().map(|r| r.sum(|a| a.sum_p)).sum();
-        let per_cycle = |x: f64| if cycles > 0 { x / cycles as f64 } else { f64::NAN };
+        let per_cycle = |x: f64| {
+            if cycles > 0 {
+                x / cycles as f64
+            } else {
+                f64::NAN
+            }
+        };
         let distance: f64 = self.robots.iter().map(|r| r.distance).sum();
         let tasks = |k: usize| self.robots.iter().map(|r| r.tasks[k]).sum::<u64>() as i64;
         let time = |f: fn(&RobotStats) -> f64| self.robots.iter().map(f).sum::<f64>();
-        let sim_rate = if wall_seconds > 0.0 { self.duration / wall_seconds } else { f64::NAN };
+        let sim_rate = if wall_seconds > 0.0 {
+            self.duration / wall_seconds
+        } else {
+            f64::NAN
+        };
         let mut m = vec![
-            ("letters_placed".to_string(), Metric::Int(self.letters_placed as i64)),
-            ("words_completed".into(), Metric::Int(self.words_completed as i64)),
-            ("letters_per_second".into(), Metric::Real(self.letters_placed as f64 / window)),
+            (
+                "letters_placed".to_string(),
+                Metric::Int(self.letters_placed as i64),
+            ),
+            (
+                "words_completed".into(),
+                Metric::Int(self.words_completed as i64),
+            ),
+            (
+                "letters_per_second".into(),
+                Metric::Real(self.letters_placed as f64 / window),
+            ),
             ("collisions".into(), Metric::Int(self.collisions as i64)),
             ("conflicts".into(), Metric::Int(self.conflicts as i64)),
             ("cycles".into(), Metric::Int(cycles as i64)),
-            ("preempted_share".into(), Metric::Real(if cycles > 0 { preempted as f64 / cycles as f64 } else { f64::NAN })),
+            (
+                "preempted_share".into(),
+                Metric::Real(if cycles > 0 {
+                    preempted as f64 / cycles as f64
+                } else {
+                    f64::NAN
+                }),
+            ),
             ("coordination_overhead".into(), Metric::Real(avoid / window)),
             ("sum_ei".into(), Metric::Real(sum_ei)),
-            ("mean_reward".into(), Metric::Real(per_cycle(self.robots.iter().map(|r| r.sum(|a| a.sum_reward)).sum()))),
-            ("action0_fraction_cycles".into(), Metric::Real(self.swarm_action0(false))),
-            ("action0_fraction_time".into(), Metric::Real(self.swarm_action0(true))),
+            (
+                "mean_reward".into(),
+                Metric::Real(per_cycle(
+                    self.robots.iter().map(|r| r.sum(|a| a.sum_reward)).sum(),
+                )),
+            ),
+            (
+                "action0_fraction_cycles".into(),
+                Metric::Real(self.swarm_action0(false)),
+            ),
+            (
+                "action0_fraction_time".into(),
+                Metric::Real(self.swarm_action0(true)),
+            ),
             ("diversity".into(), Metric::Real(self.diversity())),
             ("mean_a".into(), Metric::Real(per_cycle(sum_a))),
             ("mean_p".into(), Metric::Real(per_cycle(sum_p))),
             ("distance".into(), Metric::Real(distance)),
-            ("time_program".into(), Metric::Real(time(|r| r.time_program))),
-            ("time_avoidance".into(), Metric::Real(time(|r| r.time_avoidance))),
-            ("time_blocked".into(), Metric::Real(time(|r| r.time_blocked))),
+            (
+                "time_program".into(),
+                Metric::Real(time(|r| r.time_program)),
+            ),
+            (
+                "time_avoidance".into(),
+                Metric::Real(time(|r| r.time_avoidance)),
+            ),
+            (
+                "time_blocked".into(),
+                Metric::Real(time(|r| r.time_blocked)),
+            ),
         ];
         for (k, kind) in TaskKind::ALL.iter().enumerate() {
             m.push((format!("tasks_{}", kind.name()), Metric::Int(tasks(k))));
@@ -247,7 +317,11 @@ impl Collector {
 
     /// One row of metrics per robot, in column order; `groups[i]` is robot
     /// i's selector group.
-    pub fn robot_metrics(&self, learners: &[Learner], groups: &[u32]) -> Vec<Vec<(String, Metric)>> {
+    pub fn robot_metrics(
+        &self,
+        learners: &[Learner],
+        groups: &[u32],
+    ) -> Vec<Vec<(String, Metric)>> {
         self.robots
             .iter()
             .enumerate()
@@ -255,9 +329,15 @@ impl Collector {
                 let mut m = vec![
                     ("robot".to_string(), Metric::Int(i as i64)),
                     ("group".into(), Metric::Int(groups[i] as i64)),
-                    ("selector".into(), Metric::Text(learners[i].selector.to_string())),
+                    (
+                        "selector".into(),
+                        Metric::Text(learners[i].selector.to_string()),
+                    ),
                     ("distance".into(), Metric::Real(r.distance)),
-                    ("letters_placed".into(), Metric::Int(r.letters_placed as i64)),
+                    (
+                        "letters_placed".into(),
+                        Metric::Int(r.letters_placed as i64),
+                    ),
                     ("collisions".into(), Metric::Int(r.collisions as i64)),
                     ("conflicts".into(), Metric::Int(r.conflicts as i64)),
                     ("cycles".into(), Metric::Int(r.cycles() as i64)),
@@ -270,14 +350,29 @@ impl Collector {
                     ("mean_ei".into(), Metric::Real(r.mean(|a| a.sum_ei))),
                     ("mean_aei".into(), Metric::Real(r.mean(|a| a.sum_aei))),
                     ("mean_reward".into(), Metric::Real(r.mean(|a| a.sum_reward))),
-                    ("action0_fraction_cycles".into(), Metric::Real(r.action0_fraction(false))),
-                    ("action0_fraction_time".into(), Metric::Real(r.action0_fraction(true))),
+                    (
+                        "action0_fraction_cycles".into(),
+                        Metric::Real(r.action0_fraction(false)),
+                    ),
+                    (
+                        "action0_fraction_time".into(),
+                        Metric::Real(r.action0_fraction(true)),
+                    ),
                 ];
                 for (k, kind) in TaskKind::ALL.iter().enumerate() {
-                    m.push((format!("tasks_{}", kind.name()), Metric::Int(r.tasks[k] as i64)));
+                    m.push((
+                        format!("tasks_{}", kind.name()),
+                        Metric::Int(r.tasks[k] as i64),
+                    ));
                 }
                 for (k, a) in r.actions.iter().enumerate() {
-                    let mean = |x: f64| if a.cycles > 0 { x / a.cycles as f64 } else { f64::NAN };
+                    let mean = |x: f64| {
+                        if a.cycles > 0 {
+                            x / a.cycles as f64
+                        } else {
+                            f64::NAN
+                        }
+                    };
                     m.push((format!("action{k}_cycles"), Metric::Int(a.cycles as i64)));
                     m.push((format!("action{k}_avoidance_time"), Metric::Real(a.sum_a)));
                     m.push((format!("action{k}_mean_a"), Metric::Real(mean(a.sum_a))));

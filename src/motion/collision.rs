@@ -50,5 +50,9 @@ pub fn try_move(i: usize, to: DVec2, loaded: bool, c: &MoveCheck<'_>) -> MoveOut
             }
         });
     }
-    if hit { MoveOutcome::Refused } else { MoveOutcome::Moved }
+    if hit {
+        MoveOutcome::Refused
+    } else {
+        MoveOutcome::Moved
+    }
 }

@@ -38,7 +38,11 @@ pub fn drive_speed(speed: f64, dist: f64, frustration: &mut f64, k: &Kinematics)
         (speed - k.a_max * k.dt).max(0.0)
     } else {
         let desired = v_cap.min((2.0 * a_cap * dist).sqrt());
-        if speed < desired { (speed + dv).min(desired) } else { (speed - dv).max(desired) }
+        if speed < desired {
+            (speed + dv).min(desired)
+        } else {
+            (speed - dv).max(desired)
+        }
     };
     v.min(dist / k.dt).max(0.0)
 }

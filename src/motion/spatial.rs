@@ -25,7 +25,15 @@ impl Grid {
     pub fn new(width: f64, length: f64, cell: f64) -> Self {
         let nx = (width / cell).ceil().max(1.0) as usize;
         let ny = (length / cell).ceil().max(1.0) as usize;
-        Grid { cell, inv_cell: 1.0 / cell, nx, ny, start: vec![0; nx * ny + 1], items: Vec::new(), cell_of: Vec::new() }
+        Grid {
+            cell,
+            inv_cell: 1.0 / cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+            cell_of: Vec::new(),
+        }
     }
 
     /// Side of a cell, u.
@@ -73,7 +81,10 @@ impl Grid {
         let (x1, y1) = self.coords(p + DVec2::splat(r));
         for cy in y0..=y1 {
             let row = cy * self.nx;
-            let (a, b) = (self.start[row + x0] as usize, self.start[row + x1 + 1] as usize);
+            let (a, b) = (
+                self.start[row + x0] as usize,
+                self.start[row + x1 + 1] as usize,
+            );
             for &i in &self.items[a..b] {
                 f(i);
             }
@@ -91,8 +102,9 @@ mod tests {
     #[test]
     fn near_query_matches_brute_force() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let pts: Vec<DVec2> =
-            (0..500).map(|_| DVec2::new(rng.random_range(0.0..200.0), rng.random_range(0.0..300.0))).collect();
+        let pts: Vec<DVec2> = (0..500)
+            .map(|_| DVec2::new(rng.random_range(0.0..200.0), rng.random_range(0.0..300.0)))
+            .collect();
         let mut g = Grid::new(200.0, 300.0, 10.0);
         g.rebuild(pts.iter().copied());
         for _ in 0..200 {
@@ -105,7 +117,9 @@ mod tests {
                 }
             });
             got.sort();
-            let want: Vec<u32> = (0..pts.len() as u32).filter(|&i| pts[i as usize].distance(p) <= r).collect();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| pts[i as usize].distance(p) <= r)
+                .collect();
             assert_eq!(got, want);
         }
     }

@@ -32,12 +32,13 @@ pub fn decode_value(s: &str) -> String {
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Ok(b) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
-                out.push(b);
-                i += 3;
-                continue;
-            }
+        if bytes[i] == b'%'
+            && i + 2 < bytes.len()
+            && let Ok(b) = u8::from_str_radix(&s[i + 1..i + 3], 16)
+        {
+            out.push(b);
+            i += 3;
+            continue;
         }
         out.push(bytes[i]);
         i += 1;
@@ -46,7 +47,12 @@ pub fn decode_value(s: &str) -> String {
 }
 
 /// The part file of one run in `table` (`runs`, `robots`, `cycles`).
-pub fn part_path(root: &Path, table: &str, partition: &[(String, String)], run_id: &str) -> PathBuf {
+pub fn part_path(
+    root: &Path,
+    table: &str,
+    partition: &[(String, String)],
+    run_id: &str,
+) -> PathBuf {
     let mut p = root.join(table);
     for (k, v) in partition {
         p.push(format!("{k}={v}"));
@@ -66,7 +72,9 @@ pub fn part_files(root: &Path, table: &str) -> Result<Vec<PathBuf>, OutputError>
             Err(source) => return Err(OutputError::io(dir, "read the dataset folder", source)),
         };
         for e in entries {
-            let e = e.map_err(|source| OutputError::io(dir.clone(), "read the dataset folder", source))?;
+            let e = e.map_err(|source| {
+                OutputError::io(dir.clone(), "read the dataset folder", source)
+            })?;
             let p = e.path();
             let name = e.file_name().to_string_lossy().into_owned();
             if name.starts_with('.') {
@@ -112,7 +120,11 @@ pub fn read_dataset(root: &Path, table: &str) -> Result<Table, OutputError> {
         }
         for i in 0..t.n_rows() {
             let mut row = part.clone();
-            row.extend(t.columns.iter().map(|(n, c)| (n.clone(), c.value(i).expect("row in range"))));
+            row.extend(
+                t.columns
+                    .iter()
+                    .map(|(n, c)| (n.clone(), c.value(i).expect("row in range"))),
+            );
             rows.push(row);
         }
     }

@@ -57,8 +57,18 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
     let s = &sim.scenario;
     let mut row = id_columns(s);
     row.push(("broth_version".to_string(), Value::Str(VERSION.to_string())));
-    row.extend(flat_params(s).iter().filter(|(k, _)| k != "seed").map(|(k, v)| (k.clone(), param(v))));
-    row.extend(sim.metrics.run_metrics(wall_seconds).into_iter().map(|(k, m)| (k, metric(m))));
+    row.extend(
+        flat_params(s)
+            .iter()
+            .filter(|(k, _)| k != "seed")
+            .map(|(k, v)| (k.clone(), param(v))),
+    );
+    row.extend(
+        sim.metrics
+            .run_metrics(wall_seconds)
+            .into_iter()
+            .map(|(k, m)| (k, metric(m))),
+    );
     row
 }
 
@@ -72,11 +82,22 @@ pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, Outp
         .metrics
         .robot_metrics(&sim.learners, &sim.groups)
         .into_iter()
-        .map(|m| ids.iter().cloned().chain(m.into_iter().map(|(k, v)| (k, metric(v)))).collect())
+        .map(|m| {
+            ids.iter()
+                .cloned()
+                .chain(m.into_iter().map(|(k, v)| (k, metric(v))))
+                .collect()
+        })
         .collect();
     let robots = Table::from_rows(&robot_rows)?;
-    let cycles = sim.keep_cycles.then(|| cycle_table(&sim.scenario, &sim.cycle_log));
-    Ok(RunTables { runs, robots, cycles })
+    let cycles = sim
+        .keep_cycles
+        .then(|| cycle_table(&sim.scenario, &sim.cycle_log));
+    Ok(RunTables {
+        runs,
+        robots,
+        cycles,
+    })
 }
 
 /// The cycle log as a table.
@@ -84,15 +105,33 @@ pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Table {
     let mut t = Table::new();
     t.push_col("run_id", ColumnData::Str(vec![run_id(s); log.len()]));
     t.push_col("seed", ColumnData::U64(vec![s.seed; log.len()]));
-    t.push_col("robot", ColumnData::I64(log.iter().map(|c| c.robot.0 as i64).collect()));
-    t.push_col("start", ColumnData::F64(log.iter().map(|c| c.start).collect()));
-    t.push_col("action", ColumnData::I64(log.iter().map(|c| c.action as i64).collect()));
+    t.push_col(
+        "robot",
+        ColumnData::I64(log.iter().map(|c| c.robot.0 as i64).collect()),
+    );
+    t.push_col(
+        "start",
+        ColumnData::F64(log.iter().map(|c| c.start).collect()),
+    );
+    t.push_col(
+        "action",
+        ColumnData::I64(log.iter().map(|c| c.action as i64).collect()),
+    );
     t.push_col("a", ColumnData::F64(log.iter().map(|c| c.a).collect()));
     t.push_col("p", ColumnData::F64(log.iter().map(|c| c.p).collect()));
-    t.push_col("n_a", ColumnData::I64(log.iter().map(|c| c.n_a as i64).collect()));
+    t.push_col(
+        "n_a",
+        ColumnData::I64(log.iter().map(|c| c.n_a as i64).collect()),
+    );
     t.push_col("ei", ColumnData::F64(log.iter().map(|c| c.ei).collect()));
     t.push_col("aei", ColumnData::F64(log.iter().map(|c| c.aei).collect()));
-    t.push_col("reward", ColumnData::F64(log.iter().map(|c| c.reward).collect()));
-    t.push_col("preempted", ColumnData::Bool(log.iter().map(|c| c.preempted).collect()));
+    t.push_col(
+        "reward",
+        ColumnData::F64(log.iter().map(|c| c.reward).collect()),
+    );
+    t.push_col(
+        "preempted",
+        ColumnData::Bool(log.iter().map(|c| c.preempted).collect()),
+    );
     t
 }

@@ -14,7 +14,11 @@ use std::collections::BinaryHeap;
 /// Time to drive an edge of length `len` from standstill to standstill with
 /// speed cap `v` and acceleration cap `a`, s.
 pub fn edge_time(len: f64, v: f64, a: f64) -> f64 {
-    if len >= v * v / a { len / v + v / a } else { 2.0 * (len / a).sqrt() }
+    if len >= v * v / a {
+        len / v + v / a
+    } else {
+        2.0 * (len / a).sqrt()
+    }
 }
 
 /// Reusable A* state for one layout.
@@ -48,7 +52,11 @@ impl Planner {
             .zip(&edge_cost)
             .map(|(&l, &t)| t / l)
             .fold(f64::INFINITY, f64::min);
-        let per_unit = if per_unit.is_finite() { per_unit } else { 1.0 / v };
+        let per_unit = if per_unit.is_finite() {
+            per_unit
+        } else {
+            1.0 / v
+        };
         Planner {
             g: vec![0.0; n],
             parent: vec![0; n],
@@ -119,7 +127,10 @@ impl Planner {
                 return Some((NodeId(n), self.g[ui]));
             }
             let gu = self.g[ui];
-            let (a, b) = (layout.out_start[ui] as usize, layout.out_start[ui + 1] as usize);
+            let (a, b) = (
+                layout.out_start[ui] as usize,
+                layout.out_start[ui + 1] as usize,
+            );
             for e in a..b {
                 let v = layout.out_to[e];
                 let vi = v.idx();
@@ -128,7 +139,11 @@ impl Planner {
                 }
                 match layout.kind[vi] {
                     NodeKind::Storage if loaded && v != to => continue,
-                    NodeKind::Queue(s, _) if Some(s) != goal_station && Some(s) != start_station => continue,
+                    NodeKind::Queue(s, _)
+                        if Some(s) != goal_station && Some(s) != start_station =>
+                    {
+                        continue;
+                    }
                     _ => {}
                 }
                 let others = load[vi] as i32 - own.iter().filter(|&&o| o == v).count() as i32;

@@ -89,6 +89,10 @@ pub struct WorldParams {
     pub letter_stations: u32,
     /// Bundles a letter station holds (default 7).
     pub letter_station_capacity: u32,
+    /// Robots the allocator sends to one station at a time (default 3).
+    pub station_robots: u32,
+    /// Letters one delivery places, 0 = all the bucket can serve (default 1).
+    pub letters_per_delivery: u32,
     /// Identical letters per bundle (default 4).
     pub bundle_size: u32,
     /// Bucket pickup / set-down time, s (default 0.5).
@@ -204,6 +208,8 @@ impl Default for WorldParams {
             word_station_capacity: 7,
             letter_stations: 3,
             letter_station_capacity: 7,
+            station_robots: 3,
+            letters_per_delivery: 1,
             bundle_size: 4,
             pickup_time: 0.5,
             letter_time: 2.0,

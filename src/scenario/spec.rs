@@ -314,6 +314,18 @@ pub const PARAMS: &[ParamSpec] = &[
         int(1, 1000),
     ),
     p(
+        "world.station_robots",
+        "count",
+        "Robots the allocator sends to one station at a time (its queue: waiting, approach, service).",
+        int(1, 1000),
+    ),
+    p(
+        "world.letters_per_delivery",
+        "count",
+        "Letters one delivery task places at its word station (1, as in the original: a bucket brings one letter); 0 = every letter the bucket can serve there.",
+        int(0, 10_000),
+    ),
+    p(
         "world.bundle_size",
         "count",
         "Identical letters per bundle; at most bucket_capacity.",

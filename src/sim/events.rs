@@ -31,10 +31,27 @@ pub struct Cycle {
 /// Something that happened during a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Event {
-    Conflict { robot: RobotId, t: f64 },
+    Conflict {
+        robot: RobotId,
+        t: f64,
+    },
     CycleEnd(Cycle),
-    Collision { robot: RobotId, t: f64 },
-    LetterPlaced { robot: RobotId, station: StationId, t: f64 },
-    WordCompleted { station: StationId, t: f64 },
-    TaskDone { robot: RobotId, kind: TaskKind, t: f64 },
+    Collision {
+        robot: RobotId,
+        t: f64,
+    },
+    LetterPlaced {
+        robot: RobotId,
+        station: StationId,
+        t: f64,
+    },
+    WordCompleted {
+        station: StationId,
+        t: f64,
+    },
+    TaskDone {
+        robot: RobotId,
+        kind: TaskKind,
+        t: f64,
+    },
 }

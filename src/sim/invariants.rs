@@ -12,16 +12,32 @@ impl Simulation {
         let r = w.robot_radius;
         let min_d2 = (2.0 * r) * (2.0 * r) - 1e-9;
         for (i, a) in self.world.robots.iter().enumerate() {
-            if !(a.pos.is_finite() && a.vel.is_finite() && a.speed.is_finite() && a.heading.is_finite()) {
-                return Err(format!("robot {i} has a non-finite state: pos {:?}, vel {:?}, speed {}", a.pos, a.vel, a.speed));
+            if !(a.pos.is_finite()
+                && a.vel.is_finite()
+                && a.speed.is_finite()
+                && a.heading.is_finite())
+            {
+                return Err(format!(
+                    "robot {i} has a non-finite state: pos {:?}, vel {:?}, speed {}",
+                    a.pos, a.vel, a.speed
+                ));
             }
-            if a.pos.x < r - 1e-9 || a.pos.y < r - 1e-9 || a.pos.x > size.width - r + 1e-9 || a.pos.y > size.length - r + 1e-9 {
+            if a.pos.x < r - 1e-9
+                || a.pos.y < r - 1e-9
+                || a.pos.x > size.width - r + 1e-9
+                || a.pos.y > size.length - r + 1e-9
+            {
                 return Err(format!("robot {i} at {:?} is outside the map", a.pos));
             }
         }
         // The move phase's position mirror must agree with the robots.
-        if let Some(i) = (0..self.cur_pos.len()).find(|&i| self.cur_pos[i] != self.world.robots[i].pos) {
-            return Err(format!("robot {i}'s position {:?} disagrees with the step's mirror {:?}", self.world.robots[i].pos, self.cur_pos[i]));
+        if let Some(i) =
+            (0..self.cur_pos.len()).find(|&i| self.cur_pos[i] != self.world.robots[i].pos)
+        {
+            return Err(format!(
+                "robot {i}'s position {:?} disagrees with the step's mirror {:?}",
+                self.world.robots[i].pos, self.cur_pos[i]
+            ));
         }
         // All pairs through a grid of the robots' positions.
         let pos: Vec<glam::DVec2> = self.world.robots.iter().map(|a| a.pos).collect();
@@ -43,7 +59,13 @@ impl Simulation {
         }
         let size_b = self.alloc.stock.bundle_size as u64;
         let in_buckets: u64 = self.world.buckets.iter().map(|b| b.count as u64).sum();
-        let at_stations: u64 = self.world.stations.iter().map(|s| s.bundles.len() as u64).sum::<u64>() * size_b;
+        let at_stations: u64 = self
+            .world
+            .stations
+            .iter()
+            .map(|s| s.bundles.len() as u64)
+            .sum::<u64>()
+            * size_b;
         let backlog = self.alloc.stock.backlog.len() as u64 * size_b;
         let total = in_buckets + at_stations + backlog + self.world.letters_placed;
         if total != self.world.letters_created {
@@ -54,10 +76,15 @@ impl Simulation {
         }
         for (i, b) in self.world.buckets.iter().enumerate() {
             if b.count > w.bucket_capacity {
-                return Err(format!("bucket {i} holds {} letters, over its capacity {}", b.count, w.bucket_capacity));
+                return Err(format!(
+                    "bucket {i} holds {} letters, over its capacity {}",
+                    b.count, w.bucket_capacity
+                ));
             }
             if b.spot.is_some() == b.carrier.is_some() {
-                return Err(format!("bucket {i} is neither stored nor carried (or both)"));
+                return Err(format!(
+                    "bucket {i} is neither stored nor carried (or both)"
+                ));
             }
         }
         Ok(())

@@ -86,7 +86,11 @@ impl Simulation {
     pub fn new(scenario: &Scenario) -> Result<Simulation, String> {
         let seed = scenario.seed;
         let w = &scenario.world;
-        let mut world = World::new(w, &mut rng::stream(seed, "layout", 0), &mut rng::stream(seed, "stock", 0))?;
+        let mut world = World::new(
+            w,
+            &mut rng::stream(seed, "layout", 0),
+            &mut rng::stream(seed, "stock", 0),
+        )?;
         let mut alloc = Allocator::new(&world, w);
         let mut rng_words = rng::stream(seed, "words", 0);
         alloc.stock.open_initial_words(&mut world, &mut rng_words);
@@ -101,7 +105,12 @@ impl Simulation {
         }
         let n = world.robots.len();
         let (learners, groups) = build_learners(scenario, n, methods.len())?;
-        let planner = Planner::new(&world.layout, w.max_velocity, w.max_acceleration, scenario.planning.crowding_cost);
+        let planner = Planner::new(
+            &world.layout,
+            w.max_velocity,
+            w.max_acceleration,
+            scenario.planning.crowding_cost,
+        );
         let evade = scenario.avoidance.evade_distance * w.robot_radius;
         let conflict = ConflictParams {
             evade_distance: evade,
@@ -109,9 +118,15 @@ impl Simulation {
             vicinity_radius: scenario.avoidance.vicinity * evade,
             stuck_decisions: scenario.avoidance.stuck_decisions,
         };
-        let kin = Kinematics { v_max: w.max_velocity, a_max: w.max_acceleration, dt: scenario.dt };
+        let kin = Kinematics {
+            v_max: w.max_velocity,
+            a_max: w.max_acceleration,
+            dt: scenario.dt,
+        };
         let size = world.layout.size;
-        let cell = evade.max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt).max(1.0);
+        let cell = evade
+            .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt)
+            .max(1.0);
         let robot_grid = Grid::new(size.width, size.length, cell);
         let bucket_grid = Grid::new(size.width, size.length, cell);
         let total_steps = (scenario.duration / scenario.dt).round() as u64;
@@ -147,8 +162,12 @@ impl Simulation {
             cur_pos,
             node_load,
             rng_words,
-            rng_methods: (0..n as u64).map(|i| rng::stream(seed, "robot.methods", i)).collect(),
-            rng_learners: (0..n as u64).map(|i| rng::stream(seed, "robot.learner", i)).collect(),
+            rng_methods: (0..n as u64)
+                .map(|i| rng::stream(seed, "robot.methods", i))
+                .collect(),
+            rng_learners: (0..n as u64)
+                .map(|i| rng::stream(seed, "robot.learner", i))
+                .collect(),
             scratch_robots: Vec::new(),
             scratch_buckets: Vec::new(),
         };
@@ -167,7 +186,7 @@ impl Simulation {
     pub fn run(&mut self, mut progress: impl FnMut(u64)) {
         while !self.finished() {
             self.step();
-            if self.steps % 1000 == 0 {
+            if self.steps.is_multiple_of(1000) {
                 progress(self.steps);
             }
         }
@@ -182,7 +201,13 @@ impl Simulation {
         self.robot_grid.rebuild(self.snapshot.iter().copied());
         if self.buckets_dirty {
             self.stored_pos.clear();
-            self.stored_pos.extend(self.world.buckets.iter().filter(|b| b.spot.is_some()).map(|b| b.pos));
+            self.stored_pos.extend(
+                self.world
+                    .buckets
+                    .iter()
+                    .filter(|b| b.spot.is_some())
+                    .map(|b| b.pos),
+            );
             self.bucket_grid.rebuild(self.stored_pos.iter().copied());
             self.buckets_dirty = false;
         }
@@ -206,10 +231,13 @@ impl Simulation {
         }
         self.steps += 1;
         self.t = self.steps as f64 * self.kin.dt;
-        if self.check_invariants {
-            if let Err(e) = self.check() {
-                panic!("invariant broken after step {} (t = {:.2} s): {e}", self.steps, self.t);
-            }
+        if self.check_invariants
+            && let Err(e) = self.check()
+        {
+            panic!(
+                "invariant broken after step {} (t = {:.2} s): {e}",
+                self.steps, self.t
+            );
         }
     }
 
@@ -251,7 +279,10 @@ impl Simulation {
                     r.vel = DVec2::ZERO;
                     r.blocked_until = t + w.collision_penalty;
                     r.stuck += 1;
-                    self.events.push(Event::Collision { robot: RobotId(i as u32), t });
+                    self.events.push(Event::Collision {
+                        robot: RobotId(i as u32),
+                        t,
+                    });
                 }
             }
         }
@@ -281,14 +312,34 @@ impl Simulation {
 /// One learner per robot: groups first (lowest ids), then the default
 /// selector; a population mix is resolved within its group by the
 /// `population_mix` stream (round(p · group size) robots on action 0).
-fn build_learners(s: &Scenario, n: usize, n_actions: usize) -> Result<(Vec<Learner>, Vec<u32>), String> {
+fn build_learners(
+    s: &Scenario,
+    n: usize,
+    n_actions: usize,
+) -> Result<(Vec<Learner>, Vec<u32>), String> {
     let l = &s.learning;
-    let defaults = LearningDefaults { alpha: l.alpha, epsilon: l.epsilon, tau: l.tau, gamma: l.gamma };
-    let spec = RewardSpec { kind: RewardKind::parse(&l.reward)?, a0: A0Estimator::parse(&l.a0)?, window: l.window as usize };
-    let mut plan: Vec<(&str, usize)> = s.avoidance.groups.iter().map(|g| (g.selector.as_str(), g.robots as usize)).collect();
+    let defaults = LearningDefaults {
+        alpha: l.alpha,
+        epsilon: l.epsilon,
+        tau: l.tau,
+        gamma: l.gamma,
+    };
+    let spec = RewardSpec {
+        kind: RewardKind::parse(&l.reward)?,
+        a0: A0Estimator::parse(&l.a0)?,
+        window: l.window as usize,
+    };
+    let mut plan: Vec<(&str, usize)> = s
+        .avoidance
+        .groups
+        .iter()
+        .map(|g| (g.selector.as_str(), g.robots as usize))
+        .collect();
     let in_groups: usize = plan.iter().map(|g| g.1).sum();
     if in_groups > n {
-        return Err(format!("avoidance.groups hold {in_groups} robots but the world has only {n}"));
+        return Err(format!(
+            "avoidance.groups hold {in_groups} robots but the world has only {n}"
+        ));
     }
     plan.push((s.avoidance.selector.as_str(), n - in_groups));
     let mut learners = Vec::with_capacity(n);

@@ -38,10 +38,8 @@ impl Simulation {
             },
             Mode::Program => self.navigate(i, t),
         };
-        if moving {
-            if let Some(cause) = self.detect(i) {
-                self.start_avoidance(i, t, cause);
-            }
+        if moving && let Some(cause) = self.detect(i) {
+            self.start_avoidance(i, t, cause);
         }
     }
 
@@ -104,11 +102,22 @@ impl Simulation {
         }
         let action = self.learners[i].choose(&mut self.rng_learners[i]);
         let pos = self.snapshot[i];
-        let n_a = conflict::count_within(i, pos, self.conflict.vicinity_radius, &self.robot_grid, &self.snapshot);
+        let n_a = conflict::count_within(
+            i,
+            pos,
+            self.conflict.vicinity_radius,
+            &self.robot_grid,
+            &self.snapshot,
+        );
         let r = &mut self.world.robots[i];
         r.stuck = 0;
         r.frustration = 0.0;
-        r.cycle = Some(OpenCycle { start: t, action, n_a, avoid_end: None });
+        r.cycle = Some(OpenCycle {
+            start: t,
+            action,
+            n_a,
+            avoid_end: None,
+        });
         let (point, blocker) = match cause {
             Cause::Robot(j) => (self.snapshot[j as usize], Some(RobotId(j))),
             Cause::Bucket(p) => (p, None),
@@ -116,7 +125,10 @@ impl Simulation {
         };
         r.conflict_point = point;
         r.blocker = blocker;
-        self.events.push(Event::Conflict { robot: RobotId(i as u32), t });
+        self.events.push(Event::Conflict {
+            robot: RobotId(i as u32),
+            t,
+        });
         let method = self.methods[action as usize];
         self.fill_scratch(i);
         let mut rngs = std::mem::take(&mut self.rng_methods);
@@ -261,7 +273,11 @@ impl Simulation {
                 None => {
                     let last = r.last;
                     let at_last = r.pos.distance(self.world.layout.pos[last.idx()]) <= tol;
-                    let hop = if !at_last { Some(last) } else { self.plan(i, last, goal) };
+                    let hop = if !at_last {
+                        Some(last)
+                    } else {
+                        self.plan(i, last, goal)
+                    };
                     match hop {
                         Some(n) => {
                             self.set_next(i, Some(n));
@@ -323,7 +339,14 @@ impl Simulation {
         let layout = &self.world.layout;
         self.planner
             .next_hop(layout, from, goal, loaded, &self.node_load, own)
-            .or_else(|| if loaded { self.planner.next_hop(layout, from, goal, false, &self.node_load, own) } else { None })
+            .or_else(|| {
+                if loaded {
+                    self.planner
+                        .next_hop(layout, from, goal, false, &self.node_load, own)
+                } else {
+                    None
+                }
+            })
             .map(|(n, _)| n)
     }
 
@@ -361,24 +384,35 @@ impl Simulation {
     fn stage_timers(&mut self, i: usize, t: f64) {
         let id = RobotId(i as u32);
         match self.world.robots[i].stage {
-            Stage::Handling if t >= self.world.robots[i].busy_until => match self.world.robots[i].task.clone() {
-                Task::Deliver { bucket, station, .. } | Task::Refill { bucket, station, .. } => {
-                    let spot = self.world.buckets[bucket.idx()].spot.expect("bucket to pick up is stored");
-                    self.alloc.stock.on_pickup(&mut self.world, bucket, spot, id);
-                    self.buckets_dirty = true;
-                    let r = &mut self.world.robots[i];
-                    r.carrying = Some(bucket);
-                    r.stage = Stage::ToStation;
-                    r.goal = Some(self.world.layout.stations[station.idx()].approach);
+            Stage::Handling if t >= self.world.robots[i].busy_until => {
+                match self.world.robots[i].task.clone() {
+                    Task::Deliver {
+                        bucket, station, ..
+                    }
+                    | Task::Refill {
+                        bucket, station, ..
+                    } => {
+                        let spot = self.world.buckets[bucket.idx()]
+                            .spot
+                            .expect("bucket to pick up is stored");
+                        self.alloc
+                            .stock
+                            .on_pickup(&mut self.world, bucket, spot, id);
+                        self.buckets_dirty = true;
+                        let r = &mut self.world.robots[i];
+                        r.carrying = Some(bucket);
+                        r.stage = Stage::ToStation;
+                        r.goal = Some(self.world.layout.stations[station.idx()].approach);
+                    }
+                    Task::Store { bucket, spot } => {
+                        self.alloc.stock.on_setdown(&mut self.world, bucket, spot);
+                        self.buckets_dirty = true;
+                        self.world.robots[i].carrying = None;
+                        self.task_done(i, TaskKind::Store, t);
+                    }
+                    _ => unreachable!("handling without a bucket task"),
                 }
-                Task::Store { bucket, spot } => {
-                    self.alloc.stock.on_setdown(&mut self.world, bucket, spot);
-                    self.buckets_dirty = true;
-                    self.world.robots[i].carrying = None;
-                    self.task_done(i, TaskKind::Store, t);
-                }
-                _ => unreachable!("handling without a bucket task"),
-            },
+            }
             Stage::Queued => {
                 let s = self.station_of(i);
                 let st = &mut self.world.stations[s];
@@ -415,22 +449,44 @@ impl Simulation {
         }
         let task = r.task.clone();
         let (bucket, items, item_time) = match &task {
-            Task::Deliver { bucket, requests, .. } => (*bucket, requests.len() as u32, self.scenario.world.letter_time),
-            Task::Refill { bucket, bundles, .. } => (*bucket, *bundles, self.scenario.world.bundle_time),
+            Task::Deliver {
+                bucket, requests, ..
+            } => (
+                *bucket,
+                requests.len() as u32,
+                self.scenario.world.letter_time,
+            ),
+            Task::Refill {
+                bucket, bundles, ..
+            } => (*bucket, *bundles, self.scenario.world.bundle_time),
             _ => unreachable!(),
         };
         if self.world.robots[i].in_service {
             let k = self.world.robots[i].served as usize;
             match &task {
                 Task::Deliver { requests, .. } => {
-                    let placed = self.alloc.stock.place_letter(&mut self.world, requests[k], bucket, t, &mut self.rng_words);
+                    let placed = self.alloc.stock.place_letter(
+                        &mut self.world,
+                        requests[k],
+                        bucket,
+                        t,
+                        &mut self.rng_words,
+                    );
                     let station = crate::world::StationId(s as u32);
-                    self.events.push(Event::LetterPlaced { robot: id, station, t });
+                    self.events.push(Event::LetterPlaced {
+                        robot: id,
+                        station,
+                        t,
+                    });
                     if placed.word_completed {
                         self.events.push(Event::WordCompleted { station, t });
                     }
                 }
-                _ => self.alloc.stock.load_bundle(&mut self.world, crate::world::StationId(s as u32), bucket),
+                _ => self.alloc.stock.load_bundle(
+                    &mut self.world,
+                    crate::world::StationId(s as u32),
+                    bucket,
+                ),
             }
             let r = &mut self.world.robots[i];
             r.served += 1;
@@ -458,7 +514,11 @@ impl Simulation {
         r.stage = Stage::Idle;
         r.goal = None;
         r.retry_at = t;
-        self.events.push(Event::TaskDone { robot: r.id, kind, t });
+        self.events.push(Event::TaskDone {
+            robot: r.id,
+            kind,
+            t,
+        });
     }
 
     /// Phase 4 for robot `i`: a task when it is idle or parked.
@@ -513,11 +573,24 @@ impl Simulation {
                 }
                 let r = &mut self.world.robots[i];
                 let (goal, stage) = match &task {
-                    Task::Deliver { bucket, station, .. } | Task::Refill { bucket, station, .. } => {
+                    Task::Deliver {
+                        bucket, station, ..
+                    }
+                    | Task::Refill {
+                        bucket, station, ..
+                    } => {
                         if r.carrying.is_some() {
-                            (self.world.layout.stations[station.idx()].approach, Stage::ToStation)
+                            (
+                                self.world.layout.stations[station.idx()].approach,
+                                Stage::ToStation,
+                            )
                         } else {
-                            (self.world.buckets[bucket.idx()].spot.expect("available bucket is stored"), Stage::ToBucket)
+                            (
+                                self.world.buckets[bucket.idx()]
+                                    .spot
+                                    .expect("available bucket is stored"),
+                                Stage::ToBucket,
+                            )
                         }
                     }
                     _ => unreachable!("assign gives deliver or refill"),

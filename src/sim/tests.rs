@@ -43,7 +43,12 @@ fn forced_preemption_gives_p_zero() {
     let c = c.expect("the preemption closed a cycle");
     assert!(c.preempted);
     assert_eq!(c.p, 0.0);
-    assert!((c.a - (t - start)).abs() < 1e-9, "A = {} but the cycle lasted {}", c.a, t - start);
+    assert!(
+        (c.a - (t - start)).abs() < 1e-9,
+        "A = {} but the cycle lasted {}",
+        c.a,
+        t - start
+    );
     assert_eq!(c.ei, 1.0);
 }
 
@@ -51,11 +56,16 @@ fn forced_preemption_gives_p_zero() {
 #[test]
 fn population_mix_fixes_six_of_twenty() {
     for seed in 0..5 {
-        let mut s = scenario(&["best_evade:0.02", "best_evade:2.0"], "population_mix:0.3", 60.0);
+        let mut s = scenario(
+            &["best_evade:0.02", "best_evade:2.0"],
+            "population_mix:0.3",
+            60.0,
+        );
         s.seed = seed;
         let mut sim = Simulation::new(&s).unwrap();
-        let zero: Vec<usize> =
-            (0..20).filter(|&i| sim.learners[i].selector == crate::learning::Selector::Fixed(0)).collect();
+        let zero: Vec<usize> = (0..20)
+            .filter(|&i| sim.learners[i].selector == crate::learning::Selector::Fixed(0))
+            .collect();
         assert_eq!(zero.len(), 6, "seed {seed}");
         sim.run(|_| {});
         for (i, r) in sim.metrics.robots.iter().enumerate() {
@@ -74,10 +84,16 @@ fn population_mix_fixes_six_of_twenty() {
 #[test]
 fn population_mix_choice_depends_on_seed() {
     let picks = |seed| {
-        let mut s = scenario(&["best_evade:0.02", "best_evade:2.0"], "population_mix:0.3", 1.0);
+        let mut s = scenario(
+            &["best_evade:0.02", "best_evade:2.0"],
+            "population_mix:0.3",
+            1.0,
+        );
         s.seed = seed;
         let sim = Simulation::new(&s).unwrap();
-        (0..20).map(|i| sim.learners[i].selector.clone()).collect::<Vec<_>>()
+        (0..20)
+            .map(|i| sim.learners[i].selector.clone())
+            .collect::<Vec<_>>()
     };
     assert_ne!(picks(0), picks(1));
     assert_eq!(picks(2), picks(2));
@@ -87,24 +103,49 @@ fn population_mix_choice_depends_on_seed() {
 /// within a binomial bound (4 sd) of 0.3.
 #[test]
 fn individual_mix_swarm_fraction() {
-    let mut sim = Simulation::new(&scenario(&["best_evade:0.02", "best_evade:2.0"], "individual_mix:0.3", 300.0)).unwrap();
+    let mut sim = Simulation::new(&scenario(
+        &["best_evade:0.02", "best_evade:2.0"],
+        "individual_mix:0.3",
+        300.0,
+    ))
+    .unwrap();
     sim.run(|_| {});
     let zero: u64 = sim.metrics.robots.iter().map(|r| r.actions[0].cycles).sum();
-    let all: u64 = sim.metrics.robots.iter().map(|r| r.actions.iter().map(|a| a.cycles).sum::<u64>()).sum();
+    let all: u64 = sim
+        .metrics
+        .robots
+        .iter()
+        .map(|r| r.actions.iter().map(|a| a.cycles).sum::<u64>())
+        .sum();
     assert!(all > 1000, "only {all} cycles");
     let sd = (all as f64 * 0.3 * 0.7).sqrt();
-    assert!((zero as f64 - 0.3 * all as f64).abs() < 4.0 * sd, "{zero} of {all} cycles on action 0");
+    assert!(
+        (zero as f64 - 0.3 * all as f64).abs() < 4.0 * sd,
+        "{zero} of {all} cycles on action 0"
+    );
 }
 
 /// Every method, used by the whole swarm, runs the default world for 600 s
 /// with invariants checked every step, and places letters.
 #[test]
 fn every_method_runs_the_default_world() {
-    for m in ["repel:0.02", "noise:0.02", "aggression", "best_evade:0.02", "best_evade:2.0", "original", "dynamic_window:0.5"] {
+    for m in [
+        "repel:0.02",
+        "noise:0.02",
+        "aggression",
+        "best_evade:0.02",
+        "best_evade:2.0",
+        "original",
+        "dynamic_window:0.5",
+    ] {
         let mut sim = Simulation::new(&scenario(&[m], "fixed:0", 600.0)).unwrap();
         sim.check_invariants = true;
         sim.run(|_| {});
-        assert!(sim.metrics.letters_placed > 20, "{m}: only {} letters placed", sim.metrics.letters_placed);
+        assert!(
+            sim.metrics.letters_placed > 20,
+            "{m}: only {} letters placed",
+            sim.metrics.letters_placed
+        );
         assert!(sim.metrics.conflicts > 0, "{m}: no conflicts");
     }
 }
@@ -113,8 +154,24 @@ fn every_method_runs_the_default_world() {
 #[test]
 fn every_selector_and_estimator_runs() {
     let actions = ["best_evade:0.02", "best_evade:2.0"];
-    for sel in ["fixed:1", "random", "individual_mix:0.4", "population_mix:0.5", "q_learning", "ctql", "ei_adaptation", "ei_learning"] {
-        for a0 in ["zero", "same", "avg_time", "avg_actions", "min_actions", "max_actions"] {
+    for sel in [
+        "fixed:1",
+        "random",
+        "individual_mix:0.4",
+        "population_mix:0.5",
+        "q_learning",
+        "ctql",
+        "ei_adaptation",
+        "ei_learning",
+    ] {
+        for a0 in [
+            "zero",
+            "same",
+            "avg_time",
+            "avg_actions",
+            "min_actions",
+            "max_actions",
+        ] {
             if !sel.contains("q_learning") && sel != "ctql" && a0 != "zero" {
                 continue;
             }
@@ -124,7 +181,12 @@ fn every_selector_and_estimator_runs() {
             let mut sim = Simulation::new(&s).unwrap();
             sim.check_invariants = true;
             sim.run(|_| {});
-            let cycles: u64 = sim.metrics.robots.iter().map(|r| r.actions.iter().map(|a| a.cycles).sum::<u64>()).sum();
+            let cycles: u64 = sim
+                .metrics
+                .robots
+                .iter()
+                .map(|r| r.actions.iter().map(|a| a.cycles).sum::<u64>())
+                .sum();
             assert!(cycles > 0, "{sel}/{a0}: no cycles");
             let learned = sim.learners.iter().any(|l| l.q.iter().any(|&q| q != 0.0));
             assert_eq!(learned, sim.learners[0].selector.learns(), "{sel}/{a0}");
@@ -137,14 +199,35 @@ fn every_selector_and_estimator_runs() {
 fn groups_assign_selectors_by_id() {
     let mut s = scenario(&["best_evade:0.02", "best_evade:2.0"], "fixed:1", 1.0);
     s.avoidance.groups = vec![
-        crate::scenario::GroupParams { robots: 6, selector: "fixed:0".into() },
-        crate::scenario::GroupParams { robots: 4, selector: "random".into() },
+        crate::scenario::GroupParams {
+            robots: 6,
+            selector: "fixed:0".into(),
+        },
+        crate::scenario::GroupParams {
+            robots: 4,
+            selector: "random".into(),
+        },
     ];
     let sim = Simulation::new(&s).unwrap();
     use crate::learning::Selector;
     for i in 0..20 {
-        let want = if i < 6 { Selector::Fixed(0) } else if i < 10 { Selector::Random } else { Selector::Fixed(1) };
+        let want = if i < 6 {
+            Selector::Fixed(0)
+        } else if i < 10 {
+            Selector::Random
+        } else {
+            Selector::Fixed(1)
+        };
         assert_eq!(sim.learners[i].selector, want, "robot {i}");
-        assert_eq!(sim.groups[i], if i < 6 { 0 } else if i < 10 { 1 } else { 2 });
+        assert_eq!(
+            sim.groups[i],
+            if i < 6 {
+                0
+            } else if i < 10 {
+                1
+            } else {
+                2
+            }
+        );
     }
 }

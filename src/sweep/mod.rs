@@ -67,10 +67,20 @@ impl SweepPlan {
             for &seed in &seeds {
                 let mut r = s.clone();
                 r.seed = seed;
-                runs.push(PlannedRun { index: runs.len(), seed, run_id: run_id(&r), scenario: r, partition: partition.clone() });
+                runs.push(PlannedRun {
+                    index: runs.len(),
+                    seed,
+                    run_id: run_id(&r),
+                    scenario: r,
+                    partition: partition.clone(),
+                });
             }
         }
-        Ok(SweepPlan { base: base.clone(), keys, runs })
+        Ok(SweepPlan {
+            base: base.clone(),
+            keys,
+            runs,
+        })
     }
 }
 
@@ -86,7 +96,10 @@ impl std::str::FromStr for Shard {
     fn from_str(s: &str) -> Result<Shard, String> {
         let bad = || format!("`{s}` is not a shard; write K/N with 0 <= K < N, e.g. 0/16");
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
         if n == 0 || k >= n {
             return Err(bad());
         }

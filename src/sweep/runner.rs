@@ -49,12 +49,17 @@ fn is_done(opts: &SweepOptions, r: &PlannedRun) -> bool {
 
 /// Runs one planned run and writes its part files.
 fn run_one(r: &PlannedRun, opts: &SweepOptions) -> Result<()> {
-    let mut sim = Simulation::new(&r.scenario).map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
+    let mut sim = Simulation::new(&r.scenario)
+        .map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
     sim.check_invariants = false;
     sim.keep_cycles = opts.cycles;
     let clock = Instant::now();
     sim.run(|_| {});
-    let RunTables { runs, robots, cycles } = output::run_tables(&sim, clock.elapsed().as_secs_f64())?;
+    let RunTables {
+        runs,
+        robots,
+        cycles,
+    } = output::run_tables(&sim, clock.elapsed().as_secs_f64())?;
     let keys: Vec<&str> = r.partition.iter().map(|(k, _)| k.as_str()).collect();
     let write = |table: &str, t: &output::Table| -> Result<()> {
         let path = part_path(&opts.out, table, &r.partition, &r.run_id);
@@ -84,7 +89,10 @@ fn manifest(plan: &SweepPlan, opts: &SweepOptions, started: &str, finished: &str
     let mut extra = serde_json::Map::new();
     extra.insert("kind".into(), "sweep".into());
     extra.insert("sweep_keys".into(), plan.keys.clone().into());
-    extra.insert("shard".into(), format!("{}/{}", opts.shard.k, opts.shard.n).into());
+    extra.insert(
+        "shard".into(),
+        format!("{}/{}", opts.shard.k, opts.shard.n).into(),
+    );
     extra.insert("runs".into(), runs.into());
     let seeds = plan.base.seeds.to_vec();
     Manifest {
@@ -101,8 +109,13 @@ fn manifest(plan: &SweepPlan, opts: &SweepOptions, started: &str, finished: &str
 }
 
 /// Runs the shard's unfinished runs; returns (ran, skipped).
-pub fn run_sweep(plan: &SweepPlan, opts: &SweepOptions, on_progress: impl Fn(Progress) + Sync) -> Result<(usize, usize)> {
-    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+pub fn run_sweep(
+    plan: &SweepPlan,
+    opts: &SweepOptions,
+    on_progress: impl Fn(Progress) + Sync,
+) -> Result<(usize, usize)> {
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("creating {}", opts.out.display()))?;
     if opts.force {
         for t in TABLES {
             let d = opts.out.join(t);
@@ -112,15 +125,28 @@ pub fn run_sweep(plan: &SweepPlan, opts: &SweepOptions, on_progress: impl Fn(Pro
         }
     }
     let started = output::now_rfc3339();
-    write_manifest(&opts.out, &manifest(plan, opts, &started, "")).context("writing manifest.json")?;
-    let in_shard: Vec<&PlannedRun> = plan.runs.iter().filter(|r| opts.shard.contains(r.index)).collect();
-    let todo: Vec<&PlannedRun> = in_shard.iter().copied().filter(|r| !is_done(opts, r)).collect();
+    write_manifest(&opts.out, &manifest(plan, opts, &started, ""))
+        .context("writing manifest.json")?;
+    let in_shard: Vec<&PlannedRun> = plan
+        .runs
+        .iter()
+        .filter(|r| opts.shard.contains(r.index))
+        .collect();
+    let todo: Vec<&PlannedRun> = in_shard
+        .iter()
+        .copied()
+        .filter(|r| !is_done(opts, r))
+        .collect();
     let skipped = in_shard.len() - todo.len();
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
-    on_progress(Progress { done: 0, todo: todo.len(), skipped });
+    on_progress(Progress {
+        done: 0,
+        todo: todo.len(),
+        skipped,
+    });
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs.max(1).min(todo.len().max(1)) {
             scope.spawn(|| {
@@ -136,7 +162,11 @@ pub fn run_sweep(plan: &SweepPlan, opts: &SweepOptions, on_progress: impl Fn(Pro
                         return;
                     }
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    on_progress(Progress { done: d, todo: todo.len(), skipped });
+                    on_progress(Progress {
+                        done: d,
+                        todo: todo.len(),
+                        skipped,
+                    });
                 }
             });
         }
@@ -144,6 +174,10 @@ pub fn run_sweep(plan: &SweepPlan, opts: &SweepOptions, on_progress: impl Fn(Pro
     if let Some(e) = first_error.into_inner().expect("error slot") {
         return Err(e);
     }
-    write_manifest(&opts.out, &manifest(plan, opts, &started, &output::now_rfc3339())).context("writing manifest.json")?;
+    write_manifest(
+        &opts.out,
+        &manifest(plan, opts, &started, &output::now_rfc3339()),
+    )
+    .context("writing manifest.json")?;
     Ok((done.into_inner(), skipped))
 }

@@ -95,10 +95,18 @@ pub struct Summary {
 pub fn summarize(runs: &Table, by: &[String], metrics: &[String]) -> Result<Summary, String> {
     let names: Vec<String> = runs.columns.iter().map(|(n, _)| n.clone()).collect();
     let col = |name: &str| -> Result<&ColumnData, String> {
-        runs.get(name).ok_or_else(|| format!("no column `{name}` in the runs table; columns are: {}", names.join(", ")))
+        runs.get(name).ok_or_else(|| {
+            format!(
+                "no column `{name}` in the runs table; columns are: {}",
+                names.join(", ")
+            )
+        })
     };
     let by_cols = by.iter().map(|k| col(k)).collect::<Result<Vec<_>, _>>()?;
-    let metric_cols = metrics.iter().map(|k| col(k)).collect::<Result<Vec<_>, _>>()?;
+    let metric_cols = metrics
+        .iter()
+        .map(|k| col(k))
+        .collect::<Result<Vec<_>, _>>()?;
     for (m, c) in metrics.iter().zip(&metric_cols) {
         if matches!(c, ColumnData::Str(_)) {
             return Err(format!("metric `{m}` is text, not a number"));
@@ -106,7 +114,10 @@ pub fn summarize(runs: &Table, by: &[String], metrics: &[String]) -> Result<Summ
     }
     let mut groups: BTreeMap<Vec<Key>, Vec<usize>> = BTreeMap::new();
     for i in 0..runs.n_rows() {
-        let key = by_cols.iter().map(|c| key_of(c.value(i).expect("row"))).collect();
+        let key = by_cols
+            .iter()
+            .map(|c| key_of(c.value(i).expect("row")))
+            .collect();
         groups.entry(key).or_default().push(i);
     }
     let groups = groups
@@ -115,29 +126,66 @@ pub fn summarize(runs: &Table, by: &[String], metrics: &[String]) -> Result<Summ
             keys,
             stats: metric_cols
                 .iter()
-                .map(|c| describe(&rows.iter().filter_map(|&i| number(c, i)).collect::<Vec<_>>()))
+                .map(|c| {
+                    describe(
+                        &rows
+                            .iter()
+                            .filter_map(|&i| number(c, i))
+                            .collect::<Vec<_>>(),
+                    )
+                })
                 .collect(),
         })
         .collect();
-    Ok(Summary { by: by.to_vec(), metrics: metrics.to_vec(), groups })
+    Ok(Summary {
+        by: by.to_vec(),
+        metrics: metrics.to_vec(),
+        groups,
+    })
 }
 
 impl Summary {
     /// Long form: one row per configuration and metric.
     pub fn to_table(&self) -> Table {
-        let rows = self.groups.iter().flat_map(|g| self.metrics.iter().zip(&g.stats).map(move |(m, d)| (g, m, d)));
+        let rows = self.groups.iter().flat_map(|g| {
+            self.metrics
+                .iter()
+                .zip(&g.stats)
+                .map(move |(m, d)| (g, m, d))
+        });
         let rows: Vec<_> = rows.collect();
         let mut t = Table::new();
         for (k, name) in self.by.iter().enumerate() {
-            let all_num = rows.iter().all(|(g, _, _)| matches!(g.keys[k], Key::Num(_)));
+            let all_num = rows
+                .iter()
+                .all(|(g, _, _)| matches!(g.keys[k], Key::Num(_)));
             if all_num {
-                t.push_col(name.clone(), ColumnData::F64(rows.iter().map(|(g, _, _)| match g.keys[k] { Key::Num(x) => x, _ => f64::NAN }).collect()));
+                t.push_col(
+                    name.clone(),
+                    ColumnData::F64(
+                        rows.iter()
+                            .map(|(g, _, _)| match g.keys[k] {
+                                Key::Num(x) => x,
+                                _ => f64::NAN,
+                            })
+                            .collect(),
+                    ),
+                );
             } else {
-                t.push_col(name.clone(), ColumnData::Str(rows.iter().map(|(g, _, _)| g.keys[k].to_string()).collect()));
+                t.push_col(
+                    name.clone(),
+                    ColumnData::Str(rows.iter().map(|(g, _, _)| g.keys[k].to_string()).collect()),
+                );
             }
         }
-        t.push_col("metric", ColumnData::Str(rows.iter().map(|(_, m, _)| (*m).clone()).collect()));
-        t.push_col("n", ColumnData::I64(rows.iter().map(|(_, _, d)| d.n as i64).collect()));
+        t.push_col(
+            "metric",
+            ColumnData::Str(rows.iter().map(|(_, m, _)| (*m).clone()).collect()),
+        );
+        t.push_col(
+            "n",
+            ColumnData::I64(rows.iter().map(|(_, _, d)| d.n as i64).collect()),
+        );
         for (name, f) in [
             ("mean", (|d: &Describe| d.mean) as fn(&Describe) -> f64),
             ("sd", |d| d.sd),
@@ -146,7 +194,10 @@ impl Summary {
             ("min", |d| d.min),
             ("max", |d| d.max),
         ] {
-            t.push_col(name, ColumnData::F64(rows.iter().map(|(_, _, d)| f(d)).collect()));
+            t.push_col(
+                name,
+                ColumnData::F64(rows.iter().map(|(_, _, d)| f(d)).collect()),
+            );
         }
         t
     }
@@ -168,12 +219,25 @@ impl Summary {
     pub fn to_text(&self) -> String {
         let t = self.to_table();
         let header: Vec<String> = t.columns.iter().map(|(n, _)| n.clone()).collect();
-        let body: Vec<Vec<String>> = (0..t.n_rows()).map(|i| t.columns.iter().map(|(_, c)| cell(c, i, false)).collect()).collect();
-        let widths: Vec<usize> =
-            (0..header.len()).map(|k| body.iter().map(|r| r[k].len()).chain([header[k].len()]).max().unwrap_or(0)).collect();
+        let body: Vec<Vec<String>> = (0..t.n_rows())
+            .map(|i| t.columns.iter().map(|(_, c)| cell(c, i, false)).collect())
+            .collect();
+        let widths: Vec<usize> = (0..header.len())
+            .map(|k| {
+                body.iter()
+                    .map(|r| r[k].len())
+                    .chain([header[k].len()])
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
         let mut out = String::new();
         let line = |cells: &[String], out: &mut String| {
-            let parts: Vec<String> = cells.iter().zip(&widths).map(|(c, w)| format!("{c:>w$}")).collect();
+            let parts: Vec<String> = cells
+                .iter()
+                .zip(&widths)
+                .map(|(c, w)| format!("{c:>w$}"))
+                .collect();
             let _ = writeln!(out, "{}", parts.join("  "));
         };
         line(&header, &mut out);
@@ -192,13 +256,21 @@ impl Summary {
 
 fn cell(c: &ColumnData, i: usize, csv: bool) -> String {
     match c {
-        ColumnData::F64(v) if v[i].is_nan() => if csv { String::new() } else { "-".into() },
+        ColumnData::F64(v) if v[i].is_nan() => {
+            if csv {
+                String::new()
+            } else {
+                "-".into()
+            }
+        }
         ColumnData::F64(v) if v[i].fract() == 0.0 && v[i].abs() < 1e15 => format!("{}", v[i]),
         ColumnData::F64(v) => format!("{:.4}", v[i]),
         ColumnData::I64(v) => v[i].to_string(),
         ColumnData::U64(v) => v[i].to_string(),
         ColumnData::Bool(v) => v[i].to_string(),
-        ColumnData::Str(v) if csv && (v[i].contains(',') || v[i].contains('"')) => format!("\"{}\"", v[i].replace('"', "\"\"")),
+        ColumnData::Str(v) if csv && (v[i].contains(',') || v[i].contains('"')) => {
+            format!("\"{}\"", v[i].replace('"', "\"\""))
+        }
         ColumnData::Str(v) => v[i].clone(),
     }
 }

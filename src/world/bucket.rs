@@ -24,7 +24,14 @@ pub struct Bucket {
 impl Bucket {
     /// An empty bucket stored at `spot`.
     pub fn stored(pos: DVec2, spot: NodeId) -> Self {
-        Bucket { pos, spot: Some(spot), carrier: None, reserved_by: None, letters: Vec::new(), count: 0 }
+        Bucket {
+            pos,
+            spot: Some(spot),
+            carrier: None,
+            reserved_by: None,
+            letters: Vec::new(),
+            count: 0,
+        }
     }
 
     /// Adds `n` letters of type `t`.
@@ -53,7 +60,9 @@ impl Bucket {
 
     /// How many letters of type `t` it holds.
     pub fn holds(&self, t: LetterType) -> u32 {
-        self.letters.binary_search_by_key(&t, |&(k, _)| k).map_or(0, |i| self.letters[i].1)
+        self.letters
+            .binary_search_by_key(&t, |&(k, _)| k)
+            .map_or(0, |i| self.letters[i].1)
     }
 }
 

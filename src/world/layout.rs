@@ -85,7 +85,8 @@ pub struct WorldSize {
 impl WorldSize {
     /// Applies the layout scale to the world parameters.
     pub fn of(w: &WorldParams) -> Self {
-        let scaled = |n: u32| ((n as f64 * w.scale).round() as usize).max(if n > 0 { 1 } else { 0 });
+        let scaled =
+            |n: u32| ((n as f64 * w.scale).round() as usize).max(if n > 0 { 1 } else { 0 });
         WorldSize {
             width: w.width,
             length: w.length * w.scale,
@@ -169,17 +170,24 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
     let (cols, rows) = (interior as usize + 4, rows as usize);
     let x0 = (size.width - (cols - 1) as f64 * s) / 2.0;
     let y0 = (size.length - (rows - 1) as f64 * s) / 2.0;
-    Ok(Dims { size, s, cols, rows, x0, y0 })
+    Ok(Dims {
+        size,
+        s,
+        cols,
+        rows,
+        x0,
+        y0,
+    })
 }
 
 /// Is interior column `c` (1 < c < cols−2) a travel column?
 fn is_travel_col(c: usize) -> bool {
-    (c - 2) % 3 == 0
+    (c - 2).is_multiple_of(3)
 }
 
 /// Is row `r` a travel row?
 fn is_travel_row(r: usize) -> bool {
-    r % 3 == 0
+    r.is_multiple_of(3)
 }
 
 /// Checks that a world can be built: stations fit, storage spots outnumber
@@ -202,9 +210,14 @@ pub fn check_fits(w: &WorldParams) -> Result<(), String> {
         ));
     }
     let span = (d.rows - 1) as f64 * d.s;
-    for (n, what) in [(d.size.word_stations, "word"), (d.size.letter_stations, "letter")] {
+    for (n, what) in [
+        (d.size.word_stations, "word"),
+        (d.size.letter_stations, "letter"),
+    ] {
         if n == 0 {
-            return Err(format!("the world has no {what} stations; at least 1 is needed"));
+            return Err(format!(
+                "the world has no {what} stations; at least 1 is needed"
+            ));
         }
         let need = 3.0 * d.s;
         if span / (n as f64) < need - 1e-9 {
@@ -295,14 +308,22 @@ impl Layout {
         // Stations: word stations on the right, letter stations on the left.
         let mut stations = Vec::new();
         for (kind_s, n, c, edge_c, dir) in [
-            (StationKind::Word, d.size.word_stations, cols - 1, cols - 2, 1.0),
+            (
+                StationKind::Word,
+                d.size.word_stations,
+                cols - 1,
+                cols - 2,
+                1.0,
+            ),
             (StationKind::Letter, d.size.letter_stations, 0, 1, -1.0),
         ] {
             for i in 0..n {
                 let id = StationId(stations.len() as u32);
                 // Stations sit on rows, evenly spaced, at least 3 rows apart.
                 let per = (rows - 1) as f64 / n as f64;
-                let row = ((i as f64 + 0.5) * per).round().clamp(1.0, (rows - 2) as f64) as usize;
+                let row = ((i as f64 + 0.5) * per)
+                    .round()
+                    .clamp(1.0, (rows - 2) as f64) as usize;
                 let y = y_of(row);
                 let x = x_of(c);
                 let mut node = |p: DVec2, role: QueueRole| {
@@ -316,8 +337,19 @@ impl Layout {
                 let exit = node(DVec2::new(x, y + dir * s), QueueRole::Exit);
                 let entry = at(edge_c, (row as f64 - dir) as usize);
                 let leave = at(edge_c, (row as f64 + dir) as usize);
-                edges.extend([(entry, approach), (approach, service), (service, exit), (exit, leave)]);
-                stations.push(StationSite { kind: kind_s, pos: DVec2::new(x, y), approach, service, exit });
+                edges.extend([
+                    (entry, approach),
+                    (approach, service),
+                    (service, exit),
+                    (exit, leave),
+                ]);
+                stations.push(StationSite {
+                    kind: kind_s,
+                    pos: DVec2::new(x, y),
+                    approach,
+                    service,
+                    exit,
+                });
             }
         }
         let mut graph = DiGraph::<(), f64>::with_capacity(pos.len(), edges.len());
@@ -374,15 +406,23 @@ impl Layout {
     /// Outgoing edges of `n`: (target, length).
     #[inline]
     pub fn out_edges(&self, n: NodeId) -> impl Iterator<Item = (NodeId, f64)> + '_ {
-        let (a, b) = (self.out_start[n.idx()] as usize, self.out_start[n.idx() + 1] as usize);
-        self.out_to[a..b].iter().copied().zip(self.out_len[a..b].iter().copied())
+        let (a, b) = (
+            self.out_start[n.idx()] as usize,
+            self.out_start[n.idx() + 1] as usize,
+        );
+        self.out_to[a..b]
+            .iter()
+            .copied()
+            .zip(self.out_len[a..b].iter().copied())
     }
 
     /// The grid waypoint nearest to a point (queue waypoints excluded).
     pub fn nearest_grid_node(&self, p: DVec2) -> NodeId {
         let s = self.spacing;
-        let c = (((p.x - self.origin.x) / s).round() as i64).clamp(1, self.cols as i64 - 2) as usize;
-        let r = (((p.y - self.origin.y) / s).round() as i64).clamp(0, self.rows as i64 - 1) as usize;
+        let c =
+            (((p.x - self.origin.x) / s).round() as i64).clamp(1, self.cols as i64 - 2) as usize;
+        let r =
+            (((p.y - self.origin.y) / s).round() as i64).clamp(0, self.rows as i64 - 1) as usize;
         self.grid[r * self.cols + c].expect("grid node")
     }
 }

@@ -39,7 +39,11 @@ impl Alphabet {
                 acc
             })
             .collect();
-        Alphabet { words, color_cdf, colors: colors as u16 }
+        Alphabet {
+            words,
+            color_cdf,
+            colors: colors as u16,
+        }
     }
 
     /// Number of distinct letter types (26 characters × colours).
@@ -54,18 +58,26 @@ impl Alphabet {
 
     /// Character (b'a'..=b'z') and colour of a type.
     pub fn decode(&self, t: LetterType) -> (char, u16) {
-        ((b'a' + (t.0 / self.colors) as u8) as char, t.0 % self.colors)
+        (
+            (b'a' + (t.0 / self.colors) as u8) as char,
+            t.0 % self.colors,
+        )
     }
 
     fn draw_color<R: Rng>(&self, rng: &mut R) -> u16 {
         let u: f64 = rng.random();
-        self.color_cdf.iter().position(|&c| u < c).unwrap_or(self.color_cdf.len() - 1) as u16
+        self.color_cdf
+            .iter()
+            .position(|&c| u < c)
+            .unwrap_or(self.color_cdf.len() - 1) as u16
     }
 
     /// A word drawn uniformly from the dictionary, each letter with its own colour.
     pub fn draw_word<R: Rng>(&self, rng: &mut R) -> Vec<LetterType> {
         let w = self.words[rng.random_range(0..self.words.len())];
-        w.iter().map(|&b| self.letter(b - b'a', self.draw_color(rng))).collect()
+        w.iter()
+            .map(|&b| self.letter(b - b'a', self.draw_color(rng)))
+            .collect()
     }
 
     /// A letter distributed like the letters of words: a random letter of a

@@ -42,7 +42,11 @@ pub struct World {
 impl World {
     /// Builds the layout, places buckets and robots and fills the initial
     /// stock. `layout_rng` places things; `stock_rng` draws letters.
-    pub fn new<R: Rng>(w: &WorldParams, layout_rng: &mut R, stock_rng: &mut R) -> Result<World, String> {
+    pub fn new<R: Rng>(
+        w: &WorldParams,
+        layout_rng: &mut R,
+        stock_rng: &mut R,
+    ) -> Result<World, String> {
         let layout = Layout::generate(w)?;
         let alphabet = Alphabet::new(w.colors);
         // Buckets on a random subset of storage spots, ids in spot order.

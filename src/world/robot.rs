@@ -15,7 +15,12 @@ pub enum TaskKind {
 }
 
 impl TaskKind {
-    pub const ALL: [TaskKind; 4] = [TaskKind::Deliver, TaskKind::Refill, TaskKind::Store, TaskKind::Park];
+    pub const ALL: [TaskKind; 4] = [
+        TaskKind::Deliver,
+        TaskKind::Refill,
+        TaskKind::Store,
+        TaskKind::Park,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -33,9 +38,17 @@ pub enum Task {
     /// No task; the allocator retries at `Robot::retry_at`.
     Idle,
     /// Bring `bucket` to word station `station` and place the claimed letters.
-    Deliver { bucket: BucketId, station: StationId, requests: Vec<RequestId> },
+    Deliver {
+        bucket: BucketId,
+        station: StationId,
+        requests: Vec<RequestId>,
+    },
     /// Bring `bucket` to letter station `station` and load `bundles` bundles.
-    Refill { bucket: BucketId, station: StationId, bundles: u32 },
+    Refill {
+        bucket: BucketId,
+        station: StationId,
+        bundles: u32,
+    },
     /// Put the carried `bucket` down on storage spot `spot`.
     Store { bucket: BucketId, spot: NodeId },
     /// Get out of the way: wait on storage spot `spot`.
