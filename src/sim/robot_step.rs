@@ -310,13 +310,22 @@ impl Simulation {
                 }
                 continue;
             }
-            // A station's approach waypoint is held by one robot at a time.
+            // A station's approach waypoint is held by one robot at a time;
+            // the others wait on the waypoint before it (driving back to it
+            // if avoidance pushed them off), never in the queue's way.
+            let mut target = target;
+            let mut d = d;
             if let NodeKind::Queue(s, QueueRole::Approach) = self.world.layout.kind[next.idx()] {
                 let st = &mut self.world.stations[s.idx()];
                 match st.approach_holder {
                     Some(h) if h.idx() != i => {
-                        self.world.robots[i].speed = 0.0;
-                        return false;
+                        let r = &mut self.world.robots[i];
+                        target = self.world.layout.pos[r.last.idx()];
+                        d = r.pos.distance(target);
+                        if d <= tol {
+                            r.speed = 0.0;
+                            return false;
+                        }
                     }
                     _ => st.approach_holder = Some(RobotId(i as u32)),
                 }

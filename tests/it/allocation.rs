@@ -61,7 +61,13 @@ fn check_deliver(world: &World, alloc: &Allocator, r: RobotId, task: &Task) {
             "reserved bucket still available"
         );
     }
-    // Greedy claim: every open request at that station the bucket could still serve was claimed.
+    // A delivery claims `letters_per_delivery` letters (1 by default); with
+    // 0 it claims every open request at that station the bucket can serve.
+    let limit = alloc.est.letters_per_delivery as usize;
+    if limit > 0 {
+        assert_eq!(requests.len(), limit, "a delivery claims {limit} letter(s)");
+        return;
+    }
     for w in &world.stations[station.idx()].words {
         for q in &w.letters {
             let req = &world.requests[q.idx()];
@@ -260,4 +266,14 @@ fn store_and_park_spots_are_free_and_distinct() {
         assert!(taken.insert(n), "spot {n:?} given twice");
     }
     assert_eq!(sim.alloc.stock.free_spots.len(), 84 - 68 - 10);
+}
+
+/// With `letters_per_delivery = 0` a delivery claims every open request at
+/// its station that the bucket can serve.
+#[test]
+fn unlimited_delivery_claims_everything_the_bucket_serves() {
+    let mut sim = Simulation::new(&scenario(&["world.letters_per_delivery=0"])).expect("sim");
+    let r = RobotId(0);
+    let task = sim.alloc.assign(&mut sim.world, r);
+    check_deliver(&sim.world, &sim.alloc, r, &task);
 }

@@ -309,7 +309,6 @@ fn step_panics_on_a_broken_invariant() {
 }
 
 #[test]
-#[ignore = "bug: Simulation::check tests overlap on its private position mirror (cur_pos), not on world.robots[].pos, and never checks that the two agree"]
 fn check_detects_overlap_through_public_positions() {
     let mut sim = fresh();
     sim.world.robots[1].pos = sim.world.robots[0].pos;

@@ -224,7 +224,6 @@ fn watch_run(seed: u64, mut each: impl FnMut(&Simulation)) {
 }
 
 #[test]
-#[ignore = "bug: traffic deadlocks — seed 1 places 1 letter in 300..400 s, seed 6 one in 500..600 s (see station_approach_claims_do_not_outlive_the_trip)"]
 fn letters_keep_being_placed_in_every_100s_window() {
     for seed in 0..10 {
         let mut per_window = [0u64; 6];
@@ -244,7 +243,6 @@ fn letters_keep_being_placed_in_every_100s_window() {
 }
 
 #[test]
-#[ignore = "bug: a robot keeps a station's approach_holder claim while avoidance pushes it away (robot_step.rs navigate), and the next robot waits on the only entry waypoint, so neither moves (seed 0: station 3 held > 120 s from 21.6 u away; seed 6: station 4 jammed from ~375 s to the end)"]
 fn station_approach_claims_do_not_outlive_the_trip() {
     for seed in 0..10 {
         let mut since: Vec<Option<(u32, f64)>> = Vec::new();
