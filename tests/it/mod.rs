@@ -8,14 +8,19 @@
 //! * `stations` — station service: one robot at a time, timings, capacities.
 //! * `scenarios` — every shipped scenario file loads and runs.
 //! * `cli` — the `broth` binary: output, files, exit codes and messages.
+//! * `sweep` — sweeps: shards, jobs and resumption give the same rows as a
+//!   whole run, and the rows are those of `broth run`.
+//! * `regression` — homogeneous vs mixed swarms: Welch tests and a golden summary.
 
 mod allocation;
 mod cli;
 mod determinism;
 mod invariants;
 mod planning;
+mod regression;
 mod scenarios;
 mod stations;
+mod sweep;
 
 use broth::scenario::{Scenario, builtin};
 use broth::sim::Simulation;

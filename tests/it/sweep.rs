@@ -1,0 +1,166 @@
+//! Sweeps: a run's rows do not depend on `--jobs`, `--shard` or being
+//! interrupted and resumed, and they are the rows `broth run` gives.
+
+use super::TempDir;
+use broth::output::dataset::{part_files, read_dataset};
+use broth::output::{Table, run_tables};
+use broth::scenario::load_str;
+use broth::sim::Simulation;
+use broth::sweep::{Shard, SweepOptions, SweepPlan, run_sweep};
+use std::path::Path;
+
+const SWEEP: &str = r#"
+name = "sweep-test"
+duration = 20.0
+warmup = 5.0
+seeds = 3
+[world]
+robots = 12
+[avoidance]
+actions = ["best_evade:0.02", "best_evade:2.0"]
+selector = "population_mix:0.5"
+[sweep]
+"avoidance.selector" = ["population_mix:0.0", "individual_mix:0.5"]
+"world.robots" = [8, 12]
+"#;
+
+fn plan() -> SweepPlan {
+    let base = load_str(SWEEP, "sweep-test.toml", &[]).unwrap_or_else(|e| panic!("{e}"));
+    SweepPlan::new(&base).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn opts(out: &Path, jobs: usize, shard: Shard) -> SweepOptions {
+    SweepOptions {
+        out: out.to_path_buf(),
+        jobs,
+        shard,
+        force: false,
+        cycles: true,
+    }
+}
+
+const WHOLE: Shard = Shard { k: 0, n: 1 };
+
+/// Every table of a sweep folder, in path order.
+fn dataset(dir: &Path) -> Vec<Table> {
+    ["runs", "robots", "cycles"]
+        .iter()
+        .map(|t| read_dataset(dir, t).unwrap_or_else(|e| panic!("{t}: {e}")))
+        .collect()
+}
+
+#[test]
+fn plan_crosses_axes_with_seeds() {
+    let p = plan();
+    assert_eq!(p.runs.len(), 2 * 2 * 3);
+    assert_eq!(p.keys, ["avoidance.selector", "world.robots"]);
+    let mut ids: Vec<&str> = p.runs.iter().map(|r| r.run_id.as_str()).collect();
+    ids.sort();
+    ids.dedup();
+    assert_eq!(ids.len(), 12, "run ids are unique");
+    assert_eq!(p.runs[0].scenario.world.robots, 8);
+    assert_eq!(p.runs[3].scenario.world.robots, 12);
+    assert_eq!(p.runs[6].scenario.avoidance.selector, "individual_mix:0.5");
+    assert_eq!(p.runs[6].scenario.world.robots, 8);
+}
+
+#[test]
+fn shards_and_jobs_give_the_same_rows_as_a_whole_sweep() {
+    let p = plan();
+    let whole = TempDir::new("sweep-whole");
+    run_sweep(&p, &opts(whole.path(), 1, WHOLE), |_| {}).unwrap();
+    let sharded = TempDir::new("sweep-sharded");
+    for k in 0..3 {
+        let (ran, skipped) =
+            run_sweep(&p, &opts(sharded.path(), 2, Shard { k, n: 3 }), |_| {}).unwrap();
+        assert_eq!((ran, skipped), (4, 0), "shard {k}/3");
+    }
+    let a = part_files(whole.path(), "runs").unwrap();
+    let b = part_files(sharded.path(), "runs").unwrap();
+    let rel = |v: Vec<std::path::PathBuf>, root: &Path| {
+        v.into_iter()
+            .map(|x| x.strip_prefix(root).unwrap().to_path_buf())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(rel(a, whole.path()), rel(b, sharded.path()));
+    assert_eq!(dataset(whole.path()), dataset(sharded.path()));
+    assert_eq!(read_dataset(whole.path(), "runs").unwrap().n_rows(), 12);
+}
+
+#[test]
+fn interrupted_then_resumed_gives_the_same_rows() {
+    let p = plan();
+    let whole = TempDir::new("sweep-uninterrupted");
+    run_sweep(&p, &opts(whole.path(), 2, WHOLE), |_| {}).unwrap();
+    // An "interrupted" sweep: only some runs finished, one left only its
+    // robots part (killed before its runs part), and a temp file lies around.
+    let cut = TempDir::new("sweep-interrupted");
+    run_sweep(&p, &opts(cut.path(), 2, Shard { k: 0, n: 2 }), |_| {}).unwrap();
+    let runs_parts = part_files(cut.path(), "runs").unwrap();
+    std::fs::remove_file(&runs_parts[0]).unwrap();
+    std::fs::write(
+        runs_parts[1].with_file_name(".part-x.parquet.tmp-1-0"),
+        b"half a file",
+    )
+    .unwrap();
+    let (ran, skipped) = run_sweep(&p, &opts(cut.path(), 2, WHOLE), |_| {}).unwrap();
+    assert_eq!((ran, skipped), (7, 5));
+    assert_eq!(dataset(whole.path()), dataset(cut.path()));
+    // A second rerun finds everything finished.
+    assert_eq!(
+        run_sweep(&p, &opts(cut.path(), 2, WHOLE), |_| {}).unwrap(),
+        (0, 12)
+    );
+}
+
+#[test]
+fn sweep_rows_are_the_rows_of_a_single_run() {
+    let p = plan();
+    let dir = TempDir::new("sweep-vs-run");
+    run_sweep(&p, &opts(dir.path(), 2, WHOLE), |_| {}).unwrap();
+    let runs = read_dataset(dir.path(), "runs").unwrap();
+    let ids = match runs.get("run_id").unwrap() {
+        broth::output::ColumnData::Str(v) => v.clone(),
+        other => panic!("run_id column {other:?}"),
+    };
+    for r in [&p.runs[0], &p.runs[7], &p.runs[11]] {
+        let mut sim = Simulation::new(&r.scenario).unwrap();
+        sim.check_invariants = false;
+        sim.run(|_| {});
+        let single = run_tables(&sim, 1.0).unwrap();
+        let row = ids
+            .iter()
+            .position(|x| *x == r.run_id)
+            .expect("run in dataset");
+        for (name, col) in &single.runs.columns {
+            let got = runs
+                .get(name)
+                .unwrap_or_else(|| panic!("column {name} missing"))
+                .value(row);
+            let want = col.value(0);
+            let same = match (&got, &want) {
+                // Partition columns come back typed from the path.
+                (Some(broth::output::Value::I64(a)), Some(broth::output::Value::I64(b))) => a == b,
+                (Some(broth::output::Value::F64(a)), Some(broth::output::Value::F64(b))) => {
+                    a.to_bits() == b.to_bits()
+                }
+                (a, b) => a == b,
+            };
+            assert!(
+                same,
+                "run {}: column {name}: sweep {got:?} vs run {want:?}",
+                r.run_id
+            );
+        }
+    }
+}
+
+#[test]
+fn force_starts_over() {
+    let p = plan();
+    let dir = TempDir::new("sweep-force");
+    run_sweep(&p, &opts(dir.path(), 2, WHOLE), |_| {}).unwrap();
+    let mut o = opts(dir.path(), 2, WHOLE);
+    o.force = true;
+    assert_eq!(run_sweep(&p, &o, |_| {}).unwrap(), (12, 0));
+}
