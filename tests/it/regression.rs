@@ -124,6 +124,7 @@ fn golden_summary() {
 }
 
 #[test]
+#[allow(clippy::assertions_on_constants)] // The switch is a constant on purpose.
 fn regenerate_switch_is_off() {
     assert!(
         !REGENERATE_GOLDEN,
