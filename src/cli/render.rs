@@ -1,13 +1,11 @@
 //! `broth replay`, `broth snapshot` and `broth plot`: pictures of runs and sweeps.
 
 use super::Failure;
-use super::run::load_scenario;
+use super::run::{load_scenario, progress_bar};
 use crate::output::atomic_write;
 use crate::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
 use crate::sim::Simulation;
 use anyhow::{Context, anyhow};
-use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `broth replay`.
@@ -107,21 +105,6 @@ fn format_of(path: &Path) -> Result<Format, Failure> {
 fn write(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     atomic_write(path, bytes).with_context(|| format!("writing {}", path.display()))?;
     Ok(())
-}
-
-fn progress_bar(total: u64) -> Option<ProgressBar> {
-    if !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    Some(bar)
 }
 
 /// Steps the run until time `until` (or its end), calling `each` after every step.

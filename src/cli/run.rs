@@ -106,7 +106,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
 }
 
 /// A progress bar on stderr when it is a terminal.
-fn progress_bar(total: u64) -> Option<ProgressBar> {
+pub(super) fn progress_bar(total: u64) -> Option<ProgressBar> {
     if !std::io::stderr().is_terminal() {
         return None;
     }

@@ -126,60 +126,51 @@ fn ctql_guards_empty_cycle() {
     assert!(ctql_update(-0.7, 0.0, 0.0, 3.0, 5, 2.0, 10.0, 0.0).is_finite());
 }
 
-/// A synthetic two-armed bandit: arm 0 has EI ≈ 0.25 (A = 1, P ~ U(2, 4)),
-/// arm 1 has EI ≈ 0.5 (A = 1, P ~ U(0.5, 1.5)). Stateless Q-learning with
-/// α = 0.05, ε = 0.02 ends preferring arm 0 in at least 95 of 100 seeds.
+/// Plays a synthetic two-armed bandit for 2000 pulls: arm 0 has EI ≈ 0.25
+/// (A = 1, P ~ U(2, 4)), arm 1 has EI ≈ 0.5 (A = 1, P ~ U(0.5, 1.5)).
+/// Returns in how many of 100 seeds the learner ends preferring arm 0.
+fn bandit_wins(selector: Selector) -> usize {
+    (0..100)
+        .filter(|&seed| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut l = Learner::new(
+                selector.clone(),
+                2,
+                spec(RewardKind::Ei, A0Estimator::Zero, 0),
+            );
+            for _ in 0..2000 {
+                let k = l.choose(&mut rng);
+                let p = if k == 0 {
+                    rng.random_range(2.0..4.0)
+                } else {
+                    rng.random_range(0.5..1.5)
+                };
+                l.observe(k, 1.0, p, 0);
+            }
+            l.q[0] > l.q[1]
+        })
+        .count()
+}
+
+/// Stateless Q-learning with α = 0.05, ε = 0.02 ends preferring the better
+/// arm in at least 95 of 100 seeds.
 #[test]
 fn q_learning_prefers_the_better_arm() {
-    let mut wins = 0;
-    for seed in 0..100 {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let sel = Selector::QLearning {
-            alpha: 0.05,
-            epsilon: 0.02,
-        };
-        let mut l = Learner::new(sel, 2, spec(RewardKind::Ei, A0Estimator::Zero, 0));
-        for _ in 0..2000 {
-            let k = l.choose(&mut rng);
-            let p = if k == 0 {
-                rng.random_range(2.0..4.0)
-            } else {
-                rng.random_range(0.5..1.5)
-            };
-            l.observe(k, 1.0, p, 0);
-        }
-        if l.q[0] > l.q[1] {
-            wins += 1;
-        }
-    }
+    let wins = bandit_wins(Selector::QLearning {
+        alpha: 0.05,
+        epsilon: 0.02,
+    });
     assert!(wins >= 95, "the better arm won in only {wins} of 100 seeds");
 }
 
 /// CTQL on the same bandit also learns the better arm.
 #[test]
 fn ctql_prefers_the_better_arm() {
-    let mut wins = 0;
-    for seed in 0..100 {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let sel = Selector::Ctql {
-            tau: 10.0,
-            epsilon: 0.02,
-            gamma: 0.0,
-        };
-        let mut l = Learner::new(sel, 2, spec(RewardKind::Ei, A0Estimator::Zero, 0));
-        for _ in 0..2000 {
-            let k = l.choose(&mut rng);
-            let p = if k == 0 {
-                rng.random_range(2.0..4.0)
-            } else {
-                rng.random_range(0.5..1.5)
-            };
-            l.observe(k, 1.0, p, 0);
-        }
-        if l.q[0] > l.q[1] {
-            wins += 1;
-        }
-    }
+    let wins = bandit_wins(Selector::Ctql {
+        tau: 10.0,
+        epsilon: 0.02,
+        gamma: 0.0,
+    });
     assert!(wins >= 95, "the better arm won in only {wins} of 100 seeds");
 }
 

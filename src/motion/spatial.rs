@@ -18,6 +18,8 @@ pub struct Grid {
     start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Scratch: the next free slot of each cell during a rebuild.
+    next: Vec<u32>,
 }
 
 impl Grid {
@@ -33,6 +35,7 @@ impl Grid {
             start: vec![0; nx * ny + 1],
             items: Vec::new(),
             cell_of: Vec::new(),
+            next: Vec::new(),
         }
     }
 
@@ -65,9 +68,11 @@ impl Grid {
         self.items.clear();
         self.items.resize(n, 0);
         // Fill in index order, so each cell lists its items by increasing id.
-        let mut next: Vec<u32> = self.start[..self.nx * self.ny].to_vec();
+        self.next.clear();
+        self.next
+            .extend_from_slice(&self.start[..self.nx * self.ny]);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut next[c as usize];
+            let slot = &mut self.next[c as usize];
             self.items[*slot as usize] = i as u32;
             *slot += 1;
         }

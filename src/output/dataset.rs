@@ -142,3 +142,68 @@ pub fn without_columns(t: &Table, drop: &[&str]) -> Table {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::{ColumnData, write_parquet};
+
+    #[test]
+    fn values_round_trip_through_paths() {
+        for v in [
+            "population_mix:0.3",
+            "a b/c=d%e",
+            "best_evade:2.0",
+            "[\"x\"]",
+        ] {
+            let e = encode_value(&toml::Value::String(v.into()));
+            assert!(
+                !e.contains('/') && !e.contains('=') && !e.contains(' '),
+                "{e}"
+            );
+            assert_eq!(decode_value(&e), v);
+        }
+        assert_eq!(encode_value(&toml::Value::Integer(20)), "20");
+        assert_eq!(encode_value(&toml::Value::Float(0.5)), "0.5");
+    }
+
+    #[test]
+    fn partition_columns_come_back_typed_from_the_paths() {
+        let root = std::env::temp_dir().join(format!("broth-dataset-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let mut t = Table::new();
+        t.push_col("letters_placed", ColumnData::I64(vec![7]));
+        for (sel, robots, id) in [("fixed:0", 10, "a"), ("population_mix:0.5", 20, "b")] {
+            let part = vec![
+                (
+                    "avoidance.selector".to_string(),
+                    encode_value(&toml::Value::String(sel.into())),
+                ),
+                (
+                    "world.robots".to_string(),
+                    encode_value(&toml::Value::Integer(robots)),
+                ),
+            ];
+            let path = part_path(&root, "runs", &part, id);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            write_parquet(&t, &path).unwrap();
+        }
+        let all = read_dataset(&root, "runs").unwrap();
+        assert_eq!(
+            all.get("avoidance.selector"),
+            Some(&ColumnData::Str(vec![
+                "fixed:0".into(),
+                "population_mix:0.5".into()
+            ]))
+        );
+        assert_eq!(
+            all.get("world.robots"),
+            Some(&ColumnData::I64(vec![10, 20]))
+        );
+        assert_eq!(
+            all.get("letters_placed"),
+            Some(&ColumnData::I64(vec![7, 7]))
+        );
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+}

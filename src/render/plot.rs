@@ -19,11 +19,13 @@
 
 use super::canvas::register_font;
 use super::style::series_color;
-use crate::output::{ColumnData, read_parquet};
+use crate::output::dataset::read_dataset;
+use crate::output::{ColumnData, Table, read_parquet};
+use crate::sweep::stats::describe;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Picture size of a plot, px.
 pub const SIZE: (u32, u32) = (960, 640);
@@ -74,76 +76,22 @@ pub struct PlotSpec {
     pub points: bool,
 }
 
-/// The `*.parquet` files of a sweep folder, in path order.
-pub fn sweep_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let runs = dir.join("runs");
-    let mut files = Vec::new();
-    if runs.is_dir() {
-        walk(&runs, &mut files).map_err(|e| format!("{}: {e}", runs.display()))?;
+/// The runs of a sweep folder (`DIR/runs/…`, partition columns from the
+/// paths) or of a single run folder (`DIR/runs.parquet`), as one table.
+fn read_runs(dir: &Path) -> Result<Table, String> {
+    let runs = read_dataset(dir, "runs").map_err(|e| format!("{}: {e}", dir.display()))?;
+    if runs.n_rows() > 0 {
+        return Ok(runs);
     }
-    if files.is_empty() && dir.join("runs.parquet").is_file() {
-        files.push(dir.join("runs.parquet"));
+    let single = dir.join("runs.parquet");
+    if single.is_file() {
+        return read_parquet(&single).map_err(|e| format!("{}: {e}", single.display()));
     }
-    if files.is_empty() {
-        return Err(format!(
-            "{}: no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
-            dir.display(),
-            runs.display()
-        ));
-    }
-    files.sort();
-    Ok(files)
-}
-
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    for e in std::fs::read_dir(dir)? {
-        let p = e?.path();
-        if p.is_dir() {
-            walk(&p, out)?;
-        } else if p.extension().is_some_and(|x| x == "parquet")
-            && !p
-                .file_name()
-                .is_some_and(|n| n.to_string_lossy().starts_with('.'))
-        {
-            out.push(p);
-        }
-    }
-    Ok(())
-}
-
-fn percent_decode(s: &str) -> String {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && b[i + 1].is_ascii_hexdigit()
-            && b[i + 2].is_ascii_hexdigit()
-            && let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16)
-        {
-            out.push(v);
-            i += 3;
-            continue;
-        }
-        out.push(b[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
-}
-
-/// The hive partition values on a file's path (`key=value` folders).
-fn partitions(path: &Path) -> BTreeMap<String, Cell> {
-    let mut m = BTreeMap::new();
-    for c in path.parent().into_iter().flat_map(|p| p.components()) {
-        let c = c.as_os_str().to_string_lossy();
-        if let Some((k, v)) = c.split_once('=') {
-            let v = percent_decode(v);
-            let cell = v.parse::<f64>().map(Cell::Num).unwrap_or(Cell::Text(v));
-            m.insert(percent_decode(k), cell);
-        }
-    }
-    m
+    Err(format!(
+        "{}: no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
+        dir.display(),
+        dir.join("runs").display()
+    ))
 }
 
 fn column_cells(col: &ColumnData) -> Vec<Cell> {
@@ -158,65 +106,30 @@ fn column_cells(col: &ColumnData) -> Vec<Cell> {
 
 /// Reads `columns` of every run of a sweep folder: one row per run.
 pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<Vec<Vec<Cell>>, String> {
-    let files = sweep_files(dir)?;
-    let mut rows = Vec::new();
-    for f in &files {
-        let table = read_parquet(f).map_err(|e| format!("{}: {e}", f.display()))?;
-        let parts = partitions(f);
-        let n = table.n_rows();
-        let mut cols = Vec::new();
-        for &c in columns {
-            match (table.get(c), parts.get(c)) {
-                (Some(col), _) => cols.push(column_cells(col)),
-                (None, Some(v)) => cols.push(vec![v.clone(); n]),
-                (None, None) => {
-                    let available: Vec<String> = table
-                        .names()
-                        .map(str::to_string)
-                        .chain(parts.keys().cloned())
-                        .collect();
-                    return Err(format!(
-                        "{}: no column `{c}`; its columns: {}",
-                        f.display(),
-                        available.join(", ")
-                    ));
-                }
+    let table = read_runs(dir)?;
+    let mut cols = Vec::new();
+    for &c in columns {
+        match table.get(c) {
+            Some(col) => cols.push(column_cells(col)),
+            None => {
+                let available: Vec<&str> = table.names().collect();
+                return Err(format!(
+                    "{}: no column `{c}`; its columns: {}",
+                    dir.display(),
+                    available.join(", ")
+                ));
             }
         }
-        for i in 0..n {
-            rows.push(cols.iter().map(|c| c[i].clone()).collect());
-        }
     }
-    Ok(rows)
-}
-
-/// Two-sided 95% quantile of Student's t with `df` degrees of freedom.
-pub fn t95(df: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    if df == 0 {
-        return f64::NAN;
-    }
-    if df <= 30 {
-        return T[df - 1];
-    }
-    let (z, n) = (1.959964_f64, df as f64);
-    z + (z.powi(3) + z) / (4.0 * n)
-        + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * n * n)
+    Ok((0..table.n_rows())
+        .map(|i| cols.iter().map(|c| c[i].clone()).collect())
+        .collect())
 }
 
 /// Mean and half-width of the 95% confidence interval (NaN with one value).
 pub fn mean_ci(ys: &[f64]) -> (f64, f64) {
-    let n = ys.len();
-    let mean = ys.iter().sum::<f64>() / n as f64;
-    if n < 2 {
-        return (mean, f64::NAN);
-    }
-    let var = ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    (mean, t95(n - 1) * (var / n as f64).sqrt())
+    let d = describe(ys);
+    (d.mean, d.ci_high - d.mean)
 }
 
 /// One series of a plot.
@@ -546,18 +459,5 @@ mod tests {
         assert!((m - 2.0).abs() < 1e-12);
         assert!((h - 4.303 * (1.0f64 / 3.0).sqrt()).abs() < 1e-9);
         assert!(mean_ci(&[5.0]).1.is_nan());
-        assert!((t95(1000) - 1.962).abs() < 1e-3);
-    }
-
-    #[test]
-    fn hive_partitions_are_read_from_the_path() {
-        let p = partitions(Path::new(
-            "out/runs/world.robots=10/avoidance.selector=fixed%3A0/part-1.parquet",
-        ));
-        assert_eq!(p.get("world.robots"), Some(&Cell::Num(10.0)));
-        assert_eq!(
-            p.get("avoidance.selector"),
-            Some(&Cell::Text("fixed:0".into()))
-        );
     }
 }

@@ -124,8 +124,12 @@ impl Simulation {
             dt: scenario.dt,
         };
         let size = world.layout.size;
+        // Cells at least one conflict distance wide, and about two cells per
+        // robot: few cells to clear and sum per rebuild, few items per query.
+        let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
         let cell = evade
             .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt)
+            .max(per_robot)
             .max(1.0);
         let robot_grid = Grid::new(size.width, size.length, cell);
         let bucket_grid = Grid::new(size.width, size.length, cell);
