@@ -4,7 +4,7 @@
 # fails or any notebook cell raises.
 #
 #   pip install -r analysis/requirements.txt     # once (a venv is a good idea)
-#   bash analysis/run_notebooks.sh               # ~1 minute on 2 cores
+#   bash analysis/run_notebooks.sh               # ~20 s on 2 cores, plus a release build if needed
 #
 # Environment:
 #   PYTHON   the Python with the requirements installed (default: python3)
@@ -13,6 +13,8 @@
 #   SEEDS, DURATION, WARMUP, ROBOTS   the size of the small sweeps
 #            (defaults 2, 60, 30, [10,20])
 #   JOBS     worker threads for broth sweep (default: all cores)
+#   NOTEBOOKS  the folder of notebooks to execute (default: analysis/)
+#   BROTH    the broth binary to use (default: build and use target/release/broth)
 #
 # The committed notebooks are not modified: executed copies, with their
 # outputs, are written to $OUT/notebooks/ and the figures to $OUT/figures/.
@@ -33,9 +35,12 @@ if ! "$PYTHON" -c 'import polars, matplotlib, nbformat, nbclient, ipykernel' 2>/
   exit 2
 fi
 
-echo "== cargo build --release"
-cargo build --release --quiet
-BROTH="$ROOT/target/release/broth"
+if [ -z "${BROTH:-}" ]; then
+  echo "== cargo build --release"
+  cargo build --release --quiet
+  BROTH="$ROOT/target/release/broth"
+fi
+built=$(date +%s)
 
 echo "== small sweeps into $OUT/sweeps (seeds=$SEEDS duration=$DURATION warmup=$WARMUP)"
 rm -rf "$OUT"
@@ -52,23 +57,27 @@ for scenario in scenarios/paper/*.toml; do
     ${extra[@]+"${extra[@]}"} 2>&1 | tail -n 1
 done
 
+swept=$(date +%s)
 echo "== executing notebooks"
 export BROTH_SWEEPS="$OUT/sweeps" BROTH_FIGURE_DIR="$OUT/figures"
 unset BROTH_SWEEP_DIR
-"$PYTHON" - "$ROOT/analysis" "$OUT/notebooks" <<'EOF'
+"$PYTHON" - "${NOTEBOOKS:-$ROOT/analysis}" "$ROOT/analysis" "$OUT/notebooks" <<'EOF'
 import sys, time
 from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
-src, dst = Path(sys.argv[1]), Path(sys.argv[2])
+src, cwd, dst = Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[3])
 failed = []
-for path in sorted(src.glob("*.ipynb")):
+paths = sorted(src.glob("*.ipynb"))
+if not paths:
+    sys.exit(f"no notebooks in {src}")
+for path in paths:
     nb = nbformat.read(path, as_version=4)
     t = time.time()
     client = NotebookClient(nb, timeout=600, kernel_name="python3",
-                            resources={"metadata": {"path": str(src)}})
+                            resources={"metadata": {"path": str(cwd)}})
     try:
         client.execute()
         status = "ok"
@@ -84,4 +93,5 @@ if failed:
 EOF
 
 ls "$OUT/figures"
-echo "== all notebooks ran in $(( $(date +%s) - start )) s; figures in $OUT/figures"
+end=$(date +%s)
+echo "== all notebooks ran: $((end - start)) s (build $((built - start)) s, sweeps $((swept - built)) s, notebooks $((end - swept)) s); figures in $OUT/figures"
