@@ -6,7 +6,8 @@
 //!   and with a seeded random crowding load. Each iteration plans one pair,
 //!   cycling through 1,024 pairs; `expanded` nodes per search are printed.
 //! - `grid/rebuild/N`: `Grid::rebuild` from the robot positions of a
-//!   warmed-up simulation with N robots (scaled layout, as in `step`).
+//!   warmed-up simulation with N robots (scaled layout, as in `step`), with
+//!   the step's cell size.
 //! - `grid/query_*/N`: one neighbour query per robot at the radii the step
 //!   uses: collision check (2·r + slack = 9 u), conflict sensing
 //!   (evade distance 9.2 u) and the vicinity count (27.6 u).
@@ -103,9 +104,12 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
     let size = sim.world.layout.size;
     let w = &s.world;
     let evade = s.avoidance.evade_distance * w.robot_radius;
-    // As in `Simulation::new`.
+    // As in `Simulation::new`: at least one conflict distance, and about
+    // two cells per robot.
+    let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
     let cell = evade
         .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt)
+        .max(per_robot)
         .max(1.0);
     let pos = sim.world.robots.iter().map(|r| r.pos).collect();
     (pos, size.width, size.length, cell, s)

@@ -103,7 +103,8 @@ fn typed(s: &str) -> Value {
 }
 
 /// Reads a whole dataset table as one table: the partition columns first
-/// (from the paths), then the file columns. Files must share their columns.
+/// (from the paths, unless a file has the column itself), then the file
+/// columns. Files must share their columns.
 pub fn read_dataset(root: &Path, table: &str) -> Result<Table, OutputError> {
     let mut rows: Vec<Vec<(String, Value)>> = Vec::new();
     let base = root.join(table);
@@ -118,6 +119,9 @@ pub fn read_dataset(root: &Path, table: &str) -> Result<Table, OutputError> {
                 }
             }
         }
+        // A file that repeats a partition column (not what sweeps write, but
+        // what a hand-assembled folder may hold) keeps its own value.
+        part.retain(|(k, _)| t.get(k).is_none());
         for i in 0..t.n_rows() {
             let mut row = part.clone();
             row.extend(
