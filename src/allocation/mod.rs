@@ -11,7 +11,7 @@
 
 mod stock;
 
-pub use stock::Stock;
+pub use stock::{Stock, ykey};
 
 use crate::planning::edge_time;
 use crate::scenario::WorldParams;
@@ -148,38 +148,71 @@ impl Allocator {
         pos: DVec2,
         carried: Option<BucketId>,
     ) -> Option<Candidate> {
-        let mut best: Option<Candidate> = None;
-        let mut consider = |cost: f64, bucket: BucketId, station: StationId, request: RequestId| {
-            if best.as_ref().is_none_or(|b| cost < b.cost) {
-                best = Some(Candidate {
-                    cost,
-                    bucket,
-                    station,
-                    request: Some(request),
-                });
-            }
-        };
+        // Search near the robot first (in y: a scaled layout is long), then
+        // everywhere if nothing is near; the window covers the whole default
+        // world, so there it changes nothing.
+        self.deliver_within(world, pos, carried, Some(self.stock.window))
+            .or_else(|| self.deliver_within(world, pos, carried, None))
+    }
+
+    /// The cheapest delivery among buckets and stations within `window` u in
+    /// y of the robot (everything with `None`). Ties go to the lowest
+    /// (letter type, bucket, request), whatever the iteration order.
+    fn deliver_within(
+        &self,
+        world: &World,
+        pos: DVec2,
+        carried: Option<BucketId>,
+        window: Option<f64>,
+    ) -> Option<Candidate> {
+        let mut best: Option<(Candidate, (u16, BucketId, RequestId))> = None;
+        let mut consider =
+            |cost: f64, bucket: BucketId, station: StationId, request: RequestId, t: u16| {
+                let tie = (t, bucket, request);
+                if best
+                    .as_ref()
+                    .is_none_or(|(b, bt)| cost < b.cost || (cost == b.cost && tie < *bt))
+                {
+                    best = Some((
+                        Candidate {
+                            cost,
+                            bucket,
+                            station,
+                            request: Some(request),
+                        },
+                        tie,
+                    ));
+                }
+            };
         let station_pos = |s: StationId| world.layout.stations[s.idx()].pos;
+        let near = |y: f64| match window {
+            Some(w) => (ykey(y - w), ykey(y + w)),
+            None => (i64::MIN, i64::MAX),
+        };
         if let Some(b) = carried {
+            let (lo, hi) = near(pos.y);
             for &(t, _) in &world.buckets[b.idx()].letters {
-                for &q in &self.stock.open_by_type[t.0 as usize] {
+                for &(_, q) in self.stock.open_by_type[t.0 as usize]
+                    .range((lo, RequestId(0))..=(hi, RequestId(u32::MAX)))
+                {
                     let s = world.requests[q.idx()].station;
                     if let Some(wait) = self.wait(world, s) {
-                        consider(self.est.travel(pos, station_pos(s)) + wait, b, s, q);
+                        consider(self.est.travel(pos, station_pos(s)) + wait, b, s, q, t.0);
                     }
                 }
             }
-            return best;
+            return best.map(|(c, _)| c);
         }
+        let (lo, hi) = near(pos.y);
         for &t in &self.stock.demand_types {
             let buckets = &self.stock.avail_by_type[t as usize];
-            if buckets.is_empty() {
-                continue;
-            }
-            for &b in buckets {
+            for &(_, b) in buckets.range((lo, BucketId(0))..=(hi, BucketId(u32::MAX))) {
                 let bpos = world.buckets[b.idx()].pos;
                 let to_bucket = self.est.travel(pos, bpos) + self.est.pickup;
-                for &q in &self.stock.open_by_type[t as usize] {
+                let (qlo, qhi) = near(bpos.y);
+                for &(_, q) in self.stock.open_by_type[t as usize]
+                    .range((qlo, RequestId(0))..=(qhi, RequestId(u32::MAX)))
+                {
                     let s = world.requests[q.idx()].station;
                     if let Some(wait) = self.wait(world, s) {
                         consider(
@@ -187,12 +220,13 @@ impl Allocator {
                             b,
                             s,
                             q,
+                            t,
                         );
                     }
                 }
             }
         }
-        best
+        best.map(|(c, _)| c)
     }
 
     /// The cheapest refill: a letter station with unclaimed bundles and a

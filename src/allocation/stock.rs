@@ -16,15 +16,21 @@ pub struct Placed {
     pub word_completed: bool,
 }
 
+/// The index key of a position's y: sets ordered by it answer "what is
+/// within this band of y" (a scaled layout is long in y) by range.
+pub fn ykey(y: f64) -> i64 {
+    (y * 1024.0).round() as i64
+}
+
 /// Stock bookkeeping and indexes.
 #[derive(Debug, Clone)]
 pub struct Stock {
-    /// Available (stored, unreserved) buckets holding each letter type.
-    pub avail_by_type: Vec<BTreeSet<BucketId>>,
+    /// Available (stored, unreserved) buckets holding each letter type, by (y key, id).
+    pub avail_by_type: Vec<BTreeSet<(i64, BucketId)>>,
     /// Available buckets with room for a bundle.
     pub avail_room: BTreeSet<BucketId>,
-    /// Open, unclaimed requests per letter type.
-    pub open_by_type: Vec<BTreeSet<RequestId>>,
+    /// Open, unclaimed requests per letter type, by (y key of their station, id).
+    pub open_by_type: Vec<BTreeSet<(i64, RequestId)>>,
     /// Letter types with at least one open, unclaimed request.
     pub demand_types: BTreeSet<u16>,
     /// Unplaced letters of each type that exist (buckets, stations, backlog).
@@ -45,6 +51,9 @@ pub struct Stock {
     pub word_capacity: u32,
     pub letter_time: f64,
     pub word_time: f64,
+    /// Half-width in y of the allocator's first, local search, u (twice the
+    /// unscaled map length: the whole default world).
+    pub window: f64,
 }
 
 impl Stock {
@@ -68,6 +77,7 @@ impl Stock {
             word_capacity: w.word_station_capacity,
             letter_time: w.letter_time,
             word_time: w.word_completion_time,
+            window: 2.0 * w.length,
         };
         for (i, b) in world.buckets.iter().enumerate() {
             for &(t, c) in &b.letters {
@@ -120,7 +130,7 @@ impl Stock {
             if self.supply[ti] < self.demand[ti] {
                 self.order_bundle(world, t);
             }
-            self.open_by_type[ti].insert(q);
+            self.open_by_type[ti].insert((ykey(world.layout.stations[s.idx()].pos.y), q));
             self.demand_types.insert(t.0);
         }
         let word = &mut world.stations[s.idx()].words[slot as usize];
@@ -146,11 +156,24 @@ impl Stock {
         }
     }
 
+    /// Is request `q` open and unclaimed in the index?
+    pub fn is_open(&self, world: &World, q: RequestId) -> bool {
+        let req = &world.requests[q.idx()];
+        let key = ykey(world.layout.stations[req.station.idx()].pos.y);
+        self.open_by_type[req.ty.0 as usize].contains(&(key, q))
+    }
+
+    /// Is bucket `b` listed as available for letter type `t`?
+    pub fn is_available(&self, world: &World, t: LetterType, b: BucketId) -> bool {
+        self.avail_by_type[t.0 as usize].contains(&(ykey(world.buckets[b.idx()].pos.y), b))
+    }
+
     /// Puts bucket `b` (stored, unreserved) into the availability indexes.
     pub fn make_available(&mut self, world: &World, b: BucketId) {
         let bucket = &world.buckets[b.idx()];
+        let key = ykey(bucket.pos.y);
         for &(t, _) in &bucket.letters {
-            self.avail_by_type[t.0 as usize].insert(b);
+            self.avail_by_type[t.0 as usize].insert((key, b));
         }
         if bucket.room(self.capacity) >= self.bundle_size {
             self.avail_room.insert(b);
@@ -161,8 +184,9 @@ impl Stock {
     pub fn reserve_bucket(&mut self, world: &mut World, b: BucketId, r: RobotId) {
         let bucket = &mut world.buckets[b.idx()];
         bucket.reserved_by = Some(r);
+        let key = ykey(bucket.pos.y);
         for &(t, _) in &bucket.letters {
-            self.avail_by_type[t.0 as usize].remove(&b);
+            self.avail_by_type[t.0 as usize].remove(&(key, b));
         }
         self.avail_room.remove(&b);
     }
@@ -220,7 +244,7 @@ impl Stock {
                 e.1 -= 1;
                 req.state = ReqState::Claimed(r);
                 let ti = req.ty.0 as usize;
-                self.open_by_type[ti].remove(&q);
+                self.open_by_type[ti].remove(&(ykey(world.layout.stations[s.idx()].pos.y), q));
                 if self.open_by_type[ti].is_empty() {
                     self.demand_types.remove(&req.ty.0);
                 }

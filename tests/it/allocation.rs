@@ -46,7 +46,7 @@ fn check_deliver(world: &World, alloc: &Allocator, r: RobotId, task: &Task) {
         );
         *want.entry(req.ty).or_default() += 1;
         assert!(
-            !alloc.stock.open_by_type[req.ty.0 as usize].contains(q),
+            !alloc.stock.is_open(world, *q),
             "claimed request still open in the index"
         );
     }
@@ -57,7 +57,7 @@ fn check_deliver(world: &World, alloc: &Allocator, r: RobotId, task: &Task) {
             b.holds(*ty)
         );
         assert!(
-            !alloc.stock.avail_by_type[ty.0 as usize].contains(bucket),
+            !alloc.stock.is_available(world, *ty, *bucket),
             "reserved bucket still available"
         );
     }
