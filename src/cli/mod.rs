@@ -46,9 +46,9 @@ pub enum Command {
     Plot(render::PlotArgs),
 }
 
-/// Arguments of `broth run`.
+/// The run a command simulates: shared by `run`, `replay` and `snapshot`.
 #[derive(Debug, clap::Args)]
-pub struct RunArgs {
+pub struct RunScenario {
     /// The scenario file (default: the built-in default world, scenarios/default.toml).
     pub scenario: Option<PathBuf>,
     /// Seed of the run (overrides the scenario's `seed`).
@@ -57,6 +57,20 @@ pub struct RunArgs {
     /// Override a key: KEY=VALUE, VALUE read as TOML (a bare word is a string).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+}
+
+impl RunScenario {
+    /// The validated scenario (bad input is a status-2 failure).
+    pub fn load(&self) -> Result<crate::scenario::Scenario, Failure> {
+        run::load_scenario(self.scenario.as_deref(), &self.set, self.seed)
+    }
+}
+
+/// Arguments of `broth run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub run: RunScenario,
     /// Write runs.parquet, robots.parquet and manifest.json into this folder.
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -1,7 +1,8 @@
 //! `broth replay`, `broth snapshot` and `broth plot`: pictures of runs and sweeps.
 
 use super::Failure;
-use super::run::{load_scenario, progress_bar};
+use super::RunScenario;
+use super::run::progress_bar;
 use crate::output::atomic_write;
 use crate::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
 use crate::sim::Simulation;
@@ -11,17 +12,11 @@ use std::path::{Path, PathBuf};
 /// Arguments of `broth replay`.
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
-    /// The scenario file (default: the built-in default world).
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: RunScenario,
     /// The HTML file to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Seed of the run (overrides the scenario's `seed`).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Override a key: KEY=VALUE, VALUE read as TOML (a bare word is a string).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
     /// First simulated time to show, s.
     #[arg(long, default_value_t = 0.0)]
     pub from: f64,
@@ -36,20 +31,14 @@ pub struct ReplayArgs {
 /// Arguments of `broth snapshot`.
 #[derive(Debug, clap::Args)]
 pub struct SnapshotArgs {
-    /// The scenario file (default: the built-in default world).
-    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub run: RunScenario,
     /// Simulated time of the still, s.
     #[arg(long)]
     pub at: f64,
     /// The picture to write: FILE.svg or FILE.png.
     #[arg(long)]
     pub out: PathBuf,
-    /// Seed of the run (overrides the scenario's `seed`).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Override a key: KEY=VALUE, VALUE read as TOML (a bare word is a string).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
     /// Pixels per map unit.
     #[arg(long, default_value_t = still::DEFAULT_SCALE)]
     pub scale: f64,
@@ -125,18 +114,13 @@ fn run_until(sim: &mut Simulation, until: f64, mut each: impl FnMut(&Simulation)
     }
 }
 
-fn new_sim(
-    scenario: Option<&Path>,
-    set: &[String],
-    seed: Option<u64>,
-) -> Result<Simulation, Failure> {
-    let s = load_scenario(scenario, set, seed)?;
-    Simulation::new(&s).map_err(|e| Failure::input(anyhow!("{e}")))
+fn new_sim(run: &RunScenario) -> Result<Simulation, Failure> {
+    Simulation::new(&run.load()?).map_err(|e| Failure::input(anyhow!("{e}")))
 }
 
 /// `broth replay`.
 pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
-    let mut sim = new_sim(args.scenario.as_deref(), &args.set, args.seed)?;
+    let mut sim = new_sim(&args.run)?;
     let duration = sim.scenario.duration;
     let to = args.to.unwrap_or(duration);
     if !(args.from >= 0.0 && args.from <= to && to <= duration) {
@@ -188,7 +172,7 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
             args.scale
         )));
     }
-    let mut sim = new_sim(args.scenario.as_deref(), &args.set, args.seed)?;
+    let mut sim = new_sim(&args.run)?;
     let duration = sim.scenario.duration;
     if !(args.at >= 0.0 && args.at <= duration) {
         return Err(Failure::input(anyhow!(

@@ -46,7 +46,7 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
 
 /// `broth run`.
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let s = load_scenario(args.scenario.as_deref(), &args.set, args.seed)?;
+    let s = args.run.load()?;
     if let Some(dir) = &args.out {
         output::prepare_out_dir(dir, args.force).map_err(Failure::input)?;
     }
