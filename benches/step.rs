@@ -1,4 +1,4 @@
-//! The cost of one `Simulation::step()` at 20, 200 and 2,000 robots.
+//! The cost of one `Simulation::step()` at 20, 200, 2,000 and 10,000 robots.
 //!
 //! Each world is scaled with its robot count (`world.scale = robots / 20`) so
 //! the robot density stays that of the default world, and is warmed up for
@@ -8,8 +8,8 @@
 //! criterion print robot-steps per second.
 //!
 //! Run: `cargo bench --bench step -- --warm-up-time 1 --measurement-time 5`
-//! (building the warmed 2,000-robot world takes minutes; a filter such as
-//! `-- 'step/(20|200)$'` skips it).
+//! (building and warming the 10,000-robot world takes a few seconds; a filter
+//! such as `-- 'step/(20|200)$'` skips the big worlds).
 
 use broth::scenario::builtin;
 use broth::sim::Simulation;
@@ -20,14 +20,7 @@ use std::hint::black_box;
 const WARMUP_S: f64 = 5.0;
 
 /// Robot counts measured.
-///
-/// 10,000 robots is left out: a step there costs far more than the ~50 ms
-/// limit set for it. The greedy allocator ranks every (bucket holding a
-/// requested letter, open request) pair for each idle robot, and both grow
-/// with the scaled world, so one assignment is O(N²) and the first step,
-/// where all N robots are idle, is O(N³): about 2–3 minutes at 2,000 robots
-/// on the machine in `benches/README.md`, so hours at 10,000.
-const ROBOTS: [u32; 3] = [20, 200, 2_000];
+const ROBOTS: [u32; 4] = [20, 200, 2_000, 10_000];
 
 /// A warmed-up simulation of `robots` robots in a layout scaled to match.
 fn warmed(robots: u32) -> Simulation {
@@ -55,7 +48,9 @@ fn step(c: &mut Criterion) {
         // expensive warm-up of the big worlds.
         let mut sim: Option<Simulation> = None;
         g.throughput(Throughput::Elements(n as u64));
-        if n >= 2_000 {
+        if n >= 10_000 {
+            g.sample_size(10);
+        } else if n >= 2_000 {
             g.sample_size(20);
         }
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {

@@ -4,15 +4,17 @@ use super::Failure;
 use super::RunScenario;
 use super::run::progress_bar;
 use crate::output::atomic_write;
+use crate::render::congestion::{Congestion, HeatLayer};
 use crate::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
 use crate::sim::Simulation;
 use anyhow::{Context, anyhow};
 use std::path::{Path, PathBuf};
 
-/// The largest replay data `broth replay` records, bytes (before encoding).
-pub const MAX_REPLAY_BYTES: f64 = 100.0e6;
-/// The largest still `broth snapshot` draws, pixels.
-pub const MAX_PIXELS: f64 = 64.0e6;
+/// The largest still `broth snapshot` draws, pixels (a PNG's raster takes
+/// 3 bytes a pixel in memory): at the default scale a bigger world is drawn
+/// at the largest scale that fits; an explicit `--scale` that passes it is
+/// refused.
+pub const MAX_PIXELS: f64 = 100.0e6;
 
 /// Arguments of `broth replay`.
 #[derive(Debug, clap::Args)]
@@ -28,7 +30,9 @@ pub struct ReplayArgs {
     /// Last simulated time to show, s (default: the scenario's duration); the run stops there.
     #[arg(long)]
     pub to: Option<f64>,
-    /// Sampling interval, s (default 0.1 s, coarser when needed to keep the file under about 10 MB).
+    /// Sampling interval, s (default 0.1 s, coarser, and without per-robot
+    /// statistics, when needed to keep the page under 10 MB; an interval
+    /// whose page cannot fit is refused).
     #[arg(long)]
     pub every: Option<f64>,
 }
@@ -44,9 +48,15 @@ pub struct SnapshotArgs {
     /// The picture to write: FILE.svg or FILE.png.
     #[arg(long)]
     pub out: PathBuf,
-    /// Pixels per map unit.
-    #[arg(long, default_value_t = still::DEFAULT_SCALE)]
-    pub scale: f64,
+    /// Pixels per map unit (default 3, or less for a world whose picture
+    /// would pass 100 million pixels).
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Paint the congestion map: per floor cell, robot-seconds spent blocked
+    /// or avoiding from the start of the run to --at (`all`, the default
+    /// when the flag is given bare), or only `blocked` or `avoiding`.
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "all")]
+    pub congestion: Option<HeatLayer>,
 }
 
 /// Arguments of `broth plot`.
@@ -152,65 +162,97 @@ pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
             args.from
         )));
     }
-    let every = match args.every {
-        Some(e) if !(e > 0.0 && e.is_finite()) => {
-            return Err(Failure::input(anyhow!(
-                "--every {e}: the sampling interval must be a positive number of seconds"
-            )));
-        }
-        Some(e) => e,
-        None => {
-            let per = replay::frame_bytes(
-                sim.world.robots.len(),
-                sim.methods.len(),
-                sim.world.buckets.len(),
-                sim.world.stations.len(),
-            );
-            replay::auto_every(to - args.from, sim.scenario.dt, per)
-        }
-    };
-    let per = replay::frame_bytes(
-        sim.world.robots.len(),
-        sim.methods.len(),
-        sim.world.buckets.len(),
-        sim.world.stations.len(),
-    ) as f64;
-    let frames = ((to - args.from) / every).floor() + 1.0;
-    if frames * per > MAX_REPLAY_BYTES {
-        let least = (to - args.from) / (MAX_REPLAY_BYTES / per - 1.0).max(1.0);
+    if let Some(e) = args.every
+        && !(e > 0.0 && e.is_finite())
+    {
         return Err(Failure::input(anyhow!(
-            "--every {every}: {frames:.0} frames of {per:.0} bytes over [{}, {to}] s would take {:.0} MB; \
-             at most {:.0} MB are allowed: sample every {least:.3} s or more, or shorten --from/--to",
-            args.from,
-            frames * per / 1e6,
-            MAX_REPLAY_BYTES / 1e6
+            "--every {e}: the sampling interval must be a positive number of seconds"
         )));
     }
+    let sizes = replay::Sizes::of(&sim);
+    let plan = replay::plan(&sizes, to - args.from, sim.scenario.dt, args.every)
+        .map_err(|e| Failure::input(anyhow!(e)))?;
     check_writable(&args.out)?;
-    let mut rec = Recorder::new(&sim, every, args.from, to);
+    for n in &plan.notes {
+        eprintln!("replay: {n}");
+    }
+    let mut rec = Recorder::new(&sim, &plan, args.from, to);
     rec.observe(&sim);
     run_until(&mut sim, to, |s| rec.observe(s));
-    let html = rec.html();
+    let planned = rec.notes().len();
+    let html = rec.html_bounded();
+    for n in &rec.notes()[planned..] {
+        eprintln!("replay: {n}");
+    }
     write(&args.out, html.as_bytes())?;
     eprintln!(
-        "wrote {} ({:.1} MB, {} frames every {:.2} s over [{:.1}, {:.1}] s)",
+        "wrote {} ({:.1} MB, {} frames every {:.2} s over [{:.1}, {:.1}] s, {} detail)",
         args.out.display(),
         html.len() as f64 / 1e6,
         rec.frames(),
         rec.every(),
         args.from,
-        to
+        to,
+        match rec.detail() {
+            replay::Detail::Full => "full",
+            replay::Detail::Lean => "lean",
+        }
     );
     Ok(())
+}
+
+/// The scale of a still: the one asked for, or the default shrunk to fit
+/// [`MAX_PIXELS`] (with a note for stderr); an asked-for scale whose picture
+/// passes the bound is refused. The scale is already checked to be in range.
+fn snapshot_scale(
+    scene: &Scene,
+    asked: Option<f64>,
+    heat: bool,
+) -> Result<(f64, Option<String>), Failure> {
+    let scale = asked.unwrap_or(still::DEFAULT_SCALE);
+    let pixels = |s: f64| {
+        let (w, h) = still::size(scene, s, heat);
+        (w, h, f64::from(w) * f64::from(h))
+    };
+    let (w, h, px) = pixels(scale);
+    if px <= MAX_PIXELS {
+        return Ok((scale, None));
+    }
+    // The map dominates the picture, so its area scales with scale²; shrink
+    // a little more until the whole picture (margins, legend) fits.
+    let mut fit = scale * (MAX_PIXELS / px).sqrt();
+    while pixels(fit).2 > MAX_PIXELS {
+        fit *= 0.99;
+    }
+    if asked.is_some() {
+        return Err(Failure::input(anyhow!(
+            "--scale {scale}: the picture of this {:.0} × {:.0} u world would be {w} × {h} px; at most {:.0} million pixels are allowed: use --scale {:.3} or less (or leave --scale out to get the largest that fits)",
+            scene.width,
+            scene.length,
+            MAX_PIXELS / 1e6,
+            (fit * 1000.0).floor() / 1000.0
+        )));
+    }
+    let (fw, fh, _) = pixels(fit);
+    Ok((
+        fit,
+        Some(format!(
+            "snapshot: at the default {scale} px per u this {:.0} × {:.0} u world would be {w} × {h} px, over the {:.0} million pixel bound; drawn at {fit:.3} px per u instead ({fw} × {fh} px)",
+            scene.width,
+            scene.length,
+            MAX_PIXELS / 1e6
+        )),
+    ))
 }
 
 /// `broth snapshot`.
 pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
     let format = format_of(&args.out)?;
-    if !(args.scale > 0.0 && args.scale <= 50.0) {
+    if let Some(s) = args.scale
+        && !(s > 0.0 && s <= 50.0)
+    {
         return Err(Failure::input(anyhow!(
-            "--scale {}: allowed 0 < scale <= 50 px per u",
-            args.scale
+            "--scale {s}: allowed 0 < scale <= 50 px per u"
         )));
     }
     let mut sim = new_sim(&args.run)?;
@@ -221,31 +263,38 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
             args.at
         )));
     }
-    let (w, h) = still::size(&Scene::of(&sim), args.scale);
-    let pixels = f64::from(w) * f64::from(h);
-    if pixels > MAX_PIXELS {
-        let fit = args.scale * (MAX_PIXELS / pixels).sqrt();
-        return Err(Failure::input(anyhow!(
-            "--scale {}: the picture of this world would be {w} × {h} px; at most {:.0} million pixels are allowed: use --scale {:.3} or less",
-            args.scale,
-            MAX_PIXELS / 1e6,
-            fit * 0.99
-        )));
-    }
+    let scene = Scene::of(&sim);
+    let (scale, note) = snapshot_scale(&scene, args.scale, args.congestion.is_some())?;
     check_writable(&args.out)?;
-    run_until(&mut sim, args.at, |_| {});
-    let pic = still::picture(&Scene::of(&sim), &Frame::capture(&sim), args.scale);
+    if let Some(n) = note {
+        eprintln!("{n}");
+    }
+    let mut heat = args.congestion.map(|_| Congestion::new(&sim));
+    run_until(&mut sim, args.at, |s| {
+        if let Some(h) = heat.as_mut() {
+            h.observe(s);
+        }
+    });
+    let layer = heat
+        .as_ref()
+        .zip(args.congestion)
+        .map(|(map, layer)| still::Heat { map, layer });
+    let pic = still::picture(&scene, &Frame::capture(&sim), scale, layer);
     let bytes = match format {
         Format::Svg => pic.to_svg().into_bytes(),
         Format::Png => pic.to_png().map_err(|e| anyhow!(e))?,
     };
     write(&args.out, &bytes)?;
     eprintln!(
-        "wrote {} ({} × {} px, t = {:.2} s)",
+        "wrote {} ({} × {} px at {scale:.3} px per u, t = {:.2} s{})",
         args.out.display(),
         pic.width,
         pic.height,
-        sim.t
+        sim.t,
+        match args.congestion {
+            Some(l) => format!(", congestion layer `{}`", l.name()),
+            None => String::new(),
+        }
     );
     Ok(())
 }

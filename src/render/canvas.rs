@@ -1,28 +1,14 @@
 //! A small display list of shapes in pixel coordinates, written out as SVG
 //! text or rasterised to PNG (through plotters' bitmap backend and the `png`
 //! encoder), so that both formats of a picture come from one drawing.
+//! Above `raster` and `font`; below the drawings (`still`).
 
+use super::font::{SVG_FONT, register_font};
 use super::raster::Raster;
 use super::style::Rgb;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::fmt::Write;
-use std::sync::Once;
-
-/// The font shipped for text in PNG pictures (DejaVu Sans; licence in
-/// `data/fonts/DejaVuSans-LICENSE.txt`). SVG text names the family instead.
-pub(crate) static FONT: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
-/// The font family written into SVG text.
-pub const SVG_FONT: &str = "DejaVu Sans, Verdana, Arial, sans-serif";
-
-/// Registers the shipped font with plotters (once per process).
-pub fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, FONT);
-    });
-}
 
 /// Horizontal anchor of a text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -9,6 +9,9 @@ use glam::DVec2;
 /// A lane of the waypoint graph.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lane {
+    /// Waypoint indices of the two ends.
+    pub a: u32,
+    pub b: u32,
     pub from: DVec2,
     pub to: DVec2,
     /// Travel is allowed only from `from` to `to`.
@@ -75,6 +78,8 @@ impl Scene {
                     continue; // the two-way lane is listed from its lower end
                 }
                 lanes.push(Lane {
+                    a: a as u32,
+                    b: b as u32,
                     from: l.pos[a],
                     to: l.pos[b],
                     one_way: !back,

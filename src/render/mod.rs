@@ -9,9 +9,18 @@
 //! a thick rim over their bucket when carrying one; buckets are squares
 //! filled from the bottom by their letters; stations are rings, filled
 //! while busy, with the number of queued robots; lanes are grey lines with
-//! arrows on one-way lanes; storage spots are square outlines.
+//! arrows on one-way lanes; storage spots are square outlines; the
+//! congestion map paints the floor in purples where robots stood blocked or
+//! avoided.
+//!
+//! Layers, each knowing only those below it: `font` → `raster` (plotters'
+//! bitmap backend with its text) → `canvas` (display list → SVG or PNG);
+//! `style` (palette) and `frame`, `congestion` (read a `Simulation`) beside
+//! them; `still`, `replay` and `plot` on top.
 
 pub mod canvas;
+pub mod congestion;
+pub mod font;
 pub mod frame;
 pub mod plot;
 pub mod raster;

@@ -17,7 +17,7 @@
 //! * x is a **metric** (or `--points` is given): each run is a point, with a
 //!   least-squares trend line per series — the Figure 7 view.
 
-use super::canvas::register_font;
+use super::font::register_font;
 use super::style::series_color;
 use crate::output::dataset::read_dataset;
 use crate::output::{ColumnData, Table, read_parquet};

@@ -1,6 +1,7 @@
 //! Plotters' bitmap backend with its own text drawing, used for every PNG.
+//! Knows only `font` below it.
 
-use super::canvas::FONT;
+use super::font::FONT;
 use ab_glyph::{Font, FontRef, ScaleFont, point};
 use plotters::prelude::{BitMapBackend, DrawingBackend};
 use plotters::style::text_anchor::{HPos, VPos};

@@ -5,8 +5,15 @@
 //! placed), the map at `scale` px per u with a [`MARGIN`] on each side (map
 //! y grows upwards, as in the world), then the legend rows. Its width is
 //! `2·MARGIN + scale·width` px; [`size`] gives both numbers.
+//!
+//! With a [`Heat`] layer the congestion map ([`Congestion`]) is painted on
+//! the floor under the lanes, one square per cell with a count, coloured
+//! on the [`style::HEAT`] ramp by the square root of its share of the
+//! largest count; a last legend row gives the ramp, the cell size and the
+//! largest count in robot-seconds.
 
 use super::canvas::{Anchor, Picture, Shape};
+use super::congestion::{Congestion, HeatLayer};
 use super::frame::{BucketView, Frame, Look, Scene};
 use super::style::{self, Rgb};
 use crate::world::StationKind;
@@ -108,10 +115,18 @@ fn text_width(s: &str, size: f64) -> f64 {
     s.chars().count() as f64 * size * 0.6
 }
 
-/// Width and height of a still of `scene` at `scale` px per u.
-pub fn size(scene: &Scene, scale: f64) -> (u32, u32) {
+/// The congestion layer of a still: the counts and which of them to show.
+#[derive(Debug, Clone, Copy)]
+pub struct Heat<'a> {
+    pub map: &'a Congestion,
+    pub layer: HeatLayer,
+}
+
+/// Width and height of a still of `scene` at `scale` px per u, with or
+/// without a congestion layer (which adds two legend rows).
+pub fn size(scene: &Scene, scale: f64, heat: bool) -> (u32, u32) {
     let w = 2.0 * MARGIN + scale * scene.width;
-    let rows = legend_items(scene, w.round()).len() as f64;
+    let rows = (legend_items(scene, w.round()).len() + 2 * heat as usize) as f64;
     let h = HEADER + scale * scene.length + 2.0 * MARGIN + rows * LEGEND_ROW;
     (w.round() as u32, h.round() as u32)
 }
@@ -187,9 +202,35 @@ fn robot_shapes(
     }
 }
 
-/// The still of `frame` at `scale` px per u.
-pub fn picture(scene: &Scene, frame: &Frame, scale: f64) -> Picture {
-    let (width, height) = size(scene, scale);
+/// Paints the congestion cells on the floor; returns the largest count.
+fn heat_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, heat: &Heat) -> u32 {
+    let m = heat.map;
+    let counts = m.layer(heat.layer);
+    let max = counts.iter().copied().max().unwrap_or(0);
+    for (k, &n) in counts.iter().enumerate() {
+        if n == 0 {
+            continue;
+        }
+        let (cx, cy) = ((k % m.nx) as f64, (k / m.nx) as f64);
+        let (x0, y0) = (cx * m.cell, cy * m.cell);
+        let (x1, y1) = ((x0 + m.cell).min(scene.width), (y0 + m.cell).min(scene.length));
+        let (px, py) = v.p(DVec2::new(x0, y1));
+        out.push(Shape::Rect {
+            x: px,
+            y: py,
+            w: (x1 - x0) * v.s,
+            h: (y1 - y0) * v.s,
+            fill: Some(style::heat_color(style::heat_level(n, max))),
+            stroke: None,
+        });
+    }
+    max
+}
+
+/// The still of `frame` at `scale` px per u, with the congestion layer
+/// when `heat` is given.
+pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> Picture {
+    let (width, height) = size(scene, scale, heat.is_some());
     let v = View {
         s: scale,
         x0: MARGIN,
@@ -230,6 +271,7 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64) -> Picture {
         fill: Some(style::FLOOR),
         stroke: Some((style::WALL, 1.0)),
     });
+    let heat_max = heat.as_ref().map(|h| heat_shapes(&mut sh, &v, scene, h));
     // Lanes, with an arrow at the middle of each one-way lane.
     let lane_w = (0.25 * scale).max(1.0);
     for l in &scene.lanes {
@@ -366,11 +408,55 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64) -> Picture {
         }
         y += LEGEND_ROW;
     }
+    if let (Some(h), Some(max)) = (heat, heat_max) {
+        heat_legend(&mut sh, y, &h, max);
+    }
     Picture {
         width,
         height,
         background: style::PAPER,
         shapes: sh,
+    }
+}
+
+/// The congestion legend row at height `y`: the ramp from 0 to the largest
+/// count, what is counted, the cell size and the window.
+fn heat_legend(out: &mut Vec<Shape>, y: f64, h: &Heat, max: u32) {
+    let m = h.map;
+    let mut x = MARGIN;
+    let steps = 10;
+    for i in 0..steps {
+        let v = (i as f64 + 0.5) / steps as f64;
+        out.push(Shape::Rect {
+            x,
+            y: y - 6.0,
+            w: 6.0,
+            h: 12.0,
+            fill: Some(style::heat_color(v)),
+            stroke: None,
+        });
+        x += 6.0;
+    }
+    let lines = [
+        format!("congestion: robot-seconds {}", h.layer.describe()),
+        format!(
+            "per {:.1} u cell, 0 – {:.1} (√ scale), t = {:.1}–{:.1} s, total {:.0}",
+            m.cell,
+            max as f64 * m.dt,
+            m.from,
+            m.to,
+            m.total_seconds(h.layer)
+        ),
+    ];
+    for (i, text) in lines.into_iter().enumerate() {
+        out.push(Shape::Text {
+            x: if i == 0 { x + 5.0 } else { MARGIN },
+            y: y + i as f64 * LEGEND_ROW,
+            text,
+            size: FONT,
+            color: style::INK,
+            anchor: Anchor::Start,
+        });
     }
 }
 
@@ -381,5 +467,39 @@ fn look_of(c: Rgb) -> Look {
         Look::Blocked
     } else {
         Look::Program
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::builtin;
+    use crate::sim::Simulation;
+
+    #[test]
+    fn the_heat_layer_adds_one_square_per_counted_cell() {
+        let s = builtin(&["duration=20".to_string()]).unwrap();
+        let mut sim = Simulation::new(&s).unwrap();
+        let mut map = Congestion::new(&sim);
+        while !sim.finished() {
+            sim.step();
+            map.observe(&sim);
+        }
+        let scene = Scene::of(&sim);
+        let frame = Frame::capture(&sim);
+        let plain = picture(&scene, &frame, 3.0, None);
+        for layer in [HeatLayer::All, HeatLayer::Blocked, HeatLayer::Avoiding] {
+            let with = picture(&scene, &frame, 3.0, Some(Heat { map: &map, layer }));
+            let cells = map.layer(layer).iter().filter(|&&n| n > 0).count();
+            assert!(cells > 0, "no {} cells in 20 s", layer.name());
+            // One square per counted cell, ten ramp swatches, two legend lines.
+            assert_eq!(with.shapes.len(), plain.shapes.len() + cells + 10 + 2);
+            assert_eq!(with.height, plain.height + 2 * LEGEND_ROW as u32);
+            assert_eq!(size(&scene, 3.0, true), (with.width, with.height));
+            let hottest = with.shapes.iter().any(|s| {
+                matches!(s, Shape::Rect { fill: Some(c), w, .. } if *c == style::HEAT[4] && *w > 10.0)
+            });
+            assert!(hottest, "the most congested cell is not in the darkest colour");
+        }
     }
 }

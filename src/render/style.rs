@@ -77,6 +77,38 @@ pub fn series_color(k: usize) -> Rgb {
     SERIES[k % SERIES.len()]
 }
 
+/// Stops of the congestion map's colour ramp, from the least to the most
+/// congested cell (purples, apart from every colour a robot can have).
+pub const HEAT: [Rgb; 5] = [
+    Rgb(233, 224, 242),
+    Rgb(197, 167, 222),
+    Rgb(155, 103, 196),
+    Rgb(112, 45, 160),
+    Rgb(70, 0, 110),
+];
+
+/// The congestion colour at `v` in [0, 1] (0: least, 1: most), linear
+/// between the [`HEAT`] stops.
+pub fn heat_color(v: f64) -> Rgb {
+    let v = if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
+    let x = v * (HEAT.len() - 1) as f64;
+    let i = (x.floor() as usize).min(HEAT.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (HEAT[i], HEAT[i + 1]);
+    let mix = |p: u8, q: u8| (p as f64 + (q as f64 - p as f64) * f).round() as u8;
+    Rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Where a cell's count falls on the ramp: the square root of its share of
+/// the largest count (so a few hot cells do not wash out the rest).
+pub fn heat_level(count: u32, max: u32) -> f64 {
+    if max == 0 {
+        0.0
+    } else {
+        (count as f64 / max as f64).sqrt()
+    }
+}
+
 /// The palette as a JSON object for the viewer's script.
 pub fn palette_json() -> serde_json::Value {
     let h = |c: Rgb| serde_json::Value::String(c.hex());
@@ -99,5 +131,6 @@ pub fn palette_json() -> serde_json::Value {
         "heading": h(HEADING),
         "ink": h(INK),
         "actions": ACTIONS.iter().map(|&c| h(c)).collect::<Vec<_>>(),
+        "heat": HEAT.iter().map(|&c| h(c)).collect::<Vec<_>>(),
     })
 }

@@ -1,7 +1,8 @@
 //! Pictures: the replay viewer plays in headless Chromium, stays
 //! under its size bound and fetches nothing; snapshots decode at the
-//! expected size in both formats; `broth plot` draws one series per `--by`
-//! value with axis labels.
+//! expected size in both formats; the congestion map shows in both; `broth
+//! plot` draws one series per `--by` value with axis labels; at 10,000
+//! robots every picture stays within its bound and says what it reduced.
 //!
 //! The Chromium tests need Debian's `chromium` (`apt-get install -y
 //! chromium`; `.ci/run` installs it and sets `BROTH_REQUIRE_CHROMIUM=1`, so CI
@@ -42,11 +43,7 @@ impl Drop for TempDir {
 }
 
 fn broth(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_broth"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run broth");
+    let out = broth_status(args);
     assert!(
         out.status.success(),
         "broth {} failed: {}",
@@ -54,6 +51,15 @@ fn broth(args: &[&str]) -> Output {
         String::from_utf8_lossy(&out.stderr)
     );
     out
+}
+
+/// Runs broth and returns its output, whatever its exit status.
+fn broth_status(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run broth")
 }
 
 /// The Chromium to drive: `BROTH_CHROMIUM`, else the first of `chromium`,
@@ -332,7 +338,7 @@ fn snapshots_decode_with_the_expected_size() {
 
     let s = broth::scenario::builtin(&[]).unwrap();
     let scene = Scene::of(&Simulation::new(&s).unwrap());
-    let (w, h) = still::size(&scene, still::DEFAULT_SCALE);
+    let (w, h) = still::size(&scene, still::DEFAULT_SCALE, false);
     assert_eq!(w, 620, "2·10 px margin + 3 px/u × 200 u");
 
     let (pw, ph, px) = decode_png(&std::fs::read(&png).unwrap());
@@ -489,4 +495,220 @@ fn plot_draws_one_series_per_by_value() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("world.robtos"));
+}
+
+/// Pixels of the congestion ramp's colours (any stop, within a small distance).
+fn heat_pixels(px: &[[u8; 3]]) -> usize {
+    px.iter()
+        .filter(|p| {
+            (0..=40).any(|i| {
+                let c = style::heat_color(i as f64 / 40.0);
+                (p[0] as i32 - c.0 as i32).abs() <= 3
+                    && (p[1] as i32 - c.1 as i32).abs() <= 3
+                    && (p[2] as i32 - c.2 as i32).abs() <= 3
+            })
+        })
+        .count()
+}
+
+#[test]
+fn snapshot_paints_the_congestion_map_on_request() {
+    let dir = TempDir::new("heat");
+    let plain = dir.path().join("plain.png");
+    let heat = dir.path().join("heat.png");
+    let svg = dir.path().join("heat.svg");
+    broth(&["snapshot", "--at", "30", "--out", plain.to_str().unwrap()]);
+    let out = broth(&[
+        "snapshot",
+        "--at",
+        "30",
+        "--congestion",
+        "--out",
+        heat.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("congestion layer `all`"));
+    let (_, ph, p0) = decode_png(&std::fs::read(&plain).unwrap());
+    let (_, hh, p1) = decode_png(&std::fs::read(&heat).unwrap());
+    assert_eq!(hh, ph + 2 * still::LEGEND_ROW as u32, "two legend rows for the map");
+    let (n0, n1) = (heat_pixels(&p0), heat_pixels(&p1));
+    assert!(n0 < 50, "the plain still has {n0} pixels of the heat ramp");
+    assert!(n1 > 2_000, "the congestion still has only {n1} heat pixels");
+
+    broth(&[
+        "snapshot",
+        "--at",
+        "30",
+        "--congestion",
+        "avoiding",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("congestion: robot-seconds avoiding"), "no heat legend");
+    assert!(text.contains("t = 0.0–30.0 s"), "the legend lacks the window");
+
+    let out = broth_status(&[
+        "snapshot",
+        "--at",
+        "3",
+        "--congestion",
+        "jams",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("jams") && err.contains("blocked"), "{err}");
+}
+
+#[test]
+fn replay_toggles_the_congestion_map() {
+    let dir = TempDir::new("replay-heat");
+    let html = dir.path().join("run.html");
+    broth(&[
+        "replay",
+        "--set",
+        "duration=30",
+        "--out",
+        html.to_str().unwrap(),
+    ]);
+    let off = dir.path().join("off.png");
+    let on = dir.path().join("on.png");
+    let base = format!("file://{}#t=30&paused", html.display());
+    for (url, shot) in [(base.clone(), &off), (format!("{base}&heat=all"), &on)] {
+        let args = [
+            "--virtual-time-budget=2000",
+            "--window-size=1200,900",
+            &format!("--screenshot={}", shot.display()),
+        ];
+        if run_chromium(&url, &args).is_none() {
+            return;
+        }
+    }
+    let (_, _, p0) = decode_png(&std::fs::read(&off).unwrap());
+    let (_, _, p1) = decode_png(&std::fs::read(&on).unwrap());
+    let (n0, n1) = (heat_pixels(&p0), heat_pixels(&p1));
+    assert!(n0 < 100, "with the map off the player shows {n0} heat pixels");
+    assert!(n1 > 2_000, "with heat=all the player shows only {n1} heat pixels");
+
+    let Some(out) = run_chromium(
+        &format!("{base}&heat=blocked"),
+        &["--virtual-time-budget=2000", "--dump-dom"],
+    ) else {
+        return;
+    };
+    let st = status_attrs(&String::from_utf8_lossy(&out.stdout));
+    assert_eq!(st.get("error").map(String::as_str), Some(""), "{st:?}");
+    assert_eq!(st.get("heat").map(String::as_str), Some("blocked"), "{st:?}");
+    let cells: u32 = st["heat-cells"].parse().unwrap();
+    assert!(cells > 10, "only {cells} cells in the blocked layer: {st:?}");
+}
+
+/// Today's layout scaled to 10,000 robots (`world.scale = robots / 20`).
+const BIG: [&str; 4] = [
+    "--set",
+    "world.robots=10000",
+    "--set",
+    "world.scale=500",
+];
+
+#[test]
+fn pictures_of_10000_robots_stay_within_their_bounds() {
+    let dir = TempDir::new("big");
+    // Replay: lean frames, coarser sampling, a page under 10 MB that plays.
+    let html = dir.path().join("big.html");
+    let mut args = vec!["replay"];
+    args.extend(BIG);
+    args.extend(["--set", "duration=4", "--out", html.to_str().unwrap()]);
+    let out = broth(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("replay: per-robot counts"), "no note on stderr: {err}");
+    let len = std::fs::metadata(&html).unwrap().len();
+    assert!(len < 10_000_000, "the 10,000-robot page is {len} bytes");
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(text.contains("\"detail\":\"lean\""), "not the lean encoding");
+    // An interval too fine for the bound is refused up front.
+    let mut fine = args.clone();
+    fine.extend(["--every", "0.01"]);
+    let out = broth_status(&fine);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--every 0.01") && err.contains("or more"), "{err}");
+
+    // Snapshot: the default scale shrinks to fit 100 Mpx; an explicit one is refused.
+    let png = dir.path().join("big.png");
+    let mut snap = vec!["snapshot"];
+    snap.extend(BIG);
+    snap.extend(["--set", "duration=4", "--at", "1", "--congestion"]);
+    let mut refused = snap.clone();
+    refused.extend(["--scale", "3", "--out", png.to_str().unwrap()]);
+    let out = broth_status(&refused);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--scale 3") && err.contains("100 million pixels") && err.contains("or less"),
+        "{err}"
+    );
+    snap.extend(["--out", png.to_str().unwrap()]);
+    let out = broth(&snap);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("drawn at") && err.contains("instead"), "{err}");
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let info = dec.read_info().expect("a PNG header");
+    let (w, h) = (info.info().width, info.info().height);
+    assert!(
+        f64::from(w) * f64::from(h) <= 100.0e6,
+        "the 10,000-robot still is {w} × {h} px"
+    );
+
+    // The page plays: every robot drawn, no script error.
+    let url = format!("file://{}#heat=all", html.display());
+    let Some(out) = run_chromium(&url, &["--virtual-time-budget=3000", "--dump-dom"]) else {
+        return;
+    };
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let st = status_attrs(&dom);
+    assert_eq!(st.get("error").map(String::as_str), Some(""), "{st:?}");
+    assert_eq!(st.get("robots-drawn").map(String::as_str), Some("10000"), "{st:?}");
+    assert_eq!(st.get("detail").map(String::as_str), Some("lean"), "{st:?}");
+    assert!(dom.contains("Reduced to fit the page"), "no note on the page");
+}
+
+#[test]
+fn plot_reads_a_sweep_of_10000_robot_runs() {
+    let dir = TempDir::new("big-sweep");
+    let scen = dir.path().join("big.toml");
+    std::fs::write(
+        &scen,
+        "name = \"big\"\nduration = 1.0\nseeds = 2\n[world]\nrobots = 10000\nscale = 500.0\n\
+         [sweep]\n\"avoidance.selector\" = [\"fixed:0\", \"random\"]\n",
+    )
+    .unwrap();
+    let out_dir = dir.path().join("sweep");
+    broth(&[
+        "sweep",
+        scen.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let svg = dir.path().join("fig.svg");
+    let out = broth(&[
+        "plot",
+        out_dir.to_str().unwrap(),
+        "--x",
+        "avoidance.selector",
+        "--y",
+        "conflicts",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("(4 runs, 1 series)"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in ["avoidance.selector", "conflicts", "fixed:0", "random"] {
+        assert!(text.contains(label), "the plot lacks `{label}`");
+    }
 }
