@@ -179,10 +179,18 @@ mod tests {
             let sim = Simulation::new(&s).unwrap();
             let c = Congestion::new(&sim);
             let size = sim.world.layout.size;
-            assert!((c.nx * c.ny) as f64 <= MAX_CELLS * 1.05, "{} × {}", c.nx, c.ny);
+            assert!(
+                (c.nx * c.ny) as f64 <= MAX_CELLS * 1.05,
+                "{} × {}",
+                c.nx,
+                c.ny
+            );
             assert!(c.nx as f64 * c.cell >= size.width && c.ny as f64 * c.cell >= size.length);
             assert!(c.cell >= 2.0 * s.world.robot_radius);
-            assert_eq!(c.cell_of(DVec2::new(size.width, size.length)), c.nx * c.ny - 1);
+            assert_eq!(
+                c.cell_of(DVec2::new(size.width, size.length)),
+                c.nx * c.ny - 1
+            );
             assert_eq!(c.cell_of(DVec2::new(-1.0, -1.0)), 0);
         }
     }

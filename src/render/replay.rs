@@ -127,8 +127,8 @@ impl Sizes {
 
     /// Estimated page bytes for `frames` frames.
     pub fn page_estimate(&self, frames: f64, detail: Detail) -> f64 {
-        let raw = self.fixed as f64
-            + frames * (self.frame_bytes(detail) + self.change_bytes()) as f64;
+        let raw =
+            self.fixed as f64 + frames * (self.frame_bytes(detail) + self.change_bytes()) as f64;
         raw * 4.0 / 3.0 + TEMPLATE.len() as f64 + 16_384.0
     }
 }
@@ -156,9 +156,8 @@ fn whole_steps(every: f64, dt: f64) -> f64 {
 /// the detail may drop; an interval whose page cannot fit is refused with
 /// the finest one that would.
 pub fn plan(sizes: &Sizes, span: f64, dt: f64, asked: Option<f64>) -> Result<Plan, String> {
-    let fits = |every: f64, d: Detail| {
-        sizes.page_estimate(frames_over(span, every), d) <= PLAN_BYTES
-    };
+    let fits =
+        |every: f64, d: Detail| sizes.page_estimate(frames_over(span, every), d) <= PLAN_BYTES;
     let mb = |b: f64| b / 1e6;
     let lean_note = || {
         format!(
@@ -283,11 +282,21 @@ impl Col {
     fn write(&self, out: &mut Vec<u8>) {
         match self {
             Col::U8(v) => out.extend_from_slice(v),
-            Col::U16(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
-            Col::U32(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
-            Col::I16(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
-            Col::I32(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
-            Col::F32(v) => v.iter().for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
+            Col::U16(v) => v
+                .iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
+            Col::U32(v) => v
+                .iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
+            Col::I16(v) => v
+                .iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
+            Col::I32(v) => v
+                .iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
+            Col::F32(v) => v
+                .iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes())),
         }
     }
     /// Bytes the column takes.
@@ -312,7 +321,9 @@ impl Col {
     }
     /// Signed values in 16 bits when they fit, else 32.
     fn signed(v: &[i64]) -> Col {
-        if v.iter().all(|&x| (i16::MIN as i64..=i16::MAX as i64).contains(&x)) {
+        if v.iter()
+            .all(|&x| (i16::MIN as i64..=i16::MAX as i64).contains(&x))
+        {
             Col::I16(v.iter().map(|&x| x as i16).collect())
         } else {
             Col::I32(v.iter().map(|&x| x as i32).collect())
@@ -427,7 +438,12 @@ fn scene_columns(sc: &Scene) -> Vec<(String, Col)> {
         ),
         (
             "nodes.y".to_string(),
-            Col::U16(sc.nodes.iter().map(|(p, _)| quant(p.y, sc.length)).collect()),
+            Col::U16(
+                sc.nodes
+                    .iter()
+                    .map(|(p, _)| quant(p.y, sc.length))
+                    .collect(),
+            ),
         ),
         (
             "nodes.kind".to_string(),
@@ -848,7 +864,10 @@ mod tests {
     fn an_explicit_interval_is_kept_or_refused_with_the_least_that_fits() {
         let s = sizes(10_000, 500);
         let e = plan(&s, 600.0, 0.01, Some(0.1)).unwrap_err();
-        assert!(e.starts_with("--every 0.1:") && e.contains("or more"), "{e}");
+        assert!(
+            e.starts_with("--every 0.1:") && e.contains("or more"),
+            "{e}"
+        );
         let least: f64 = e
             .split("sample every ")
             .nth(1)
@@ -856,7 +875,10 @@ mod tests {
             .and_then(|x| x.parse().ok())
             .expect("a suggested interval");
         let p = plan(&s, 600.0, 0.01, Some(least)).unwrap();
-        assert!((p.every - least).abs() < 1e-9 && p.detail == Detail::Lean, "{p:?}");
+        assert!(
+            (p.every - least).abs() < 1e-9 && p.detail == Detail::Lean,
+            "{p:?}"
+        );
         // A world too big for any page.
         let huge = Sizes {
             fixed: 8_000_000,

@@ -213,7 +213,10 @@ fn heat_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, heat: &Heat) -> u3
         }
         let (cx, cy) = ((k % m.nx) as f64, (k / m.nx) as f64);
         let (x0, y0) = (cx * m.cell, cy * m.cell);
-        let (x1, y1) = ((x0 + m.cell).min(scene.width), (y0 + m.cell).min(scene.length));
+        let (x1, y1) = (
+            (x0 + m.cell).min(scene.width),
+            (y0 + m.cell).min(scene.length),
+        );
         let (px, py) = v.p(DVec2::new(x0, y1));
         out.push(Shape::Rect {
             x: px,
@@ -499,7 +502,10 @@ mod tests {
             let hottest = with.shapes.iter().any(|s| {
                 matches!(s, Shape::Rect { fill: Some(c), w, .. } if *c == style::HEAT[4] && *w > 10.0)
             });
-            assert!(hottest, "the most congested cell is not in the darkest colour");
+            assert!(
+                hottest,
+                "the most congested cell is not in the darkest colour"
+            );
         }
     }
 }

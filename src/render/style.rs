@@ -90,7 +90,11 @@ pub const HEAT: [Rgb; 5] = [
 /// The congestion colour at `v` in [0, 1] (0: least, 1: most), linear
 /// between the [`HEAT`] stops.
 pub fn heat_color(v: f64) -> Rgb {
-    let v = if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 };
+    let v = if v.is_finite() {
+        v.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let x = v * (HEAT.len() - 1) as f64;
     let i = (x.floor() as usize).min(HEAT.len() - 2);
     let f = x - i as f64;

@@ -529,7 +529,11 @@ fn snapshot_paints_the_congestion_map_on_request() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("congestion layer `all`"));
     let (_, ph, p0) = decode_png(&std::fs::read(&plain).unwrap());
     let (_, hh, p1) = decode_png(&std::fs::read(&heat).unwrap());
-    assert_eq!(hh, ph + 2 * still::LEGEND_ROW as u32, "two legend rows for the map");
+    assert_eq!(
+        hh,
+        ph + 2 * still::LEGEND_ROW as u32,
+        "two legend rows for the map"
+    );
     let (n0, n1) = (heat_pixels(&p0), heat_pixels(&p1));
     assert!(n0 < 50, "the plain still has {n0} pixels of the heat ramp");
     assert!(n1 > 2_000, "the congestion still has only {n1} heat pixels");
@@ -544,8 +548,14 @@ fn snapshot_paints_the_congestion_map_on_request() {
         svg.to_str().unwrap(),
     ]);
     let text = std::fs::read_to_string(&svg).unwrap();
-    assert!(text.contains("congestion: robot-seconds avoiding"), "no heat legend");
-    assert!(text.contains("t = 0.0–30.0 s"), "the legend lacks the window");
+    assert!(
+        text.contains("congestion: robot-seconds avoiding"),
+        "no heat legend"
+    );
+    assert!(
+        text.contains("t = 0.0–30.0 s"),
+        "the legend lacks the window"
+    );
 
     let out = broth_status(&[
         "snapshot",
@@ -588,8 +598,14 @@ fn replay_toggles_the_congestion_map() {
     let (_, _, p0) = decode_png(&std::fs::read(&off).unwrap());
     let (_, _, p1) = decode_png(&std::fs::read(&on).unwrap());
     let (n0, n1) = (heat_pixels(&p0), heat_pixels(&p1));
-    assert!(n0 < 100, "with the map off the player shows {n0} heat pixels");
-    assert!(n1 > 2_000, "with heat=all the player shows only {n1} heat pixels");
+    assert!(
+        n0 < 100,
+        "with the map off the player shows {n0} heat pixels"
+    );
+    assert!(
+        n1 > 2_000,
+        "with heat=all the player shows only {n1} heat pixels"
+    );
 
     let Some(out) = run_chromium(
         &format!("{base}&heat=blocked"),
@@ -599,47 +615,66 @@ fn replay_toggles_the_congestion_map() {
     };
     let st = status_attrs(&String::from_utf8_lossy(&out.stdout));
     assert_eq!(st.get("error").map(String::as_str), Some(""), "{st:?}");
-    assert_eq!(st.get("heat").map(String::as_str), Some("blocked"), "{st:?}");
+    assert_eq!(
+        st.get("heat").map(String::as_str),
+        Some("blocked"),
+        "{st:?}"
+    );
     let cells: u32 = st["heat-cells"].parse().unwrap();
-    assert!(cells > 10, "only {cells} cells in the blocked layer: {st:?}");
+    assert!(
+        cells > 10,
+        "only {cells} cells in the blocked layer: {st:?}"
+    );
 }
 
 /// Today's layout scaled to 10,000 robots (`world.scale = robots / 20`).
-const BIG: [&str; 4] = [
-    "--set",
-    "world.robots=10000",
-    "--set",
-    "world.scale=500",
-];
+const BIG: [&str; 4] = ["--set", "world.robots=10000", "--set", "world.scale=500"];
 
 #[test]
+#[ignore = "minutes in a debug build; run with `cargo test --release --test tests -- --ignored 10000`"]
 fn pictures_of_10000_robots_stay_within_their_bounds() {
     let dir = TempDir::new("big");
     // Replay: lean frames, coarser sampling, a page under 10 MB that plays.
     let html = dir.path().join("big.html");
     let mut args = vec!["replay"];
     args.extend(BIG);
-    args.extend(["--set", "duration=4", "--out", html.to_str().unwrap()]);
+    args.extend([
+        "--set",
+        "duration=20",
+        "--set",
+        "dt=0.1",
+        "--out",
+        html.to_str().unwrap(),
+    ]);
     let out = broth(&args);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("replay: per-robot counts"), "no note on stderr: {err}");
+    assert!(
+        err.contains("replay: per-robot counts"),
+        "no note on stderr: {err}"
+    );
     let len = std::fs::metadata(&html).unwrap().len();
     assert!(len < 10_000_000, "the 10,000-robot page is {len} bytes");
     let text = std::fs::read_to_string(&html).unwrap();
-    assert!(text.contains("\"detail\":\"lean\""), "not the lean encoding");
+    assert!(
+        text.contains("\"detail\":\"lean\""),
+        "not the lean encoding"
+    );
     // An interval too fine for the bound is refused up front.
     let mut fine = args.clone();
     fine.extend(["--every", "0.01"]);
     let out = broth_status(&fine);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--every 0.01") && err.contains("or more"), "{err}");
+    assert!(
+        err.contains("--every 0.01") && err.contains("or more"),
+        "{err}"
+    );
 
     // Snapshot: the default scale shrinks to fit 100 Mpx; an explicit one is refused.
     let png = dir.path().join("big.png");
     let mut snap = vec!["snapshot"];
     snap.extend(BIG);
-    snap.extend(["--set", "duration=4", "--at", "1", "--congestion"]);
+    snap.extend(["--set", "dt=0.1", "--at", "1", "--congestion"]);
     let mut refused = snap.clone();
     refused.extend(["--scale", "3", "--out", png.to_str().unwrap()]);
     let out = broth_status(&refused);
@@ -669,18 +704,26 @@ fn pictures_of_10000_robots_stay_within_their_bounds() {
     let dom = String::from_utf8_lossy(&out.stdout);
     let st = status_attrs(&dom);
     assert_eq!(st.get("error").map(String::as_str), Some(""), "{st:?}");
-    assert_eq!(st.get("robots-drawn").map(String::as_str), Some("10000"), "{st:?}");
+    assert_eq!(
+        st.get("robots-drawn").map(String::as_str),
+        Some("10000"),
+        "{st:?}"
+    );
     assert_eq!(st.get("detail").map(String::as_str), Some("lean"), "{st:?}");
-    assert!(dom.contains("Reduced to fit the page"), "no note on the page");
+    assert!(
+        dom.contains("Reduced to fit the page"),
+        "no note on the page"
+    );
 }
 
 #[test]
+#[ignore = "minutes in a debug build; run with `cargo test --release --test tests -- --ignored 10000`"]
 fn plot_reads_a_sweep_of_10000_robot_runs() {
     let dir = TempDir::new("big-sweep");
     let scen = dir.path().join("big.toml");
     std::fs::write(
         &scen,
-        "name = \"big\"\nduration = 1.0\nseeds = 2\n[world]\nrobots = 10000\nscale = 500.0\n\
+        "name = \"big\"\nduration = 1.0\ndt = 0.1\nseeds = 2\n[world]\nrobots = 10000\nscale = 500.0\n\
          [sweep]\n\"avoidance.selector\" = [\"fixed:0\", \"random\"]\n",
     )
     .unwrap();
@@ -710,5 +753,92 @@ fn plot_reads_a_sweep_of_10000_robot_runs() {
     let text = std::fs::read_to_string(&svg).unwrap();
     for label in ["avoidance.selector", "conflicts", "fixed:0", "random"] {
         assert!(text.contains(label), "the plot lacks `{label}`");
+    }
+}
+
+/// Stored buckets and the letters they hold in `sim`'s current state.
+fn stored_buckets(sim: &Simulation) -> (usize, u64) {
+    let f = Frame::capture(sim);
+    let stored: Vec<_> = f.buckets.iter().filter(|b| b.spot.is_some()).collect();
+    (stored.len(), stored.iter().map(|b| b.count as u64).sum())
+}
+
+#[test]
+fn a_lean_thinned_page_shows_the_same_buckets_and_says_what_it_left_out() {
+    use broth::render::replay::{Detail, Plan};
+    let dir = TempDir::new("lean");
+    let s = broth::scenario::builtin(&["duration=20".to_string()]).unwrap();
+    let mut sim = Simulation::new(&s).unwrap();
+    let plan = Plan {
+        every: 0.1,
+        detail: Detail::Lean,
+        notes: vec!["a note from the test".into()],
+    };
+    let mut full = broth::render::Recorder::new(
+        &sim,
+        &Plan {
+            detail: Detail::Full,
+            notes: vec![],
+            ..plan.clone()
+        },
+        0.0,
+        20.0,
+    );
+    let mut lean = broth::render::Recorder::new(&sim, &plan, 0.0, 20.0);
+    full.observe(&sim);
+    lean.observe(&sim);
+    let mut at_10 = None;
+    while !sim.finished() {
+        sim.step();
+        full.observe(&sim);
+        lean.observe(&sim);
+        if sim.steps == 1000 {
+            at_10 = Some(stored_buckets(&sim));
+        }
+    }
+    let (n10, letters10) = at_10.unwrap();
+    assert_eq!(lean.frames(), 201);
+    lean.thin();
+    assert_eq!(lean.frames(), 101);
+    assert!((lean.every() - 0.2).abs() < 1e-9);
+    let pages = [("full", full.html()), ("lean", lean.html())];
+    assert!(pages[1].1.len() < pages[0].1.len());
+    for (name, page) in &pages {
+        let html = dir.path().join(format!("{name}.html"));
+        std::fs::write(&html, page).unwrap();
+        let url = format!("file://{}#t=10&robot=3&paused", html.display());
+        let Some(out) = run_chromium(&url, &["--virtual-time-budget=2000", "--dump-dom"]) else {
+            return;
+        };
+        let dom = String::from_utf8_lossy(&out.stdout);
+        let st = status_attrs(&dom);
+        assert_eq!(
+            st.get("error").map(String::as_str),
+            Some(""),
+            "{name}: {st:?}"
+        );
+        assert_eq!(st["detail"], *name);
+        assert_eq!(st["robots-drawn"], "20");
+        // The change lists decode to the run's own state at t = 10 s.
+        assert_eq!(st["buckets-stored"], n10.to_string(), "{name}: {st:?}");
+        assert_eq!(
+            st["stored-letters"],
+            letters10.to_string(),
+            "{name}: {st:?}"
+        );
+        if *name == "lean" {
+            assert!(dom.contains("Reduced to fit the page: a note from the test"));
+            assert!(
+                dom.contains("left out of this page"),
+                "no lean note in the robot panel"
+            );
+            assert_eq!(st["notes"], "1");
+        } else {
+            assert!(
+                dom.contains("time share"),
+                "the full page lacks the robot's stats"
+            );
+            assert_eq!(st["notes"], "0");
+        }
     }
 }
