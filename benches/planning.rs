@@ -91,7 +91,7 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
         format!("world.scale={}", robots as f64 / 20.0),
     ])
     .expect("scaled built-in scenario");
-    let mut sim = Simulation::new(&s).expect("simulation");
+    let mut sim = Simulation::new(&s);
     sim.check_invariants = false;
     for _ in 0..500 {
         sim.step();

@@ -16,7 +16,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn whole_run(s: &Scenario) -> u64 {
-    let mut sim = Simulation::new(s).expect("simulation");
+    let mut sim = Simulation::new(s);
     sim.check_invariants = false;
     sim.run(|_| {});
     sim.metrics.letters_placed

@@ -39,7 +39,7 @@ fn warmed(robots: u32) -> Simulation {
         "duration=1000000".into(),
     ])
     .expect("scaled built-in scenario");
-    let mut sim = Simulation::new(&s).expect("simulation");
+    let mut sim = Simulation::new(&s);
     sim.check_invariants = false;
     let warm = (WARMUP_S / s.dt).round() as u64;
     for _ in 0..warm {

@@ -30,7 +30,7 @@ fn main() {
     .expect("scenario");
     for _ in 0..reps {
         let t0 = Instant::now();
-        let mut sim = Simulation::new(&s).expect("simulation");
+        let mut sim = Simulation::new(&s);
         sim.check_invariants = false;
         let built = t0.elapsed().as_secs_f64();
         sim.run(|_| {});

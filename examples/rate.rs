@@ -12,7 +12,7 @@ fn main() {
     for seed in 0..10 {
         let mut s = broth::scenario::builtin(&overrides).unwrap_or_else(|e| panic!("{e}"));
         s.seed = seed;
-        let mut sim = Simulation::new(&s).unwrap_or_else(|e| panic!("{e}"));
+        let mut sim = Simulation::new(&s);
         sim.check_invariants = false;
         let per_window = (50.0 / s.dt).round() as u64;
         let (mut last, mut row) = (0, Vec::new());

@@ -39,8 +39,41 @@ pub enum Method {
 /// Longest duration a method string may give, s.
 pub const MAX_DURATION: f64 = 3600.0;
 
-/// The allowed method strings, for error messages.
-pub const ALLOWED: &str = "repel[:D], noise[:D], aggression[:WAIT], best_evade[:D], original, dynamic_window[:D] (D, WAIT in seconds, 0 < D <= 3600)";
+/// The closed set of method names, in variant order: each name with the
+/// name of its parameter in the allowed list ("" when it takes none) and
+/// the parameter's default, s. The parser, `Display`, the canonical text and
+/// the allowed list all read this table.
+const NAMES: [(&str, &str, f64); 6] = [
+    ("repel", "D", 0.02),
+    ("noise", "D", 0.02),
+    ("aggression", "WAIT", 5.0),
+    ("best_evade", "D", 0.02),
+    ("original", "", 0.0),
+    ("dynamic_window", "D", 0.5),
+];
+
+/// The allowed method strings, for error messages, e.g.
+/// `repel[:D], ..., original, ... (D, WAIT in seconds, 0 < D <= 3600)`.
+pub fn allowed() -> String {
+    let forms: Vec<String> = NAMES
+        .iter()
+        .map(|(name, param, _)| match *param {
+            "" => name.to_string(),
+            p => format!("{name}[:{p}]"),
+        })
+        .collect();
+    let mut params: Vec<&str> = Vec::new();
+    for (_, p, _) in NAMES {
+        if !p.is_empty() && !params.contains(&p) {
+            params.push(p);
+        }
+    }
+    format!(
+        "{} ({} in seconds, 0 < D <= {MAX_DURATION})",
+        forms.join(", "),
+        params.join(", ")
+    )
+}
 
 impl Method {
     /// Parses a method string such as `"original"` or `"best_evade:0.02"`.
@@ -49,39 +82,77 @@ impl Method {
             Some((n, a)) => (n.trim(), Some(a.trim())),
             None => (s.trim(), None),
         };
-        let dur = |default: f64| -> Result<f64, String> {
-            let Some(a) = arg else { return Ok(default) };
-            let d: f64 = a.parse().map_err(|_| {
-                format!("`{s}`: the duration `{a}` is not a number; allowed: {ALLOWED}")
-            })?;
-            if !(d > 0.0 && d <= MAX_DURATION) {
+        let Some(index) = NAMES.iter().position(|e| e.0 == name) else {
+            return Err(format!(
+                "unknown avoidance method `{s}`; allowed: {}",
+                allowed()
+            ));
+        };
+        let (name, param, default) = NAMES[index];
+        let value = match arg {
+            None => default,
+            Some(_) if param.is_empty() => {
                 return Err(format!(
-                    "`{s}`: duration {d} s is out of range; allowed 0 < D <= {MAX_DURATION} s"
+                    "`{s}`: `{name}` takes no parameter; allowed: {}",
+                    allowed()
                 ));
             }
-            Ok(d)
+            Some(a) => {
+                let d: f64 = a.parse().map_err(|_| {
+                    format!(
+                        "`{s}`: the duration `{a}` is not a number; allowed: {}",
+                        allowed()
+                    )
+                })?;
+                if !(d > 0.0 && d <= MAX_DURATION) {
+                    return Err(format!(
+                        "`{s}`: duration {d} s is out of range; allowed 0 < D <= {MAX_DURATION} s"
+                    ));
+                }
+                d
+            }
         };
-        match name {
-            "repel" => Ok(Method::Repel {
-                duration: dur(0.02)?,
-            }),
-            "noise" => Ok(Method::Noise {
-                duration: dur(0.02)?,
-            }),
-            "aggression" => Ok(Method::Aggression { wait: dur(5.0)? }),
-            "best_evade" => Ok(Method::BestEvade {
-                duration: dur(0.02)?,
-            }),
-            "dynamic_window" => Ok(Method::DynamicWindow {
-                duration: dur(0.5)?,
-            }),
-            "original" if arg.is_none() => Ok(Method::Original),
-            "original" => Err(format!(
-                "`{s}`: `original` takes no parameter; allowed: {ALLOWED}"
-            )),
-            _ => Err(format!(
-                "unknown avoidance method `{s}`; allowed: {ALLOWED}"
-            )),
+        Ok(Method::of_index(index, value))
+    }
+
+    /// The method at `index` of `NAMES` with parameter `x` (ignored when it takes none).
+    fn of_index(index: usize, x: f64) -> Method {
+        match index {
+            0 => Method::Repel { duration: x },
+            1 => Method::Noise { duration: x },
+            2 => Method::Aggression { wait: x },
+            3 => Method::BestEvade { duration: x },
+            4 => Method::Original,
+            _ => Method::DynamicWindow { duration: x },
+        }
+    }
+
+    /// The method's row in `NAMES` and its parameter (None when it takes none).
+    fn index_and_param(&self) -> (usize, Option<f64>) {
+        match *self {
+            Method::Repel { duration } => (0, Some(duration)),
+            Method::Noise { duration } => (1, Some(duration)),
+            Method::Aggression { wait } => (2, Some(wait)),
+            Method::BestEvade { duration } => (3, Some(duration)),
+            Method::Original => (4, None),
+            Method::DynamicWindow { duration } => (5, Some(duration)),
+        }
+    }
+
+    /// The method's name, e.g. `best_evade`.
+    pub fn name(&self) -> &'static str {
+        NAMES[self.index_and_param().0].0
+    }
+
+    /// The canonical scenario text: the name and the parameter written as the
+    /// shortest float that reads back the same, with a decimal point
+    /// (`best_evade:2.0`, `best_evade:0.02`), so that every spelling of one
+    /// model (`best_evade:2`, ` best_evade:2.0`, `best_evade:2e0`) gives the
+    /// same tables, scenario hashes and run ids.
+    pub fn canonical(&self) -> String {
+        match self.index_and_param() {
+            (_, Some(x)) => format!("{}:{x:?}", self.name()),
+            (_, None) => self.name().to_string(),
         }
     }
 
@@ -111,22 +182,21 @@ impl Method {
 }
 
 impl fmt::Display for Method {
-    /// The canonical scenario string of the method.
+    /// The method's name and parameter as the shortest decimal, e.g. `best_evade:2`
+    /// (the action label of pictures and replays; see `canonical` for the scenario text).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Method::Repel { duration } => write!(f, "repel:{duration}"),
-            Method::Noise { duration } => write!(f, "noise:{duration}"),
-            Method::Aggression { wait } => write!(f, "aggression:{wait}"),
-            Method::BestEvade { duration } => write!(f, "best_evade:{duration}"),
-            Method::Original => write!(f, "original"),
-            Method::DynamicWindow { duration } => write!(f, "dynamic_window:{duration}"),
+        match self.index_and_param() {
+            (_, Some(x)) => write!(f, "{}:{x}", self.name()),
+            (_, None) => f.write_str(self.name()),
         }
     }
 }
 
-/// Parses an avoidance method string; the message says what is allowed.
-pub fn parse_method(s: &str) -> Result<Method, String> {
-    Method::parse(s)
+/// A method serialises as its canonical scenario text.
+impl serde::Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.canonical())
+    }
 }
 
 /// What a method sees at one decision.

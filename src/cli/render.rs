@@ -138,7 +138,7 @@ fn run_until(sim: &mut Simulation, until: f64, mut each: impl FnMut(&Simulation)
 }
 
 fn new_sim(run: &RunScenario) -> Result<Simulation, Failure> {
-    Simulation::new(&run.load()?).map_err(|e| Failure::input(anyhow!("{e}")))
+    Ok(Simulation::new(&run.load()?))
 }
 
 /// `broth replay`.

@@ -29,16 +29,20 @@ pub fn load_scenario(
 
 /// `broth validate`: report every problem, or say the file is fine.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
+    // Validation covers everything a run could fail on, the world fit included.
     let s = load_scenario(Some(path), set, None)?;
-    crate::world::Layout::generate(&s.world)
-        .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
     println!(
         "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
         path.display(),
         s.name,
         s.world.robots,
         s.duration,
-        s.avoidance.actions.join(", "),
+        s.avoidance
+            .actions
+            .iter()
+            .map(|m| m.canonical())
+            .collect::<Vec<_>>()
+            .join(", "),
         s.avoidance.selector
     );
     Ok(())
@@ -100,7 +104,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         None => None,
     };
     let started = output::now_rfc3339();
-    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    let mut sim = Simulation::new(&s);
     sim.keep_cycles = args.cycles;
     if let Some(w) = series {
         sim.metrics.keep_series(w);
@@ -211,7 +215,12 @@ fn print_summary(sim: &Simulation, wall: f64) {
         s.name,
         s.seed,
         s.world.robots,
-        s.avoidance.actions.join(", "),
+        s.avoidance
+            .actions
+            .iter()
+            .map(|m| m.canonical())
+            .collect::<Vec<_>>()
+            .join(", "),
         s.avoidance.selector
     );
     println!(

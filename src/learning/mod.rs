@@ -14,7 +14,7 @@ mod update;
 
 pub use learner::Learner;
 pub use reward::{A0Estimator, CycleHistory, RewardKind, RewardSpec};
-pub use selector::{ALLOWED, LearningDefaults, Selector, parse_selector};
+pub use selector::{LearningDefaults, Selector, SelectorSpec, allowed};
 pub use update::{ctql_update, q_update};
 
 #[cfg(test)]

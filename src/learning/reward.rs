@@ -33,6 +33,7 @@ pub enum A0Estimator {
 }
 
 impl A0Estimator {
+    /// Every estimator, in the order of `NAMES`.
     pub const ALL: [A0Estimator; 6] = [
         A0Estimator::Zero,
         A0Estimator::Same,
@@ -42,25 +43,34 @@ impl A0Estimator {
         A0Estimator::MaxActions,
     ];
 
+    /// The names `learning.a0` accepts, in the order of `ALL`.
+    pub const NAMES: [&'static str; 6] = [
+        "zero",
+        "same",
+        "avg_time",
+        "avg_actions",
+        "min_actions",
+        "max_actions",
+    ];
+
+    /// The estimator's scenario name, e.g. `avg_time`.
     pub fn name(self) -> &'static str {
-        match self {
-            A0Estimator::Zero => "zero",
-            A0Estimator::Same => "same",
-            A0Estimator::AvgTime => "avg_time",
-            A0Estimator::AvgActions => "avg_actions",
-            A0Estimator::MinActions => "min_actions",
-            A0Estimator::MaxActions => "max_actions",
-        }
+        Self::NAMES[self as usize]
     }
 
+    /// The estimator with this scenario name, if there is one.
+    pub fn from_name(s: &str) -> Option<A0Estimator> {
+        Self::NAMES.iter().position(|n| *n == s).map(|i| Self::ALL[i])
+    }
+
+    /// Parses a scenario name; the message says what is allowed.
     pub fn parse(s: &str) -> Result<A0Estimator, String> {
-        A0Estimator::ALL
-            .into_iter()
-            .find(|e| e.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = A0Estimator::ALL.iter().map(|e| e.name()).collect();
-                format!("unknown A0 estimator `{s}`; allowed: {}", names.join(", "))
-            })
+        Self::from_name(s).ok_or_else(|| {
+            format!(
+                "unknown A0 estimator `{s}`; allowed: {}",
+                Self::NAMES.join(", ")
+            )
+        })
     }
 }
 
@@ -71,12 +81,46 @@ impl fmt::Display for A0Estimator {
 }
 
 impl RewardKind {
+    /// Every reward, in the order of `NAMES`.
+    pub const ALL: [RewardKind; 2] = [RewardKind::Ei, RewardKind::Aei];
+
+    /// The names `learning.reward` accepts, in the order of `ALL`.
+    pub const NAMES: [&'static str; 2] = ["ei", "aei"];
+
+    /// The reward's scenario name, e.g. `aei`.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The reward with this scenario name, if there is one.
+    pub fn from_name(s: &str) -> Option<RewardKind> {
+        Self::NAMES.iter().position(|n| *n == s).map(|i| Self::ALL[i])
+    }
+
+    /// Parses a scenario name; the message says what is allowed.
     pub fn parse(s: &str) -> Result<RewardKind, String> {
-        match s {
-            "ei" => Ok(RewardKind::Ei),
-            "aei" => Ok(RewardKind::Aei),
-            _ => Err(format!("unknown reward `{s}`; allowed: ei, aei")),
-        }
+        Self::from_name(s).ok_or_else(|| {
+            format!("unknown reward `{s}`; allowed: {}", Self::NAMES.join(", "))
+        })
+    }
+}
+
+impl fmt::Display for RewardKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Rewards and estimators serialise as their scenario names.
+impl serde::Serialize for RewardKind {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
+impl serde::Serialize for A0Estimator {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 

@@ -1,4 +1,5 @@
-//! The selector strings of `avoidance.selector` and `[[avoidance.groups]]`.
+//! The selector strings of `avoidance.selector` and `[[avoidance.groups]]`: their
+//! closed set of names, the parser, and the scenario's typed form `SelectorSpec`.
 
 use std::fmt;
 
@@ -20,10 +21,30 @@ pub enum Selector {
     Ctql { tau: f64, epsilon: f64, gamma: f64 },
 }
 
+/// The closed set of selector names, each with what follows the name in
+/// the allowed list; the parser and the allowed list read this table.
+const NAMES: [(&str, &str); 8] = [
+    ("fixed", ":K (0 <= K < number of actions)"),
+    ("random", ""),
+    (
+        "individual_mix",
+        ":p or :w0,w1,... (weights >= 0 summing to 1, one per action)",
+    ),
+    ("population_mix", ":p (two actions, 0 <= p <= 1)"),
+    ("q_learning", ""),
+    ("ctql", ""),
+    ("ei_adaptation", " (q_learning with alpha 0.5, epsilon 0.1)"),
+    ("ei_learning", " (q_learning with alpha 0.05, epsilon 0.02)"),
+];
+
 /// The allowed selector strings, for error messages.
-pub const ALLOWED: &str = "fixed:K (0 <= K < number of actions), random, individual_mix:p or individual_mix:w0,w1,... \
-     (weights >= 0 summing to 1, one per action), population_mix:p (two actions, 0 <= p <= 1), q_learning, ctql, \
-     ei_adaptation (q_learning with alpha 0.5, epsilon 0.1), ei_learning (q_learning with alpha 0.05, epsilon 0.02)";
+pub fn allowed() -> String {
+    let forms: Vec<String> = NAMES
+        .iter()
+        .map(|(name, rest)| format!("{name}{rest}"))
+        .collect();
+    forms.join(", ")
+}
 
 /// Learning parameters a selector string may refer to.
 #[derive(Debug, Clone, Copy)]
@@ -45,7 +66,7 @@ impl Selector {
         let prob = |a: &str| -> Result<f64, String> {
             let p: f64 = a
                 .parse()
-                .map_err(|_| format!("`{s}`: `{a}` is not a number; allowed: {ALLOWED}"))?;
+                .map_err(|_| format!("`{s}`: `{a}` is not a number; allowed: {}", allowed()))?;
             if !(0.0..=1.0).contains(&p) {
                 return Err(format!(
                     "`{s}`: p = {p} is out of range; allowed 0 <= p <= 1"
@@ -61,10 +82,23 @@ impl Selector {
             }
             Ok(())
         };
-        match (name, arg) {
-            ("fixed", Some(a)) => {
+        let Some(index) = NAMES.iter().position(|e| e.0 == name) else {
+            return Err(format!("unknown selector `{s}`; allowed: {}", allowed()));
+        };
+        let unexpected = || {
+            let rest = NAMES[index].1;
+            let form = if rest.starts_with(':') {
+                format!("{name}{}", rest.split(' ').next().unwrap_or(rest))
+            } else {
+                name.to_string()
+            };
+            format!("`{s}`: expected `{form}`; allowed: {}", allowed())
+        };
+        // Rows of `NAMES`, in order.
+        match (index, arg) {
+            (0, Some(a)) => {
                 let k: usize = a.parse().map_err(|_| {
-                    format!("`{s}`: `{a}` is not an action index; allowed: {ALLOWED}")
+                    format!("`{s}`: `{a}` is not an action index; allowed: {}", allowed())
                 })?;
                 if k >= n_actions {
                     return Err(format!(
@@ -73,13 +107,13 @@ impl Selector {
                 }
                 Ok(Selector::Fixed(k as u16))
             }
-            ("random", None) => Ok(Selector::Random),
-            ("individual_mix", Some(a)) if !a.contains(',') => {
+            (1, None) => Ok(Selector::Random),
+            (2, Some(a)) if !a.contains(',') => {
                 need_two("individual_mix:p")?;
                 let p = prob(a)?;
                 Ok(Selector::IndividualMix(vec![p, 1.0 - p]))
             }
-            ("individual_mix", Some(a)) => {
+            (2, Some(a)) => {
                 let w: Vec<f64> = a
                     .split(',')
                     .map(|x| prob(x.trim()))
@@ -98,44 +132,35 @@ impl Selector {
                 }
                 Ok(Selector::IndividualMix(w))
             }
-            ("population_mix", Some(a)) => {
+            (3, Some(a)) => {
                 need_two("population_mix")?;
                 Ok(Selector::PopulationMix(prob(a)?))
             }
-            ("q_learning", None) => Ok(Selector::QLearning {
+            (4, None) => Ok(Selector::QLearning {
                 alpha: l.alpha,
                 epsilon: l.epsilon,
             }),
-            ("ei_adaptation", None) => Ok(Selector::QLearning {
-                alpha: 0.5,
-                epsilon: 0.1,
-            }),
-            ("ei_learning", None) => Ok(Selector::QLearning {
-                alpha: 0.05,
-                epsilon: 0.02,
-            }),
-            ("ctql", None) => Ok(Selector::Ctql {
+            (5, None) => Ok(Selector::Ctql {
                 tau: l.tau,
                 epsilon: l.epsilon,
                 gamma: l.gamma,
             }),
-            _ => Err(format!("unknown selector `{s}`; allowed: {ALLOWED}")),
+            (6, None) => Ok(Selector::QLearning {
+                alpha: 0.5,
+                epsilon: 0.1,
+            }),
+            (7, None) => Ok(Selector::QLearning {
+                alpha: 0.05,
+                epsilon: 0.02,
+            }),
+            _ => Err(unexpected()),
         }
     }
 
     /// Parses with the default learning parameters.
     pub fn parse(s: &str, n_actions: usize) -> Result<Selector, String> {
-        let d = crate::scenario::LearningParams::default();
-        Selector::parse_with(
-            s,
-            n_actions,
-            LearningDefaults {
-                alpha: d.alpha,
-                epsilon: d.epsilon,
-                tau: d.tau,
-                gamma: d.gamma,
-            },
-        )
+        let l = crate::scenario::LearningParams::default().selector_params();
+        Selector::parse_with(s, n_actions, l)
     }
 
     /// Does this selector learn (keep Q-values)?
@@ -167,7 +192,56 @@ impl fmt::Display for Selector {
     }
 }
 
-/// Parses a selector string; the message says what is allowed.
-pub fn parse_selector(s: &str, n_actions: usize) -> Result<Selector, String> {
-    Selector::parse(s, n_actions)
+/// A selector as a scenario gives it: its text (trimmed, as written: the
+/// scenario's value, its table column and its sweep folder name) and what it
+/// resolves to for the scenario's action set and `[learning]` parameters.
+/// Scenario validation builds it, so it is always consistent with them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelectorSpec {
+    text: String,
+    selector: Selector,
+}
+
+impl SelectorSpec {
+    /// Parses a selector string for `n_actions` actions and the learning parameters `l`.
+    pub fn parse(text: &str, n_actions: usize, l: LearningDefaults) -> Result<SelectorSpec, String> {
+        let text = text.trim();
+        Ok(SelectorSpec {
+            text: text.to_string(),
+            selector: Selector::parse_with(text, n_actions, l)?,
+        })
+    }
+
+    /// The text as written, trimmed, e.g. `population_mix:0.5`.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// What the selector resolves to.
+    pub fn selector(&self) -> &Selector {
+        &self.selector
+    }
+}
+
+impl Default for SelectorSpec {
+    /// `fixed:0`: every robot on the first action.
+    fn default() -> Self {
+        SelectorSpec {
+            text: "fixed:0".to_string(),
+            selector: Selector::Fixed(0),
+        }
+    }
+}
+
+impl fmt::Display for SelectorSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+/// A selector serialises as its text.
+impl serde::Serialize for SelectorSpec {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.text)
+    }
 }

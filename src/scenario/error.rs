@@ -1,6 +1,10 @@
 //! Scenario errors: where a problem is (file, line, column, key) and what is allowed.
 
+use super::raw::to_value;
+use super::spec;
 use std::fmt;
+use toml::Value;
+use toml::de::DeValue;
 
 /// Where a problem is: a file (a path, "<built-in>" or "--set") and, when known, a 1-based line and column.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -166,3 +170,111 @@ impl From<ScenarioError> for ScenarioErrors {
         ScenarioErrors(vec![e])
     }
 }
+
+/// The key naming a sweep axis in errors, e.g. `sweep."world.robots"`.
+pub(super) fn sweep_key(axis: &str) -> String {
+    format!("sweep.\"{axis}\"")
+}
+
+/// The unknown-key error for a dotted key given by an override or a sweep.
+pub(super) fn unknown_key_error(key: &str, at: Location) -> ScenarioError {
+    let is_table = spec::TABLES.contains(&key) || key == "sweep";
+    if is_table && !key.is_empty() {
+        return ScenarioError::UnknownKey {
+            at,
+            key: key.to_string(),
+            message: format!("is a table, not a value; set one of its keys, e.g. {key}.KEY=VALUE"),
+            allowed: spec::keys_in(key)
+                .iter()
+                .map(|k| format!("{key}.{k}"))
+                .collect(),
+        };
+    }
+    let table = match key.rsplit_once('.') {
+        Some((t, _)) if spec::TABLES.contains(&t) => t,
+        _ => "",
+    };
+    unknown_key_or_table(table, key, false, at)
+}
+
+/// The error for a key (or table) of `table` that the schema does not have, listing what the table allows.
+pub(super) fn unknown_key_or_table(table: &str, key: &str, is_table: bool, at: Location) -> ScenarioError {
+    let leaf = if table.is_empty() {
+        key
+    } else {
+        key.strip_prefix(table)
+            .and_then(|k| k.strip_prefix('.'))
+            .unwrap_or(key)
+    };
+    let allowed = spec::keys_in(table);
+    let place = if table.is_empty() {
+        "at the top level".to_string()
+    } else {
+        format!("in [{table}]")
+    };
+    let what = if is_table {
+        format!("unknown table [{key}]")
+    } else {
+        "unknown key".to_string()
+    };
+    let hint = match suggest(leaf, &allowed) {
+        Some(s) => format!(" (did you mean `{s}`?)"),
+        None => String::new(),
+    };
+    ScenarioError::UnknownKey {
+        at,
+        key: key.to_string(),
+        message: format!("{what}{hint}; allowed keys {place}: {}", allowed.join(", ")),
+        allowed: allowed.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+/// The allowed key closest to `word`, if it is close enough to be a likely typo.
+pub(super) fn suggest(word: &str, allowed: &[&'static str]) -> Option<&'static str> {
+    let limit = (word.chars().count() / 3).max(1);
+    allowed
+        .iter()
+        .map(|a| (edit_distance(word, a), *a))
+        .filter(|(d, _)| *d <= limit)
+        .min()
+        .map(|(_, a)| a)
+}
+
+/// Edit distance between two strings, in characters, counting a swap of
+/// neighbours as one edit (optimal string alignment).
+fn edit_distance(a: &str, b: &str) -> usize {
+    strsim::osa_distance(a, b)
+}
+
+/// Describes a parser value by type, for wrong-type errors.
+pub(super) fn describe_de(v: &DeValue<'_>) -> String {
+    match to_value(v) {
+        Ok(value) => describe_type(&value),
+        Err(got) => got,
+    }
+}
+
+/// Describes a value with its type, e.g. `a string "abc"`, for wrong-type errors.
+pub(super) fn describe_type(v: &Value) -> String {
+    match v {
+        Value::String(_) => format!("a string {v}"),
+        Value::Integer(_) => format!("an integer {v}"),
+        Value::Float(_) => format!("a float {v}"),
+        Value::Boolean(_) => format!("a boolean {v}"),
+        Value::Datetime(_) => format!("a date-time {v}"),
+        Value::Array(a) => format!("an array of {} value(s)", a.len()),
+        Value::Table(_) => "a table".to_string(),
+    }
+}
+
+/// Describes a value of the right type, e.g. `-3`, for out-of-range errors.
+pub(super) fn describe_value(v: &Value) -> String {
+    match v {
+        Value::Array(_) | Value::Table(_) => describe_type(v),
+        Value::Float(x) if x.is_finite() && (x.abs() >= 1e16 || (*x != 0.0 && x.abs() < 1e-6)) => {
+            format!("{x:e}")
+        }
+        _ => v.to_string(),
+    }
+}
+

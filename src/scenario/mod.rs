@@ -1,108 +1,32 @@
-//! Scenario files: the TOML schema, validation, overrides and errors, plus the scenario's hash and flat parameter list.
+//! Scenario files: the TOML schema, validation into a typed `Scenario`, overrides, errors, and the scenario's names.
+//!
+//! A file goes `raw` (text with spans, flattened to dotted leaves) →
+//! `overrides` (`--set`) → `validate` (each leaf against the table in
+//! `spec`, assembled into a typed `Scenario`) → `relations` (rules between
+//! keys, selectors against the action set, the world fit) → `sweep` (every
+//! sweep value checked as an override). `load` drives it; `hash` names the
+//! result (`scenario_hash`, `run_id`, the flat parameter columns).
 mod error;
+mod hash;
 mod load;
+mod overrides;
 mod params;
+mod raw;
+mod relations;
 mod spec;
+mod sweep;
 #[cfg(test)]
 mod tests;
+mod validate;
 
 pub use error::{Location, ScenarioError, ScenarioErrors};
+pub(crate) use hash::flat_all;
+#[cfg(test)]
+use hash::canonical_text;
+pub use hash::{flat_params, run_id, scenario_hash};
 pub use load::{BUILTIN, OVERRIDE, builtin, load, load_str, with_value};
 pub use params::*;
 pub use spec::{
     Bound, Kind, MAX_AXIS_VALUES, MAX_DURATION, MAX_MAP_SIDE, MAX_PLAN_RUNS, MAX_RADIUS,
     MAX_STOCK_LETTERS, MAX_WAYPOINTS, PARAMS, ParamSpec, defaults_toml,
 };
-
-use sha2::{Digest, Sha256};
-
-/// The scenario as a TOML table, with seeds that do not fit a TOML integer wrapped to negative numbers.
-fn to_table(s: &Scenario) -> toml::Table {
-    let mut copy = s.clone();
-    copy.seed = 0;
-    copy.seeds = Seeds::List(Vec::new());
-    let mut table = match toml::Value::try_from(&copy) {
-        Ok(toml::Value::Table(t)) => t,
-        _ => toml::Table::new(),
-    };
-    // TOML integers are signed; a seed above i64::MAX keeps its bits as a negative number.
-    let seed = |n: u64| toml::Value::Integer(n as i64);
-    table.insert("seed".into(), seed(s.seed));
-    let seeds = match &s.seeds {
-        Seeds::Count(n) => seed(*n),
-        Seeds::List(v) => toml::Value::Array(v.iter().map(|n| seed(*n)).collect()),
-    };
-    table.insert("seeds".into(), seeds);
-    table
-}
-
-/// Every leaf key in dotted form with its value, sorted by key, including `seeds` but not `sweep`.
-pub(crate) fn flat_all(s: &Scenario) -> Vec<(String, toml::Value)> {
-    let mut out = Vec::new();
-    for (k, v) in to_table(s) {
-        match v {
-            _ if k == "sweep" => {}
-            toml::Value::Table(t) => {
-                out.extend(t.into_iter().map(|(leaf, v)| (format!("{k}.{leaf}"), v)));
-            }
-            v => out.push((k, v)),
-        }
-    }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    out
-}
-
-/// Every leaf key in dotted form with its value, sorted by key, without
-/// `seeds` and `sweep`: the per-run parameter columns. Lists of scalars are
-/// kept as lists; `avoidance.groups` (a list of tables) becomes one string,
-/// its inline TOML text, e.g. `[{ robots = 6, selector = "fixed:0" }]`, or
-/// `[]` when there are no groups.
-pub fn flat_params(s: &Scenario) -> Vec<(String, toml::Value)> {
-    flat_all(s)
-        .into_iter()
-        .filter(|(k, _)| k != "seeds")
-        .map(|(k, v)| match v {
-            toml::Value::Array(_) if k == "avoidance.groups" => {
-                let text = v.to_string();
-                (k, toml::Value::String(text))
-            }
-            v => (k, v),
-        })
-        .collect()
-}
-
-/// The canonical text of a scenario: its TOML serialisation (keys sorted)
-/// without `seeds` and `sweep`, and without `seed` unless `with_seed`.
-/// An empty `avoidance.groups` is left out too, so scenarios without groups
-/// keep the hashes they had before groups existed.
-fn canonical_text(s: &Scenario, with_seed: bool) -> String {
-    let mut table = to_table(s);
-    table.remove("seeds");
-    table.remove("sweep");
-    if !with_seed {
-        table.remove("seed");
-    }
-    if s.avoidance.groups.is_empty()
-        && let Some(toml::Value::Table(avoidance)) = table.get_mut("avoidance")
-    {
-        avoidance.remove("groups");
-    }
-    toml::to_string(&table).unwrap_or_else(|e| format!("unserialisable scenario: {e}"))
-}
-
-/// Hex SHA-256 of the canonical text without `seed`, `seeds` and `sweep`: it names the configuration.
-pub fn scenario_hash(s: &Scenario) -> String {
-    hex(&Sha256::digest(canonical_text(s, false).as_bytes()))
-}
-
-/// The first 16 hex digits of the SHA-256 of the canonical text including `seed`: it names one run.
-pub fn run_id(s: &Scenario) -> String {
-    let mut h = hex(&Sha256::digest(canonical_text(s, true).as_bytes()));
-    h.truncate(16);
-    h
-}
-
-/// Lower-case hex of some bytes.
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}

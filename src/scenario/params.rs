@@ -1,35 +1,46 @@
-//! The validated scenario: every parameter of a run, with units and defaults.
+//! The validated scenario: every parameter of a run, typed, with its default.
 //!
 //! `Scenario` is the only way into the simulation. It is produced from a TOML
 //! file (plus `--set` overrides) by `scenario::load`, or from `Default` for the
-//! built-in world. Field docs give the unit and the default; the allowed ranges
-//! live in the parameter table in `scenario::spec`.
+//! built-in world. Every field is the scenario key of the same dotted name
+//! (`world.robot_radius`, `learning.a0`): its unit, description and allowed
+//! values are in the parameter table `scenario::PARAMS`, the one source that
+//! validation, `broth defaults` and these docs use; the defaults are in the
+//! `Default` impls below. Closed sets are enums, parsed once by validation:
+//! the action set is `Vec<Method>`, the selectors are `SelectorSpec`s
+//! resolved against it, the reward and A0 estimator are `RewardKind` and
+//! `A0Estimator`. Fields are public for reading; a changed scenario goes
+//! through `scenario::with_value`, which validates it again.
 
+use crate::avoidance::Method;
+use crate::learning::{A0Estimator, LearningDefaults, RewardKind, SelectorSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// One complete, validated scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scenario {
-    /// Free-form name of the scenario (default "default").
+    /// `name` in `PARAMS`.
     pub name: String,
-    /// Simulated length of a run, s (default 600.0).
+    /// `duration` in `PARAMS`.
     pub duration: f64,
-    /// Start of the measurement window, s (default 0.0); the window is [warmup, duration].
+    /// `warmup` in `PARAMS`.
     pub warmup: f64,
-    /// Fixed time step, s (default 0.01).
+    /// `dt` in `PARAMS`.
     pub dt: f64,
-    /// Seed of the run's RNG tree (default 0).
+    /// `seed` in `PARAMS`.
     pub seed: u64,
-    /// Seeds a sweep crosses with its `[sweep]` keys (default: just `seed`).
-    /// In a file either a count `seeds = 60` (seeds 0..59) or a list.
+    /// `seeds` in `PARAMS`.
     pub seeds: Seeds,
+    /// The `[world]` table.
     pub world: WorldParams,
+    /// The `[planning]` table.
     pub planning: PlanningParams,
+    /// The `[avoidance]` table.
     pub avoidance: AvoidanceParams,
+    /// The `[learning]` table.
     pub learning: LearningParams,
-    /// Sweep axes: dotted scenario key -> values to cross (default empty).
+    /// The `[sweep]` table: dotted scalar key -> its checked values to cross (default empty).
     pub sweep: BTreeMap<String, Vec<toml::Value>>,
 }
 
@@ -55,59 +66,57 @@ impl Seeds {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WorldParams {
-    /// Map width (x, across), u (default 200.0).
+    /// `world.width` in `PARAMS`.
     pub width: f64,
-    /// Map length (y, along), u (default 300.0). Multiplied by `scale`.
+    /// `world.length` in `PARAMS`.
     pub length: f64,
-    /// Layout scale (default 1.0): multiplies the map length, the buckets and
-    /// the stations (stations stay on the two long edges at the same spacing),
-    /// so `scale = robots / 20` keeps the default density.
+    /// `world.scale` in `PARAMS`.
     pub scale: f64,
-    /// Number of robots (default 20).
+    /// `world.robots` in `PARAMS`.
     pub robots: u32,
-    /// Robot radius, u (default 4.0).
+    /// `world.robot_radius` in `PARAMS`.
     pub robot_radius: f64,
-    /// Bucket radius, u (default 4.0).
+    /// `world.bucket_radius` in `PARAMS`.
     pub bucket_radius: f64,
-    /// Station radius, u (default 5.0).
+    /// `world.station_radius` in `PARAMS`.
     pub station_radius: f64,
-    /// Reach tolerance for pickup, arrival, etc., u (default 2.5).
+    /// `world.tolerance` in `PARAMS`.
     pub tolerance: f64,
-    /// Maximum speed, u/s (default 50.0).
+    /// `world.max_velocity` in `PARAMS`.
     pub max_velocity: f64,
-    /// Maximum acceleration, u/s² (default 100.0).
+    /// `world.max_acceleration` in `PARAMS`.
     pub max_acceleration: f64,
-    /// Number of buckets before scaling (default 68).
+    /// `world.buckets` in `PARAMS`.
     pub buckets: u32,
-    /// Letters a bucket holds (default 52).
+    /// `world.bucket_capacity` in `PARAMS`.
     pub bucket_capacity: u32,
-    /// Word stations before scaling (default 7).
+    /// `world.word_stations` in `PARAMS`.
     pub word_stations: u32,
-    /// Open words per word station (default 7).
+    /// `world.word_station_capacity` in `PARAMS`.
     pub word_station_capacity: u32,
-    /// Letter stations before scaling (default 3).
+    /// `world.letter_stations` in `PARAMS`.
     pub letter_stations: u32,
-    /// Bundles a letter station holds (default 7).
+    /// `world.letter_station_capacity` in `PARAMS`.
     pub letter_station_capacity: u32,
-    /// Robots the allocator sends to one station at a time, 0 = no limit (default 0).
+    /// `world.station_robots` in `PARAMS`.
     pub station_robots: u32,
-    /// Letters one delivery places, 0 = all the bucket can serve (default 1).
+    /// `world.letters_per_delivery` in `PARAMS`.
     pub letters_per_delivery: u32,
-    /// Identical letters per bundle (default 4).
+    /// `world.bundle_size` in `PARAMS`.
     pub bundle_size: u32,
-    /// Bucket pickup / set-down time, s (default 0.5).
+    /// `world.pickup_time` in `PARAMS`.
     pub pickup_time: f64,
-    /// Time to put one letter from a bucket into a word, s (default 2.0).
+    /// `world.letter_time` in `PARAMS`.
     pub letter_time: f64,
-    /// Time a word station is busy after a word completes, s (default 5.0).
+    /// `world.word_completion_time` in `PARAMS`.
     pub word_completion_time: f64,
-    /// Time to move one bundle from a letter station into a bucket, s (default 3.0).
+    /// `world.bundle_time` in `PARAMS`.
     pub bundle_time: f64,
-    /// Time a robot is blocked after a physical collision, s (default 0.5).
+    /// `world.collision_penalty` in `PARAMS`.
     pub collision_penalty: f64,
-    /// Fraction of the total bucket capacity filled at the start (default 0.8).
+    /// `world.initial_inventory` in `PARAMS`.
     pub initial_inventory: f64,
-    /// Number of letter colours (default 16), drawn with weights ∝ 1/k.
+    /// `world.colors` in `PARAMS`.
     pub colors: u32,
 }
 
@@ -115,60 +124,67 @@ pub struct WorldParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlanningParams {
-    /// Extra A* distance for entering a waypoint another robot stands on or heads to, u (default 40).
+    /// `planning.crowding_cost` in `PARAMS`.
     pub crowding_cost: f64,
 }
 
 /// Conflicts and the avoidance action set.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AvoidanceParams {
-    /// Conflict distance, in robot radii (default 2.3).
+    /// `avoidance.evade_distance` in `PARAMS`.
     pub evade_distance: f64,
-    /// Half-angle of the heading cone in which a robot is a conflict, rad (default π/4 + 0.5).
+    /// `avoidance.cone_half_angle` in `PARAMS`.
     pub cone_half_angle: f64,
-    /// Radius counting n_a at a conflict, in evade distances (default 3.0).
+    /// `avoidance.vicinity` in `PARAMS`.
     pub vicinity: f64,
-    /// Consecutive refused decisions after which a robot is stuck (default 3).
+    /// `avoidance.stuck_decisions` in `PARAMS`.
     pub stuck_decisions: u32,
-    /// The action set: avoidance method strings (default ["original"]).
-    pub actions: Vec<String>,
-    /// The selector string (default "fixed:0").
-    pub selector: String,
-    /// Per-group selectors (default none): the first group's `robots` robots
-    /// (lowest ids) use its selector, the next group the following ones, and
-    /// so on; robots in no group use `selector`.
+    /// `avoidance.actions` in `PARAMS`.
+    pub actions: Vec<Method>,
+    /// `avoidance.selector` in `PARAMS`.
+    pub selector: SelectorSpec,
+    /// `avoidance.groups` in `PARAMS`.
     pub groups: Vec<GroupParams>,
 }
 
 /// One `[[avoidance.groups]]` entry.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GroupParams {
     /// Robots in the group.
     pub robots: u32,
-    /// The group's selector string.
-    pub selector: String,
+    /// The group's selector, resolved like `avoidance.selector`.
+    pub selector: SelectorSpec,
 }
 
 /// Learners and rewards (docs/model.md).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LearningParams {
-    /// Reward: "ei" or "aei" (default "ei").
-    pub reward: String,
-    /// A0 estimator for AEI (default "zero").
-    pub a0: String,
-    /// Q-learning rate (default 0.05).
+    /// `learning.reward` in `PARAMS`.
+    pub reward: RewardKind,
+    /// `learning.a0` in `PARAMS`.
+    pub a0: A0Estimator,
+    /// `learning.alpha` in `PARAMS`.
     pub alpha: f64,
-    /// Exploration rate (default 0.02).
+    /// `learning.epsilon` in `PARAMS`.
     pub epsilon: f64,
-    /// CTQL time constant, s (default 10.0).
+    /// `learning.tau` in `PARAMS`.
     pub tau: f64,
-    /// CTQL discount (default 0.0).
+    /// `learning.gamma` in `PARAMS`.
     pub gamma: f64,
-    /// Cycles averaged into the reward, 0 = no averaging (default 0).
+    /// `learning.window` in `PARAMS`.
     pub window: u32,
+}
+
+impl LearningParams {
+    /// The parameters the `q_learning` and `ctql` selectors take from `[learning]`.
+    pub fn selector_params(&self) -> LearningDefaults {
+        LearningDefaults {
+            alpha: self.alpha,
+            epsilon: self.epsilon,
+            tau: self.tau,
+            gamma: self.gamma,
+        }
+    }
 }
 
 impl Default for Scenario {
@@ -237,8 +253,8 @@ impl Default for AvoidanceParams {
             cone_half_angle: std::f64::consts::FRAC_PI_4 + 0.5,
             vicinity: 3.0,
             stuck_decisions: 3,
-            actions: vec!["original".to_string()],
-            selector: "fixed:0".to_string(),
+            actions: vec![Method::Original],
+            selector: SelectorSpec::default(),
             groups: Vec::new(),
         }
     }
@@ -247,8 +263,8 @@ impl Default for AvoidanceParams {
 impl Default for LearningParams {
     fn default() -> Self {
         LearningParams {
-            reward: "ei".to_string(),
-            a0: "zero".to_string(),
+            reward: RewardKind::Ei,
+            a0: A0Estimator::Zero,
             alpha: 0.05,
             epsilon: 0.02,
             tau: 10.0,

@@ -1,6 +1,7 @@
 //! The parameter table: one spec per leaf key (unit, doc, allowed values) and the commented defaults file.
 
 use super::params::Scenario;
+use crate::learning::{A0Estimator, RewardKind};
 use std::fmt::Write as _;
 
 /// One end of an allowed float interval.
@@ -25,9 +26,9 @@ pub enum Kind {
     Text,
     /// One string from a fixed list.
     Choice(&'static [&'static str]),
-    /// A non-empty list of avoidance method strings (checked by `avoidance::parse_method`).
+    /// A non-empty list of avoidance method strings (parsed by `avoidance::Method::parse`).
     Methods,
-    /// A selector string (checked by `learning::parse_selector`).
+    /// A selector string (parsed by `learning::SelectorSpec::parse` against the action set).
     Selector,
     /// A seed count in `1..=MAX_SEED_COUNT` or a non-empty list of seeds.
     Seeds,
@@ -108,8 +109,14 @@ impl Kind {
             Kind::Float { lo, hi } => format!("a number {}", interval(lo, hi)),
             Kind::Text => "a string".to_string(),
             Kind::Choice(list) => format!("one of {}", quoted_list(list)),
-            Kind::Methods => "a non-empty list of avoidance method strings".to_string(),
-            Kind::Selector => "a selector string".to_string(),
+            Kind::Methods => format!(
+                "a non-empty list of avoidance method strings, each one of {}",
+                crate::avoidance::allowed()
+            ),
+            Kind::Selector => format!(
+                "a selector string, one of {}",
+                crate::learning::allowed()
+            ),
             Kind::Seeds => format!(
                 "a seed count in 1..={MAX_SEED_COUNT} or a non-empty list of seeds in 0..={MAX_SEED}"
             ),
@@ -206,18 +213,6 @@ const fn p(key: &'static str, unit: &'static str, doc: &'static str, kind: Kind)
 /// The tables of a scenario file, in file order ("" is the top level).
 pub const TABLES: &[&str] = &["", "world", "planning", "avoidance", "learning"];
 
-/// The reward names `learning.reward` accepts.
-pub const REWARDS: &[&str] = &["ei", "aei"];
-/// The A0 estimators `learning.a0` accepts.
-pub const A0_ESTIMATORS: &[&str] = &[
-    "zero",
-    "same",
-    "avg_time",
-    "avg_actions",
-    "min_actions",
-    "max_actions",
-];
-
 /// Every leaf key of a scenario, grouped by table in file order.
 pub const PARAMS: &[ParamSpec] = &[
     p("name", "", "Free-form name of the scenario.", Kind::Text),
@@ -269,7 +264,7 @@ pub const PARAMS: &[ParamSpec] = &[
     p(
         "world.scale",
         "",
-        "Layout scale multiplying the floor area, the buckets and the stations.",
+        "Layout scale: multiplies the map length (so the floor area), the buckets and the stations (rounded, at least 1 each), keeping the width and the station spacing; scale = robots / 20 keeps the default density.",
         Kind::Float {
             lo: Bound::Excl(0.0),
             hi: Bound::Incl(1000.0),
@@ -471,13 +466,13 @@ pub const PARAMS: &[ParamSpec] = &[
         "learning.reward",
         "",
         "Reward signal of the learners.",
-        Kind::Choice(REWARDS),
+        Kind::Choice(&RewardKind::NAMES),
     ),
     p(
         "learning.a0",
         "",
         "A0 estimator for the AEI reward.",
-        Kind::Choice(A0_ESTIMATORS),
+        Kind::Choice(&A0Estimator::NAMES),
     ),
     p("learning.alpha", "", "Q-learning rate.", unit_interval()),
     p(

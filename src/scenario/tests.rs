@@ -67,10 +67,10 @@ fn overrides_parse_toml_or_bare_strings() {
     .expect("overrides apply");
     assert_eq!(s.world.robots, 30);
     assert_eq!(s.duration, 300.0);
-    assert_eq!(s.avoidance.selector, "fixed:0");
-    assert_eq!(s.avoidance.actions, vec!["original".to_string()]);
+    assert_eq!(s.avoidance.selector.text(), "fixed:0");
+    assert_eq!(s.avoidance.actions, vec![crate::avoidance::Method::Original]);
     assert_eq!(s.name, "my run");
-    assert_eq!(s.learning.reward, "aei");
+    assert_eq!(s.learning.reward, crate::learning::RewardKind::Aei);
     assert_eq!(s.seeds.to_vec(), vec![0, 1, 2, 3, 4]);
 }
 
@@ -78,7 +78,7 @@ fn overrides_parse_toml_or_bare_strings() {
 fn override_of_string_key_takes_raw_text() {
     let s = builtin(&set(&["name=2024", "avoidance.actions=original"])).expect("applies");
     assert_eq!(s.name, "2024");
-    assert_eq!(s.avoidance.actions, vec!["original".to_string()]);
+    assert_eq!(s.avoidance.actions, vec![crate::avoidance::Method::Original]);
 }
 
 #[test]
@@ -443,9 +443,10 @@ selector = \"random\"
 ";
 
 fn group(robots: u32, selector: &str) -> GroupParams {
+    let l = LearningParams::default().selector_params();
     GroupParams {
         robots,
-        selector: selector.to_string(),
+        selector: crate::learning::SelectorSpec::parse(selector, 2, l).expect("a valid selector"),
     }
 }
 
@@ -456,7 +457,7 @@ fn groups_load_in_order() {
         s.avoidance.groups,
         vec![group(6, "fixed:0"), group(4, "random")]
     );
-    assert_eq!(s.avoidance.selector, "ei_adaptation");
+    assert_eq!(s.avoidance.selector.text(), "ei_adaptation");
     let inline = "[avoidance]\nactions = [\"original\", \"best_evade:2.0\"]\n\
                   groups = [{ robots = 6, selector = \"fixed:0\" }, { selector = \"random\", robots = 4 }]\n";
     let t = load_str(inline, "x.toml", &[]).expect("inline groups load");
@@ -672,4 +673,120 @@ fn learning_choice_errors_list_allowed_values() {
              \"avg_actions\", \"min_actions\", \"max_actions\", got \"mean\"",
         ]
     );
+}
+
+/// The typed keys hold what their parsers made of the text, once: the
+/// action set as methods, the selectors resolved against it and `[learning]`,
+/// the reward and A0 estimator as enums.
+#[test]
+fn typed_keys_are_parsed_into_their_types() {
+    use crate::avoidance::Method;
+    use crate::learning::{A0Estimator, RewardKind, Selector};
+    let s = builtin(&set(&[
+        r#"avoidance.actions=["best_evade:2", " repel", "original"]"#,
+        "avoidance.selector=q_learning",
+        r#"avoidance.groups=[{robots=3, selector="individual_mix:0.2,0.3,0.5"}]"#,
+        "learning.alpha=0.25",
+        "learning.reward=aei",
+        "learning.a0=min_actions",
+    ]))
+    .expect("loads");
+    assert_eq!(
+        s.avoidance.actions,
+        vec![
+            Method::BestEvade { duration: 2.0 },
+            Method::Repel { duration: 0.02 },
+            Method::Original
+        ]
+    );
+    assert_eq!(
+        *s.avoidance.selector.selector(),
+        Selector::QLearning {
+            alpha: 0.25,
+            epsilon: 0.02
+        }
+    );
+    assert_eq!(
+        *s.avoidance.groups[0].selector.selector(),
+        Selector::IndividualMix(vec![0.2, 0.3, 0.5])
+    );
+    assert_eq!(s.learning.reward, RewardKind::Aei);
+    assert_eq!(s.learning.a0, A0Estimator::MinActions);
+    // A sweep value of a learning parameter re-resolves the selector.
+    let t = with_value(&s, "learning.alpha", &toml::Value::Float(0.5)).expect("applies");
+    assert_eq!(
+        *t.avoidance.selector.selector(),
+        Selector::QLearning {
+            alpha: 0.5,
+            epsilon: 0.02
+        }
+    );
+}
+
+/// Each closed set is spelled once: every name in its table parses back to
+/// itself and is in the allowed list that errors and `broth defaults` print.
+#[test]
+fn closed_sets_use_their_name_tables() {
+    use crate::learning::{A0Estimator, RewardKind};
+    let allowed = |key: &str| spec::find(key).expect("a key").allowed();
+    for (i, name) in A0Estimator::NAMES.iter().enumerate() {
+        assert_eq!(A0Estimator::parse(name), Ok(A0Estimator::ALL[i]));
+        assert_eq!(A0Estimator::ALL[i].name(), *name);
+        assert!(allowed("learning.a0").contains(&format!("\"{name}\"")));
+    }
+    for (i, name) in RewardKind::NAMES.iter().enumerate() {
+        assert_eq!(RewardKind::parse(name), Ok(RewardKind::ALL[i]));
+        assert!(allowed("learning.reward").contains(&format!("\"{name}\"")));
+    }
+    let methods = allowed("avoidance.actions");
+    for m in ["repel", "noise", "aggression", "best_evade", "original", "dynamic_window"] {
+        let parsed = crate::avoidance::Method::parse(m).expect("a method name");
+        assert_eq!(parsed.name(), m);
+        assert_eq!(crate::avoidance::Method::parse(&parsed.canonical()), Ok(parsed));
+        assert!(methods.contains(m), "{methods}");
+    }
+    let selectors = allowed("avoidance.selector");
+    for s in ["fixed:0", "random", "individual_mix:0.5", "population_mix:0.5", "q_learning", "ctql", "ei_adaptation", "ei_learning"] {
+        let name = s.split(':').next().unwrap_or(s);
+        assert!(selectors.contains(name), "{selectors}");
+        assert!(crate::learning::Selector::parse(s, 2).is_ok(), "{s}");
+    }
+    assert!(defaults_toml().contains(&crate::avoidance::allowed()));
+    assert!(defaults_toml().contains(&crate::learning::allowed()));
+}
+
+/// Everything that could stop a run from being built is refused by
+/// validation, with the key and what is allowed: groups holding more robots
+/// than the world, and worlds whose layout does not fit.
+#[test]
+fn validation_refuses_what_the_simulation_could_not_build() {
+    let cases: [(&[&str], &str, &str); 5] = [
+        (
+            &[
+                "world.robots=5",
+                r#"avoidance.groups=[{robots=4, selector="fixed:0"}, {robots=2, selector="random"}]"#,
+            ],
+            "avoidance.groups",
+            "the groups hold 6 robots (4 + 2), more than world.robots = 5",
+        ),
+        (&["world.robots=5000"], "world", "5000 robots do not fit"),
+        (&["world.buckets=5000"], "world", "storage spots"),
+        (&["world.width=30"], "world", "the map is too narrow"),
+        (&["world.robot_radius=9"], "world", "less than a robot's diameter"),
+    ];
+    for (overrides, key, what) in cases {
+        let errs = builtin(&set(overrides)).expect_err(what).0;
+        assert_eq!(errs.len(), 1, "{errs:#?}");
+        assert_eq!(errs[0].key(), key, "{}", errs[0]);
+        assert!(errs[0].message().contains(what), "{}", errs[0]);
+    }
+}
+
+/// `Simulation::new` has no error path: it returns a `Simulation`, not a
+/// `Result`, for any validated scenario (this does not compile otherwise).
+#[test]
+fn simulation_new_cannot_fail() {
+    let new: fn(&Scenario) -> crate::sim::Simulation = crate::sim::Simulation::new;
+    let sim = new(&builtin(&set(&["duration=0.1"])).expect("loads"));
+    assert_eq!(sim.total_steps, 10);
 }

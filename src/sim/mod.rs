@@ -24,7 +24,7 @@ pub use events::{Cycle, Event};
 use crate::allocation::Allocator;
 use crate::avoidance::Method;
 use crate::avoidance::conflict::ConflictParams;
-use crate::learning::{A0Estimator, Learner, LearningDefaults, RewardKind, RewardSpec, Selector};
+use crate::learning::{Learner, RewardSpec, Selector};
 use crate::metrics::Collector;
 use crate::motion::{Grid, Kinematics, MoveCheck, MoveOutcome, try_move};
 use crate::planning::Planner;
@@ -82,29 +82,25 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Builds the initial state of a run from a validated scenario.
-    pub fn new(scenario: &Scenario) -> Result<Simulation, String> {
+    /// Builds the initial state of a run from a validated scenario. It cannot
+    /// fail: validation (`scenario::load`) checked everything that could.
+    pub fn new(scenario: &Scenario) -> Simulation {
         let seed = scenario.seed;
         let w = &scenario.world;
+        // Building the world fails only when the layout does not fit, which
+        // validation checks with `world::layout::check_fits`.
         let mut world = World::new(
             w,
             &mut rng::stream(seed, "layout", 0),
             &mut rng::stream(seed, "stock", 0),
-        )?;
+        )
+        .unwrap_or_else(|e| panic!("a validated world builds (layout::check_fits): {e}"));
         let mut alloc = Allocator::new(&world, w);
         let mut rng_words = rng::stream(seed, "words", 0);
         alloc.stock.open_initial_words(&mut world, &mut rng_words);
-        let methods = scenario
-            .avoidance
-            .actions
-            .iter()
-            .map(|s| Method::parse(s))
-            .collect::<Result<Vec<_>, _>>()?;
-        if methods.is_empty() {
-            return Err("avoidance.actions is empty; at least one method is needed".into());
-        }
+        let methods = scenario.avoidance.actions.clone();
         let n = world.robots.len();
-        let (learners, groups) = build_learners(scenario, n, methods.len())?;
+        let (learners, groups) = build_learners(scenario, n);
         let planner = Planner::new(&world.layout, scenario.planning.crowding_cost);
         let evade = scenario.avoidance.evade_distance * w.robot_radius;
         let conflict = ConflictParams {
@@ -170,10 +166,12 @@ impl Simulation {
             scratch_robots: Vec::new(),
             scratch_buckets: Vec::new(),
         };
-        if sim.check_invariants {
-            sim.check().map_err(|e| format!("initial state: {e}"))?;
+        if sim.check_invariants
+            && let Err(e) = sim.check()
+        {
+            panic!("invariant broken in the initial state: {e}");
         }
-        Ok(sim)
+        sim
     }
 
     /// Robots on or heading to each waypoint (what the allocator and the
@@ -324,42 +322,32 @@ impl Simulation {
 /// One learner per robot: groups first (lowest ids), then the default
 /// selector; a population mix is resolved within its group by the
 /// `population_mix` stream (round(p · group size) robots on action 0).
-fn build_learners(
-    s: &Scenario,
-    n: usize,
-    n_actions: usize,
-) -> Result<(Vec<Learner>, Vec<u32>), String> {
+/// Validation resolved the selectors against the action set and checked
+/// that the groups hold at most the `n` robots.
+fn build_learners(s: &Scenario, n: usize) -> (Vec<Learner>, Vec<u32>) {
     let l = &s.learning;
-    let defaults = LearningDefaults {
-        alpha: l.alpha,
-        epsilon: l.epsilon,
-        tau: l.tau,
-        gamma: l.gamma,
-    };
+    let n_actions = s.avoidance.actions.len();
     let spec = RewardSpec {
-        kind: RewardKind::parse(&l.reward)?,
-        a0: A0Estimator::parse(&l.a0)?,
+        kind: l.reward,
+        a0: l.a0,
         window: l.window as usize,
     };
-    let mut plan: Vec<(&str, usize)> = s
+    let mut plan: Vec<(&Selector, usize)> = s
         .avoidance
         .groups
         .iter()
-        .map(|g| (g.selector.as_str(), g.robots as usize))
+        .map(|g| (g.selector.selector(), g.robots as usize))
         .collect();
     let in_groups: usize = plan.iter().map(|g| g.1).sum();
-    if in_groups > n {
-        return Err(format!(
-            "avoidance.groups hold {in_groups} robots but the world has only {n}"
-        ));
-    }
-    plan.push((s.avoidance.selector.as_str(), n - in_groups));
+    let rest = n
+        .checked_sub(in_groups)
+        .expect("validation: the group sizes sum to at most world.robots");
+    plan.push((s.avoidance.selector.selector(), rest));
     let mut learners = Vec::with_capacity(n);
     let mut groups = Vec::with_capacity(n);
-    for (g, (text, size)) in plan.into_iter().enumerate() {
-        let selector = Selector::parse_with(text, n_actions, defaults)?;
+    for (g, (selector, size)) in plan.into_iter().enumerate() {
         let mut chosen = vec![false; size];
-        if let Selector::PopulationMix(p) = selector {
+        if let Selector::PopulationMix(p) = *selector {
             let mut ids: Vec<usize> = (0..size).collect();
             ids.shuffle(&mut rng::stream(s.seed, "population_mix", g as u64));
             for &k in &ids[..(p * size as f64).round() as usize] {
@@ -369,13 +357,13 @@ fn build_learners(
         for &on_zero in &chosen {
             let own = match selector {
                 Selector::PopulationMix(_) => Selector::Fixed(if on_zero { 0 } else { 1 }),
-                ref other => other.clone(),
+                other => other.clone(),
             };
             learners.push(Learner::new(own, n_actions, spec));
             groups.push(g as u32);
         }
     }
-    Ok((learners, groups))
+    (learners, groups)
 }
 
 #[cfg(test)]

@@ -4,12 +4,20 @@
 use super::*;
 use crate::scenario::Scenario;
 
+/// The built-in world with these actions, selector, duration and further overrides.
+fn scenario_with(actions: &[&str], selector: &str, duration: f64, more: &[&str]) -> Scenario {
+    let actions: Vec<String> = actions.iter().map(|a| format!("\"{a}\"")).collect();
+    let mut overrides = vec![
+        format!("avoidance.actions=[{}]", actions.join(", ")),
+        format!("avoidance.selector={selector}"),
+        format!("duration={duration}"),
+    ];
+    overrides.extend(more.iter().map(|o| o.to_string()));
+    crate::scenario::builtin(&overrides).unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn scenario(actions: &[&str], selector: &str, duration: f64) -> Scenario {
-    let mut s = Scenario::default();
-    s.avoidance.actions = actions.iter().map(|a| a.to_string()).collect();
-    s.avoidance.selector = selector.to_string();
-    s.duration = duration;
-    s
+    scenario_with(actions, selector, duration, &[])
 }
 
 /// A physical collision during avoidance ends the method and the cycle,
@@ -17,7 +25,7 @@ fn scenario(actions: &[&str], selector: &str, duration: f64) -> Scenario {
 /// in program mode and has no open cycle until its next conflict.
 #[test]
 fn forced_preemption_gives_p_zero() {
-    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 600.0)).unwrap();
+    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 600.0));
     sim.keep_cycles = true;
     // Run until some robot is avoiding.
     let i = loop {
@@ -53,7 +61,7 @@ fn forced_preemption_gives_p_zero() {
 /// collided (it is blocked for the penalty from that instant), with P = 0.
 #[test]
 fn preemption_comes_only_from_collisions() {
-    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 120.0)).unwrap();
+    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 120.0));
     sim.keep_cycles = true;
     let penalty = sim.scenario.world.collision_penalty;
     let mut preempted = 0;
@@ -81,13 +89,13 @@ fn preemption_comes_only_from_collisions() {
 #[test]
 fn population_mix_fixes_six_of_twenty() {
     for seed in 0..5 {
-        let mut s = scenario(
+        let s = scenario_with(
             &["best_evade:0.02", "best_evade:2.0"],
             "population_mix:0.3",
             60.0,
+            &[&format!("seed={seed}")],
         );
-        s.seed = seed;
-        let mut sim = Simulation::new(&s).unwrap();
+        let mut sim = Simulation::new(&s);
         let zero: Vec<usize> = (0..20)
             .filter(|&i| sim.learners[i].selector == crate::learning::Selector::Fixed(0))
             .collect();
@@ -109,13 +117,13 @@ fn population_mix_fixes_six_of_twenty() {
 #[test]
 fn population_mix_choice_depends_on_seed() {
     let picks = |seed| {
-        let mut s = scenario(
+        let s = scenario_with(
             &["best_evade:0.02", "best_evade:2.0"],
             "population_mix:0.3",
             1.0,
+            &[&format!("seed={seed}")],
         );
-        s.seed = seed;
-        let sim = Simulation::new(&s).unwrap();
+        let sim = Simulation::new(&s);
         (0..20)
             .map(|i| sim.learners[i].selector.clone())
             .collect::<Vec<_>>()
@@ -132,8 +140,7 @@ fn individual_mix_swarm_fraction() {
         &["best_evade:0.02", "best_evade:2.0"],
         "individual_mix:0.3",
         300.0,
-    ))
-    .unwrap();
+    ));
     sim.run(|_| {});
     let zero: u64 = sim.metrics.robots.iter().map(|r| r.actions[0].cycles).sum();
     let all: u64 = sim
@@ -163,7 +170,7 @@ fn every_method_runs_the_default_world() {
         "original",
         "dynamic_window:0.5",
     ] {
-        let mut sim = Simulation::new(&scenario(&[m], "fixed:0", 600.0)).unwrap();
+        let mut sim = Simulation::new(&scenario(&[m], "fixed:0", 600.0));
         sim.check_invariants = true;
         sim.run(|_| {});
         assert!(
@@ -200,10 +207,9 @@ fn every_selector_and_estimator_runs() {
             if !sel.contains("q_learning") && sel != "ctql" && a0 != "zero" {
                 continue;
             }
-            let mut s = scenario(&actions, sel, 60.0);
-            s.learning.reward = "aei".into();
-            s.learning.a0 = a0.into();
-            let mut sim = Simulation::new(&s).unwrap();
+            let a0_key = format!("learning.a0={a0}");
+            let s = scenario_with(&actions, sel, 60.0, &["learning.reward=aei", &a0_key]);
+            let mut sim = Simulation::new(&s);
             sim.check_invariants = true;
             sim.run(|_| {});
             let cycles: u64 = sim
@@ -222,18 +228,13 @@ fn every_selector_and_estimator_runs() {
 /// Groups: the first group's robots use its selector.
 #[test]
 fn groups_assign_selectors_by_id() {
-    let mut s = scenario(&["best_evade:0.02", "best_evade:2.0"], "fixed:1", 1.0);
-    s.avoidance.groups = vec![
-        crate::scenario::GroupParams {
-            robots: 6,
-            selector: "fixed:0".into(),
-        },
-        crate::scenario::GroupParams {
-            robots: 4,
-            selector: "random".into(),
-        },
-    ];
-    let sim = Simulation::new(&s).unwrap();
+    let s = scenario_with(
+        &["best_evade:0.02", "best_evade:2.0"],
+        "fixed:1",
+        1.0,
+        &[r#"avoidance.groups=[{robots=6, selector="fixed:0"}, {robots=4, selector="random"}]"#],
+    );
+    let sim = Simulation::new(&s);
     use crate::learning::Selector;
     for i in 0..20 {
         let want = if i < 6 {

@@ -128,8 +128,7 @@ fn run_one(
     tables: &[&str],
     options: &BTreeMap<String, serde_json::Value>,
 ) -> Result<()> {
-    let mut sim = Simulation::new(&r.scenario)
-        .map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
+    let mut sim = Simulation::new(&r.scenario);
     sim.check_invariants = false;
     sim.keep_cycles = tables.contains(&"cycles");
     if tables.contains(&"series") {

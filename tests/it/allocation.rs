@@ -10,7 +10,7 @@ use broth::world::{ReqState, RobotId, StationKind, Task, World};
 use std::collections::{BTreeMap, BTreeSet};
 
 fn fresh() -> Simulation {
-    Simulation::new(&scenario(&[])).expect("default sim")
+    Simulation::new(&scenario(&[]))
 }
 
 /// Checks a Deliver task of robot `r` against the world after the claim.
@@ -276,7 +276,7 @@ fn store_and_park_spots_are_free_and_distinct() {
 /// its station that the bucket can serve.
 #[test]
 fn unlimited_delivery_claims_everything_the_bucket_serves() {
-    let mut sim = Simulation::new(&scenario(&["world.letters_per_delivery=0"])).expect("sim");
+    let mut sim = Simulation::new(&scenario(&["world.letters_per_delivery=0"]));
     let r = RobotId(0);
     let load = sim.node_load().to_vec();
     let task = sim.alloc.assign(&mut sim.world, &load, r);

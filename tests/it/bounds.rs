@@ -63,7 +63,7 @@ fn duration_is_at_least_one_step() {
 #[test]
 fn the_largest_scale_builds() {
     let s = scenario(&["world.scale=1000", "world.robots=20000", "duration=0.01"]);
-    let sim = broth::sim::Simulation::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    let sim = broth::sim::Simulation::new(&s);
     assert_eq!(sim.world.buckets.len(), 68_000);
     let letters: u64 = sim.world.buckets.iter().map(|b| u64::from(b.count)).sum();
     assert_eq!(letters, (0.8f64 * 68_000.0 * 52.0 / 4.0).round() as u64 * 4);
@@ -90,7 +90,7 @@ fn stocking_draws_are_those_of_a_scan_over_the_buckets_with_room() {
     ] {
         let mut s = scenario(&sets);
         s.seed = seed;
-        let sim = broth::sim::Simulation::new(&s).unwrap();
+        let sim = broth::sim::Simulation::new(&s);
         let w = &s.world;
         let mut stock = broth::sim::rng::stream(seed, "stock", 0);
         let alphabet = broth::world::Alphabet::new(w.colors);
@@ -132,22 +132,25 @@ fn method_strings_are_canonical() {
     .iter()
     .map(|a| {
         let s = scenario(&[&format!("avoidance.actions={a}")]);
-        assert_eq!(s.avoidance.actions, ["best_evade:2.0"]);
+        assert_eq!(canonical(&s.avoidance.actions), ["best_evade:2.0"]);
         run_id(&s)
     })
     .collect();
     assert!(ids.iter().all(|i| *i == ids[0]), "{ids:?}");
     // A bare name is its default parameter, written out.
     assert_eq!(
-        scenario(&["avoidance.actions=[\"best_evade\", \"original\"]"])
-            .avoidance
-            .actions,
+        canonical(
+            &scenario(&["avoidance.actions=[\"best_evade\", \"original\"]"])
+                .avoidance
+                .actions
+        ),
         ["best_evade:0.02", "original"]
     );
     assert_eq!(
         scenario(&["avoidance.selector= fixed:0 "])
             .avoidance
-            .selector,
+            .selector
+            .text(),
         "fixed:0"
     );
 }
@@ -239,4 +242,9 @@ fn replay_and_snapshot_sizes_are_bounded() {
         err.contains("million pixels") && err.contains("--scale"),
         "{err}"
     );
+}
+
+/// The canonical scenario text of each method of an action set.
+fn canonical(actions: &[broth::avoidance::Method]) -> Vec<String> {
+    actions.iter().map(|m| m.canonical()).collect()
 }

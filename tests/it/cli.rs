@@ -172,6 +172,39 @@ fn validate_rejects_every_invalid_scenario() {
     }
 }
 
+/// Groups holding more robots than the world, and worlds that do not fit
+/// their layout, fail in validation: `broth validate` (and so `broth run`)
+/// exits 2 naming the key and the problem; nothing is built first.
+#[test]
+fn validate_rejects_bad_group_sizes_and_worlds_that_do_not_fit() {
+    let cases: [(&[&str], &str, &str); 4] = [
+        (
+            &[
+                "world.robots=5",
+                "avoidance.groups=[{robots=4, selector=\"fixed:0\"}, {robots=2, selector=\"random\"}]",
+            ],
+            " avoidance.groups: ",
+            "the groups hold 6 robots (4 + 2), more than world.robots = 5",
+        ),
+        (&["world.robots=5000"], " world: ", "5000 robots do not fit"),
+        (&["world.buckets=5000"], " world: ", "storage spots"),
+        (&["world.width=30"], " world: ", "the map is too narrow"),
+    ];
+    for (set, key, what) in cases {
+        for command in ["validate", "run"] {
+            let mut args = vec![command, "scenarios/default.toml"];
+            for s in set {
+                args.extend(["--set", s]);
+            }
+            let out = broth(&args);
+            let err = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains(key) && err.contains(what), "{args:?}: {err}");
+            assert!(out.stdout.is_empty(), "{args:?}: {}", text(&out.stdout));
+        }
+    }
+}
+
 #[test]
 fn defaults_output_validates() {
     let out = broth(&["defaults"]);

@@ -88,7 +88,7 @@ fn different_seeds_give_different_runs() {
 fn invariant_checks_and_cycle_log_do_not_change_the_run() {
     let s = scenario(&["duration=30", "seed=5"]);
     let a = run(&s);
-    let mut b = broth::sim::Simulation::new(&s).unwrap();
+    let mut b = broth::sim::Simulation::new(&s);
     b.check_invariants = false;
     b.keep_cycles = true;
     b.run(|_| {});

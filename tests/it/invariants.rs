@@ -233,7 +233,7 @@ fn warmup_excludes_early_letters() {
 }
 
 fn fresh() -> Simulation {
-    let mut sim = Simulation::new(&scenario(&["duration=10"])).expect("sim");
+    let mut sim = Simulation::new(&scenario(&["duration=10"]));
     sim.check_invariants = true;
     for _ in 0..50 {
         sim.step();

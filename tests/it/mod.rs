@@ -46,7 +46,7 @@ pub fn scenario(overrides: &[&str]) -> Scenario {
 
 /// Builds a simulation with invariant checks on, and runs it to the end.
 pub fn run(s: &Scenario) -> Simulation {
-    let mut sim = Simulation::new(s).unwrap_or_else(|e| panic!("Simulation::new: {e}"));
+    let mut sim = Simulation::new(s);
     sim.check_invariants = true;
     sim.run(|_| {});
     sim

@@ -164,7 +164,7 @@ fn count_near(px: &[[u8; 3]], c: style::Rgb) -> usize {
 /// and not blocked, in the default world with `duration` 30 s.
 fn first_avoidance_time() -> f64 {
     let s = broth::scenario::builtin(&["duration=30".to_string()]).expect("scenario");
-    let mut sim = Simulation::new(&s).expect("sim");
+    let mut sim = Simulation::new(&s);
     while !sim.finished() {
         sim.step();
         if sim.steps.is_multiple_of(10) {
@@ -331,7 +331,7 @@ fn snapshots_decode_with_the_expected_size() {
     broth(&["snapshot", "--at", "12.5", "--out", png.to_str().unwrap()]);
 
     let s = broth::scenario::builtin(&[]).unwrap();
-    let scene = Scene::of(&Simulation::new(&s).unwrap());
+    let scene = Scene::of(&Simulation::new(&s));
     let (w, h) = still::size(&scene, still::DEFAULT_SCALE);
     assert_eq!(w, 620, "2·10 px margin + 3 px/u × 200 u");
 

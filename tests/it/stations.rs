@@ -30,7 +30,7 @@ fn station_service_rules_hold_through_a_run() {
     // A thin initial stock, so that refills come early (delivery comes first).
     let s = scenario(&["duration=400", "seed=4", "world.initial_inventory=0.5"]);
     let w = s.world.clone();
-    let mut sim = Simulation::new(&s).expect("sim");
+    let mut sim = Simulation::new(&s);
     sim.check_invariants = true;
     let dt = s.dt;
     let n_st = sim.world.stations.len();
@@ -206,7 +206,7 @@ fn slower_service_places_fewer_letters() {
 
 /// Runs the default world for 600 s with `seed`, calling `each` after every step.
 fn watch_run(seed: u64, mut each: impl FnMut(&Simulation)) {
-    let mut sim = Simulation::new(&scenario(&[&format!("seed={seed}")])).expect("sim");
+    let mut sim = Simulation::new(&scenario(&[&format!("seed={seed}")]));
     sim.check_invariants = true;
     while !sim.finished() {
         sim.step();

@@ -65,7 +65,7 @@ fn plan_crosses_axes_with_seeds() {
     assert_eq!(ids.len(), 12, "run ids are unique");
     assert_eq!(runs[0].scenario.world.robots, 8);
     assert_eq!(runs[3].scenario.world.robots, 12);
-    assert_eq!(runs[6].scenario.avoidance.selector, "individual_mix:0.5");
+    assert_eq!(runs[6].scenario.avoidance.selector.text(), "individual_mix:0.5");
     assert_eq!(runs[6].scenario.world.robots, 8);
     // Runs resolved one by one, or shard by shard, are the same runs.
     for (i, r) in runs.iter().enumerate() {
@@ -159,7 +159,7 @@ fn sweep_rows_are_the_rows_of_a_single_run() {
         other => panic!("run_id column {other:?}"),
     };
     for r in [p.run(0).unwrap(), p.run(7).unwrap(), p.run(11).unwrap()] {
-        let mut sim = Simulation::new(&r.scenario).unwrap();
+        let mut sim = Simulation::new(&r.scenario);
         sim.check_invariants = false;
         sim.run(|_| {});
         let single = run_tables(&sim, 1.0).unwrap();
