@@ -60,7 +60,10 @@ impl A0Estimator {
 
     /// The estimator with this scenario name, if there is one.
     pub fn from_name(s: &str) -> Option<A0Estimator> {
-        Self::NAMES.iter().position(|n| *n == s).map(|i| Self::ALL[i])
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
     }
 
     /// Parses a scenario name; the message says what is allowed.
@@ -94,14 +97,16 @@ impl RewardKind {
 
     /// The reward with this scenario name, if there is one.
     pub fn from_name(s: &str) -> Option<RewardKind> {
-        Self::NAMES.iter().position(|n| *n == s).map(|i| Self::ALL[i])
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
     }
 
     /// Parses a scenario name; the message says what is allowed.
     pub fn parse(s: &str) -> Result<RewardKind, String> {
-        Self::from_name(s).ok_or_else(|| {
-            format!("unknown reward `{s}`; allowed: {}", Self::NAMES.join(", "))
-        })
+        Self::from_name(s)
+            .ok_or_else(|| format!("unknown reward `{s}`; allowed: {}", Self::NAMES.join(", ")))
     }
 }
 

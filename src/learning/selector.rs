@@ -98,7 +98,10 @@ impl Selector {
         match (index, arg) {
             (0, Some(a)) => {
                 let k: usize = a.parse().map_err(|_| {
-                    format!("`{s}`: `{a}` is not an action index; allowed: {}", allowed())
+                    format!(
+                        "`{s}`: `{a}` is not an action index; allowed: {}",
+                        allowed()
+                    )
                 })?;
                 if k >= n_actions {
                     return Err(format!(
@@ -204,7 +207,11 @@ pub struct SelectorSpec {
 
 impl SelectorSpec {
     /// Parses a selector string for `n_actions` actions and the learning parameters `l`.
-    pub fn parse(text: &str, n_actions: usize, l: LearningDefaults) -> Result<SelectorSpec, String> {
+    pub fn parse(
+        text: &str,
+        n_actions: usize,
+        l: LearningDefaults,
+    ) -> Result<SelectorSpec, String> {
         let text = text.trim();
         Ok(SelectorSpec {
             text: text.to_string(),

@@ -198,7 +198,12 @@ pub(super) fn unknown_key_error(key: &str, at: Location) -> ScenarioError {
 }
 
 /// The error for a key (or table) of `table` that the schema does not have, listing what the table allows.
-pub(super) fn unknown_key_or_table(table: &str, key: &str, is_table: bool, at: Location) -> ScenarioError {
+pub(super) fn unknown_key_or_table(
+    table: &str,
+    key: &str,
+    is_table: bool,
+    at: Location,
+) -> ScenarioError {
     let leaf = if table.is_empty() {
         key
     } else {
@@ -277,4 +282,3 @@ pub(super) fn describe_value(v: &Value) -> String {
         _ => v.to_string(),
     }
 }
-

@@ -128,7 +128,6 @@ fn finish(mut errors: Vec<ScenarioError>, file_label: &str) -> ScenarioErrors {
     ScenarioErrors(errors)
 }
 
-
 /// The leaves of a checked scenario (without the sweep), all placed at `at`.
 pub(super) fn leaves_of(s: &Scenario, at: &Location) -> BTreeMap<&'static str, Leaf> {
     super::flat_all(s)
@@ -136,4 +135,3 @@ pub(super) fn leaves_of(s: &Scenario, at: &Location) -> BTreeMap<&'static str, L
         .filter_map(|(k, v)| spec::find(&k).map(|spec| (spec.key, Leaf::new(v, at.clone()))))
         .collect()
 }
-

@@ -20,9 +20,9 @@ mod tests;
 mod validate;
 
 pub use error::{Location, ScenarioError, ScenarioErrors};
-pub(crate) use hash::flat_all;
 #[cfg(test)]
 use hash::canonical_text;
+pub(crate) use hash::flat_all;
 pub use hash::{flat_params, run_id, scenario_hash};
 pub use load::{BUILTIN, OVERRIDE, builtin, load, load_str, with_value};
 pub use params::*;

@@ -82,4 +82,3 @@ fn parse_override(spec: Option<&ParamSpec>, raw: &str) -> Value {
         _ => parsed,
     }
 }
-

@@ -3,9 +3,7 @@
 //! This is what the file holds, checked only for its shape (known keys and
 //! tables, values that fit in 64 bits); `validate` checks the values.
 
-use super::error::{
-    Location, ScenarioError, describe_de, sweep_key, unknown_key_or_table,
-};
+use super::error::{Location, ScenarioError, describe_de, sweep_key, unknown_key_or_table};
 use super::load::{BUILTIN, OVERRIDE};
 use super::spec;
 use std::collections::BTreeMap;
@@ -248,7 +246,6 @@ impl Doc {
             }
         }
     }
-
 }
 
 /// Where each key of a table value was written (empty for other values).
@@ -261,7 +258,6 @@ fn field_locs(v: &DeValue<'_>, src: &Source<'_>) -> BTreeMap<String, Location> {
         _ => BTreeMap::new(),
     }
 }
-
 
 /// Converts a spanned parser value into a plain `toml::Value`; the error describes an integer that does not fit.
 pub(super) fn to_value(v: &DeValue<'_>) -> Result<Value, String> {
@@ -291,4 +287,3 @@ pub(super) fn to_value(v: &DeValue<'_>) -> Result<Value, String> {
         }
     })
 }
-

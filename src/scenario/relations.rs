@@ -101,7 +101,12 @@ pub(super) fn check(
 
 /// Resolves the selector and the group selectors against the action set
 /// (only when it is valid) and checks the group sizes against the robots.
-fn selectors(s: &mut Scenario, pending: Pending, cx: &Context<'_>, errors: &mut Vec<ScenarioError>) {
+fn selectors(
+    s: &mut Scenario,
+    pending: Pending,
+    cx: &Context<'_>,
+    errors: &mut Vec<ScenarioError>,
+) {
     let n_actions = s.avoidance.actions.len();
     let defaults = s.learning.selector_params();
     if cx.ok(&["avoidance.selector", "avoidance.actions"]) {
@@ -126,10 +131,10 @@ fn selectors(s: &mut Scenario, pending: Pending, cx: &Context<'_>, errors: &mut 
                     selector,
                 }),
                 Err(message) => errors.push(ScenarioError::Invalid {
-                    at: cx.leaves.get("avoidance.groups").map_or_else(
-                        || cx.fallback.clone(),
-                        |l| l.field(i, "selector").clone(),
-                    ),
+                    at: cx
+                        .leaves
+                        .get("avoidance.groups")
+                        .map_or_else(|| cx.fallback.clone(), |l| l.field(i, "selector").clone()),
                     key: format!("{}.selector", group_key("avoidance.groups", i)),
                     message,
                 }),
@@ -162,7 +167,10 @@ fn world_fit(w: &WorldParams, cx: &Context<'_>, errors: &mut Vec<ScenarioError>)
     let message = world_size_error(w).or_else(|| crate::world::layout::check_fits(w).err());
     if let Some(message) = message {
         errors.push(ScenarioError::Invalid {
-            at: cx.world_header.cloned().unwrap_or_else(|| cx.fallback.clone()),
+            at: cx
+                .world_header
+                .cloned()
+                .unwrap_or_else(|| cx.fallback.clone()),
             key: "world".into(),
             message,
         });
@@ -201,4 +209,3 @@ fn world_size_error(w: &WorldParams) -> Option<String> {
     }
     None
 }
-

@@ -113,10 +113,7 @@ impl Kind {
                 "a non-empty list of avoidance method strings, each one of {}",
                 crate::avoidance::allowed()
             ),
-            Kind::Selector => format!(
-                "a selector string, one of {}",
-                crate::learning::allowed()
-            ),
+            Kind::Selector => format!("a selector string, one of {}", crate::learning::allowed()),
             Kind::Seeds => format!(
                 "a seed count in 1..={MAX_SEED_COUNT} or a non-empty list of seeds in 0..={MAX_SEED}"
             ),

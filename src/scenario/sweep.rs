@@ -16,36 +16,35 @@ pub(super) fn check_plan(
     sweep: &BTreeMap<String, Vec<Value>>,
     at: super::error::Location,
 ) -> Option<ScenarioError> {
-        let seeds = match &s.seeds {
-            Seeds::Count(n) => u128::from(*n),
-            Seeds::List(v) => v.len() as u128,
-        };
-        let runs = sweep
-            .values()
-            .fold(seeds, |n, v: &Vec<Value>| n.saturating_mul(v.len() as u128));
-        if runs > spec::MAX_PLAN_RUNS {
-            let axes: Vec<String> = sweep
-                .iter()
-                .map(|(k, v)| format!("{k}: {}", v.len()))
-                .collect();
-            return Some(ScenarioError::Invalid {
-                at,
-                key: "seeds".into(),
-                message: format!(
-                    "the sweep plan has {runs} runs ({seeds} seeds × {}); at most {} are allowed: \
+    let seeds = match &s.seeds {
+        Seeds::Count(n) => u128::from(*n),
+        Seeds::List(v) => v.len() as u128,
+    };
+    let runs = sweep
+        .values()
+        .fold(seeds, |n, v: &Vec<Value>| n.saturating_mul(v.len() as u128));
+    if runs > spec::MAX_PLAN_RUNS {
+        let axes: Vec<String> = sweep
+            .iter()
+            .map(|(k, v)| format!("{k}: {}", v.len()))
+            .collect();
+        return Some(ScenarioError::Invalid {
+            at,
+            key: "seeds".into(),
+            message: format!(
+                "the sweep plan has {runs} runs ({seeds} seeds × {}); at most {} are allowed: \
                      split it into several sweeps",
-                    if axes.is_empty() {
-                        "no axes".to_string()
-                    } else {
-                        axes.join(" × ")
-                    },
-                    spec::MAX_PLAN_RUNS
-                ),
-            });
-        }
+                if axes.is_empty() {
+                    "no axes".to_string()
+                } else {
+                    axes.join(" × ")
+                },
+                spec::MAX_PLAN_RUNS
+            ),
+        });
+    }
     None
 }
-
 
 /// Checks one sweep axis: the key must be a scalar key, and every value must
 /// give a valid scenario when applied to the base. Returns the canonical axis.
@@ -188,4 +187,3 @@ fn rekey(e: ScenarioError, swept: &str, axis: &str) -> ScenarioError {
         other => other,
     }
 }
-

@@ -68,7 +68,10 @@ fn overrides_parse_toml_or_bare_strings() {
     assert_eq!(s.world.robots, 30);
     assert_eq!(s.duration, 300.0);
     assert_eq!(s.avoidance.selector.text(), "fixed:0");
-    assert_eq!(s.avoidance.actions, vec![crate::avoidance::Method::Original]);
+    assert_eq!(
+        s.avoidance.actions,
+        vec![crate::avoidance::Method::Original]
+    );
     assert_eq!(s.name, "my run");
     assert_eq!(s.learning.reward, crate::learning::RewardKind::Aei);
     assert_eq!(s.seeds.to_vec(), vec![0, 1, 2, 3, 4]);
@@ -78,7 +81,10 @@ fn overrides_parse_toml_or_bare_strings() {
 fn override_of_string_key_takes_raw_text() {
     let s = builtin(&set(&["name=2024", "avoidance.actions=original"])).expect("applies");
     assert_eq!(s.name, "2024");
-    assert_eq!(s.avoidance.actions, vec![crate::avoidance::Method::Original]);
+    assert_eq!(
+        s.avoidance.actions,
+        vec![crate::avoidance::Method::Original]
+    );
 }
 
 #[test]
@@ -739,14 +745,33 @@ fn closed_sets_use_their_name_tables() {
         assert!(allowed("learning.reward").contains(&format!("\"{name}\"")));
     }
     let methods = allowed("avoidance.actions");
-    for m in ["repel", "noise", "aggression", "best_evade", "original", "dynamic_window"] {
+    for m in [
+        "repel",
+        "noise",
+        "aggression",
+        "best_evade",
+        "original",
+        "dynamic_window",
+    ] {
         let parsed = crate::avoidance::Method::parse(m).expect("a method name");
         assert_eq!(parsed.name(), m);
-        assert_eq!(crate::avoidance::Method::parse(&parsed.canonical()), Ok(parsed));
+        assert_eq!(
+            crate::avoidance::Method::parse(&parsed.canonical()),
+            Ok(parsed)
+        );
         assert!(methods.contains(m), "{methods}");
     }
     let selectors = allowed("avoidance.selector");
-    for s in ["fixed:0", "random", "individual_mix:0.5", "population_mix:0.5", "q_learning", "ctql", "ei_adaptation", "ei_learning"] {
+    for s in [
+        "fixed:0",
+        "random",
+        "individual_mix:0.5",
+        "population_mix:0.5",
+        "q_learning",
+        "ctql",
+        "ei_adaptation",
+        "ei_learning",
+    ] {
         let name = s.split(':').next().unwrap_or(s);
         assert!(selectors.contains(name), "{selectors}");
         assert!(crate::learning::Selector::parse(s, 2).is_ok(), "{s}");
@@ -772,7 +797,11 @@ fn validation_refuses_what_the_simulation_could_not_build() {
         (&["world.robots=5000"], "world", "5000 robots do not fit"),
         (&["world.buckets=5000"], "world", "storage spots"),
         (&["world.width=30"], "world", "the map is too narrow"),
-        (&["world.robot_radius=9"], "world", "less than a robot's diameter"),
+        (
+            &["world.robot_radius=9"],
+            "world",
+            "less than a robot's diameter",
+        ),
     ];
     for (overrides, key, what) in cases {
         let errs = builtin(&set(overrides)).expect_err(what).0;

@@ -7,10 +7,10 @@
 
 use super::error::{Location, ScenarioError, describe_type, describe_value, suggest};
 use super::params::{PlanningParams, Scenario, Seeds, WorldParams};
-use crate::avoidance::Method;
-use crate::learning::{A0Estimator, RewardKind};
 use super::raw::Leaf;
 use super::spec::{self, Kind, MAX_SEED, MAX_SEED_COUNT, ParamSpec};
+use crate::avoidance::Method;
+use crate::learning::{A0Estimator, RewardKind};
 use std::collections::{BTreeMap, BTreeSet};
 use toml::Value;
 
@@ -263,7 +263,6 @@ fn check_group(key: &str, leaf: &Leaf, i: usize, item: &Value) -> Vec<ScenarioEr
     errors
 }
 
-
 /// Selector texts waiting for the action set: `relations` resolves them.
 pub(super) struct Pending {
     /// The text of `avoidance.selector`, trimmed.
@@ -356,7 +355,10 @@ fn assign(
     // `check_leaf` accepted the value for the key's kind, so each conversion
     // below finds what it expects.
     let float = || v.as_float().expect("a checked float key holds a float");
-    let int = || v.as_integer().expect("a checked integer key holds an integer");
+    let int = || {
+        v.as_integer()
+            .expect("a checked integer key holds an integer")
+    };
     let text = || v.as_str().expect("a checked string key holds a string");
     let count = || u32::try_from(int()).expect("a checked count fits in u32");
     match spec.key {

@@ -194,7 +194,7 @@ fn validate_rejects_bad_group_sizes_and_worlds_that_do_not_fit() {
         for command in ["validate", "run"] {
             let mut args = vec![command, "scenarios/default.toml"];
             for s in set {
-                args.extend(["--set", s]);
+                args.extend(["--set", *s]);
             }
             let out = broth(&args);
             let err = text(&out.stderr);

@@ -37,8 +37,7 @@ fn every_scenario_file_loads_and_runs() {
     for p in &files {
         let s = load(p, &overrides).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         assert_eq!(s.duration, 30.0);
-        let mut sim =
-            Simulation::new(&s);
+        let mut sim = Simulation::new(&s);
         sim.check_invariants = true;
         sim.run(|_| {});
         assert_eq!(sim.steps, (30.0 / s.dt).round() as u64, "{}", p.display());

@@ -65,7 +65,10 @@ fn plan_crosses_axes_with_seeds() {
     assert_eq!(ids.len(), 12, "run ids are unique");
     assert_eq!(runs[0].scenario.world.robots, 8);
     assert_eq!(runs[3].scenario.world.robots, 12);
-    assert_eq!(runs[6].scenario.avoidance.selector.text(), "individual_mix:0.5");
+    assert_eq!(
+        runs[6].scenario.avoidance.selector.text(),
+        "individual_mix:0.5"
+    );
     assert_eq!(runs[6].scenario.world.robots, 8);
     // Runs resolved one by one, or shard by shard, are the same runs.
     for (i, r) in runs.iter().enumerate() {
