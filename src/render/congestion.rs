@@ -176,7 +176,7 @@ mod tests {
     fn cells_stay_under_the_bound_and_cover_the_map() {
         for set in [vec![], vec!["world.scale=500".to_string()]] {
             let s = builtin(&set).unwrap();
-            let sim = Simulation::new(&s).unwrap();
+            let sim = Simulation::new(&s);
             let c = Congestion::new(&sim);
             let size = sim.world.layout.size;
             assert!(
@@ -198,7 +198,7 @@ mod tests {
     #[test]
     fn counts_match_the_robots_classified_each_step() {
         let s = builtin(&["duration=20".to_string()]).unwrap();
-        let mut sim = Simulation::new(&s).unwrap();
+        let mut sim = Simulation::new(&s);
         let mut c = Congestion::new(&sim);
         let (mut blocked, mut avoiding) = (0u64, 0u64);
         while !sim.finished() {

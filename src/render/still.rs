@@ -482,7 +482,7 @@ mod tests {
     #[test]
     fn the_heat_layer_adds_one_square_per_counted_cell() {
         let s = builtin(&["duration=20".to_string()]).unwrap();
-        let mut sim = Simulation::new(&s).unwrap();
+        let mut sim = Simulation::new(&s);
         let mut map = Congestion::new(&sim);
         while !sim.finished() {
             sim.step();
