@@ -5,8 +5,9 @@
 //! (plain data: layout, robots, buckets, stations, letters) → mechanics
 //! (`motion`, `planning`, `allocation`, `avoidance`, `learning`) → `sim` (the
 //! step pipeline, events, RNG streams) → `metrics` (collectors fed by events)
-//! → `output` (Parquet tables, manifest; the only layer that writes files) →
-//! `cli` (the `broth` binary).
+//! → `output` (polars tables, Parquet files, manifest; the only layer that
+//! writes files) → `sweep` (plans, runs, summaries). The command line lives in
+//! the `broth` binary (`src/bin/broth.rs`), not in the library.
 //!
 //! Glossary: a *conflict* is an imminent collision that starts avoidance; a
 //! *cycle* is one (A, P) pair — avoidance time then program time — closed at
@@ -14,7 +15,6 @@
 
 pub mod allocation;
 pub mod avoidance;
-pub mod cli;
 pub mod learning;
 pub mod metrics;
 pub mod motion;

@@ -7,12 +7,14 @@
 //! its results do not depend on `--jobs`, `--shard` or the order of runs.
 //! The run list is never held whole: runs are resolved one at a time.
 
+mod error;
 mod runner;
 pub mod stats;
 pub mod summary;
 
+pub use error::SweepError;
 pub use runner::{
-    FolderStatus, Progress, RunState, SweepOptions, SweepRefused, SweepReport, folder_status,
+    FolderStatus, Progress, RunState, SweepOptions, SweepReport, folder_status,
     prepare_folder, run_prepared, run_state, run_sweep,
 };
 

@@ -7,7 +7,7 @@
 //! run is done again. An interrupted sweep loses only runs in flight.
 //!
 //! A folder belongs to one plan ([`PlanIdentity`]): its manifest records the
-//! plan, a sweep with a different plan is refused ([`SweepRefused`]), and a
+//! plan, a sweep with a different plan is refused ([`SweepError::Refused`]), and a
 //! sweep of the same plan with more seeds or axis values extends it (the
 //! manifest then describes the union). Memory does not grow with the number
 //! of runs: the plan is resolved run by run and a worker keeps one run.
@@ -17,7 +17,7 @@ use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::{self, Manifest, OPTIONAL_TABLES, TABLES, write_manifest, write_parquet};
 use crate::scenario::Seeds;
 use crate::sim::Simulation;
-use anyhow::{Context, Result, anyhow};
+use super::error::SweepError;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -65,11 +65,6 @@ pub struct SweepReport {
     /// What was decided about the folder (extending the plan, adding tables, ...).
     pub notes: Vec<String>,
 }
-
-/// The folder cannot take this sweep: bad input, exit status 2.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct SweepRefused(pub String);
 
 /// The folder after [`prepare_folder`]: the tables its runs must have and the notes.
 #[derive(Debug, Clone)]
@@ -127,16 +122,19 @@ fn run_one(
     out: &Path,
     tables: &[&str],
     options: &BTreeMap<String, serde_json::Value>,
-) -> Result<()> {
-    let mut sim = Simulation::new(&r.scenario)
-        .map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
+) -> Result<(), SweepError> {
+    let mut sim = Simulation::new(&r.scenario).map_err(|cause| SweepError::Run {
+        run_id: r.run_id.clone(),
+        seed: r.seed,
+        cause,
+    })?;
     sim.check_invariants = false;
     sim.keep_cycles = tables.contains(&"cycles");
     if tables.contains(&"series") {
         let width = options
             .get("series")
             .and_then(serde_json::Value::as_f64)
-            .ok_or_else(|| anyhow!("the series table needs its bin width (--series SECONDS)"))?;
+            .ok_or(SweepError::SeriesWidth)?;
         sim.metrics.keep_series(width);
     }
     let clock = Instant::now();
@@ -149,7 +147,11 @@ fn run_one(
         }
         let path = part_path(out, name, &r.partition, &r.run_id);
         if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            std::fs::create_dir_all(dir).map_err(|cause| SweepError::Io {
+                action: "creating",
+                path: dir.to_path_buf(),
+                cause,
+            })?;
         }
         let t = if name == "runs" {
             without_columns(t, &keys)
@@ -297,10 +299,10 @@ fn union_seeds(old: &Seeds, new: &Seeds) -> Seeds {
 
 /// Decides what the sweep may do with its folder, cleans what interrupted
 /// writes left there, and writes the folder's manifest. Refusals are
-/// [`SweepRefused`].
-pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared> {
+/// [`SweepError::Refused`].
+pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared, SweepError> {
     let out = &opts.out;
-    let refuse = |msg: String| anyhow::Error::new(SweepRefused(msg));
+    let refuse = SweepError::Refused;
     output::check_out_path(out).map_err(|e| refuse(e.to_string()))?;
     let mut notes = Vec::new();
     let mut optional = opts.optional.clone();
@@ -313,7 +315,11 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared>
             } else {
                 std::fs::remove_file(&p)
             };
-            gone.with_context(|| format!("removing {}", p.display()))?;
+            gone.map_err(|cause| SweepError::Io {
+                action: "removing",
+                path: p.clone(),
+                cause,
+            })?;
         }
     } else {
         let found = output::existing_results(out);
@@ -435,7 +441,7 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared>
     }
     output::ensure_dir(out).map_err(|e| refuse(e.to_string()))?;
     output::clean_leftovers(out, true);
-    let union_plan = SweepPlan::new(&union).map_err(|e| anyhow!("{e}"))?;
+    let union_plan = SweepPlan::new(&union)?;
     if union_plan.len() as u128 > crate::scenario::MAX_PLAN_RUNS {
         return Err(refuse(format!(
             "extending the sweep in {} would make a plan of {} runs; at most {} are allowed: use another --out",
@@ -473,7 +479,7 @@ pub fn run_sweep(
     plan: &SweepPlan,
     opts: &SweepOptions,
     on_progress: impl Fn(Progress) + Sync,
-) -> Result<SweepReport> {
+) -> Result<SweepReport, SweepError> {
     let prepared = prepare_folder(plan, opts)?;
     run_prepared(plan, opts, prepared, on_progress)
 }
@@ -484,14 +490,14 @@ pub fn run_prepared(
     opts: &SweepOptions,
     prepared: Prepared,
     on_progress: impl Fn(Progress) + Sync,
-) -> Result<SweepReport> {
+) -> Result<SweepReport, SweepError> {
     let tables = prepared.tables.clone();
     let total = plan.shard_len(opts.shard);
     let runs = Mutex::new(plan.shard_runs(opts.shard));
     let ran = AtomicUsize::new(0);
     let skipped = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
-    let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let first_error: Mutex<Option<SweepError>> = Mutex::new(None);
     let damaged: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let progress = || Progress {
         ran: ran.load(Ordering::Relaxed),
@@ -499,7 +505,7 @@ pub fn run_prepared(
         total,
     };
     on_progress(progress());
-    let fail = |e: anyhow::Error| {
+    let fail = |e: SweepError| {
         failed.store(true, Ordering::Relaxed);
         first_error.lock().expect("error slot").get_or_insert(e);
     };
@@ -511,7 +517,7 @@ pub fn run_prepared(
                     let r = match next {
                         None => return,
                         Some(Ok(r)) => r,
-                        Some(Err(e)) => return fail(anyhow!("{e}")),
+                        Some(Err(e)) => return fail(e.into()),
                     };
                     match run_state(&opts.out, &r, &tables) {
                         RunState::Finished => {
@@ -536,7 +542,7 @@ pub fn run_prepared(
     }
     let mut m = prepared.manifest;
     m.finished = output::now_rfc3339();
-    write_manifest(&opts.out, &m).context("writing manifest.json")?;
+    write_manifest(&opts.out, &m).map_err(SweepError::Manifest)?;
     let mut damaged = damaged.into_inner().expect("damaged");
     damaged.sort();
     Ok(SweepReport {

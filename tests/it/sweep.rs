@@ -212,7 +212,7 @@ fn an_optional_table_with_another_option_is_refused() {
     o.optional = [("cycles".to_string(), serde_json::json!(5.0))].into();
     let err = run_sweep(&p, &o, |_| {}).unwrap_err();
     assert!(
-        err.downcast_ref::<broth::sweep::SweepRefused>().is_some(),
+        err.is_refused(),
         "{err}"
     );
     assert!(

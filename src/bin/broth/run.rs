@@ -1,9 +1,9 @@
 //! `broth run` and `broth validate`.
 
 use super::{Failure, RunArgs};
-use crate::output::{self, Manifest, write_manifest_at, write_parquet};
-use crate::scenario::{self, Scenario, scenario_hash};
-use crate::sim::Simulation;
+use broth::output::{self, Manifest, write_manifest_at, write_parquet};
+use broth::scenario::{self, Scenario, scenario_hash};
+use broth::sim::Simulation;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -30,7 +30,7 @@ pub fn load_scenario(
 /// `broth validate`: report every problem, or say the file is fine.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     let s = load_scenario(Some(path), set, None)?;
-    crate::world::Layout::generate(&s.world)
+    broth::world::Layout::generate(&s.world)
         .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
     println!(
         "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
@@ -161,7 +161,7 @@ fn write_set(
     files.push(output::MANIFEST_FILE.to_string());
     let mut extra = serde_json::Map::new();
     extra.insert("kind".into(), "run".into());
-    extra.insert("run_id".into(), crate::scenario::run_id(s).into());
+    extra.insert("run_id".into(), broth::scenario::run_id(s).into());
     extra.insert("tables".into(), names.into());
     let manifest = Manifest {
         broth_version: output::VERSION.to_string(),
@@ -201,8 +201,8 @@ fn print_summary(sim: &Simulation, wall: f64) {
     let metrics = m.run_metrics(wall);
     let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
-        Some(crate::metrics::Metric::Real(x)) => x,
-        Some(crate::metrics::Metric::Int(i)) => i as f64,
+        Some(broth::metrics::Metric::Real(x)) => x,
+        Some(broth::metrics::Metric::Int(i)) => i as f64,
         _ => f64::NAN,
     };
     println!(

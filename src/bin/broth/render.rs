@@ -3,9 +3,9 @@
 use super::Failure;
 use super::RunScenario;
 use super::run::progress_bar;
-use crate::output::atomic_write;
-use crate::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
-use crate::sim::Simulation;
+use broth::output::atomic_write;
+use broth::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
+use broth::sim::Simulation;
 use anyhow::{Context, anyhow};
 use std::path::{Path, PathBuf};
 

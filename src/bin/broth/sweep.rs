@@ -2,10 +2,10 @@
 
 use super::Failure;
 use super::run::load_scenario;
-use crate::output::{self, write_parquet};
-use crate::sweep::summary::{DEFAULT_METRICS, summarize};
-use crate::sweep::{
-    FolderStatus, Progress, Shard, SweepOptions, SweepPlan, SweepRefused, folder_status,
+use broth::output::{self, write_parquet};
+use broth::sweep::summary::{DEFAULT_METRICS, summarize};
+use broth::sweep::{
+    FolderStatus, Progress, Shard, SweepError, SweepOptions, SweepPlan, folder_status,
     prepare_folder, run_prepared,
 };
 use anyhow::{Context, anyhow};
@@ -152,8 +152,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     };
     let clock = Instant::now();
     let reporter = Reporter::new(std::io::stderr().is_terminal());
-    let classify = |e: anyhow::Error| {
-        if e.downcast_ref::<SweepRefused>().is_some() {
+    let classify = |e: SweepError| {
+        if e.is_refused() {
             Failure::input(e)
         } else {
             Failure::from(e)

@@ -1,0 +1,60 @@
+//! The error type of sweeps: refusals of a folder (bad input) apart from failures while running.
+
+use std::path::PathBuf;
+
+use crate::output::OutputError;
+use crate::scenario::ScenarioErrors;
+
+/// Everything that can stop a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The folder cannot take this sweep (it holds another plan, a single
+    /// run, parts with other options, ...): bad input, exit status 2.
+    #[error("{0}")]
+    Refused(String),
+
+    /// A run of the plan does not resolve into a valid scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioErrors),
+
+    /// A run's simulation could not be built.
+    #[error("run {run_id} (seed {seed}): {cause}")]
+    Run {
+        /// The run's id.
+        run_id: String,
+        /// The run's seed.
+        seed: u64,
+        /// Why the simulation could not be built.
+        cause: String,
+    },
+
+    /// The `series` table was asked for without its bin width.
+    #[error("the series table needs its bin width (--series SECONDS)")]
+    SeriesWidth,
+
+    /// Writing a run's tables failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+
+    /// The folder's manifest could not be written at the end of the sweep.
+    #[error("writing manifest.json: {0}")]
+    Manifest(OutputError),
+
+    /// A file-system operation on the folder failed.
+    #[error("{action} {path}: {cause}")]
+    Io {
+        /// What was being done ("creating", "removing").
+        action: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error (in the message, not a `source`).
+        cause: std::io::Error,
+    },
+}
+
+impl SweepError {
+    /// Whether the sweep was refused for bad input (exit status 2) rather than failing.
+    pub fn is_refused(&self) -> bool {
+        matches!(self, SweepError::Refused(_))
+    }
+}
