@@ -7,7 +7,7 @@
 //! step pipeline, events, RNG streams) → `metrics` (collectors fed by events)
 //! → `output` (polars tables, Parquet files, manifest; the only layer that
 //! writes files) → `sweep` (plans, runs, summaries). The command line lives in
-//! the `broth` binary (`src/bin/broth.rs`), not in the library.
+//! the `broth` binary (`src/bin/broth/`), not in the library.
 //!
 //! Glossary: a *conflict* is an imminent collision that starts avoidance; a
 //! *cycle* is one (A, P) pair — avoidance time then program time — closed at

@@ -18,13 +18,9 @@ use crate::scenario::Scenario;
 use crate::sim::{Cycle, Event};
 use crate::world::{Mode, TaskKind, World};
 
-/// A metric value: integer count, real number or label.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Metric {
-    Int(i64),
-    Real(f64),
-    Text(String),
-}
+mod value;
+
+pub use value::Value;
 
 /// Per-action statistics of one robot.
 #[derive(Debug, Clone, Default)]
@@ -278,7 +274,7 @@ impl Collector {
     }
 
     /// The run-level metrics, in column order.
-    pub fn run_metrics(&self, wall_seconds: f64) -> Vec<(String, Metric)> {
+    pub fn run_metrics(&self, wall_seconds: f64) -> Vec<(String, Value)> {
         let window = self.window();
         let cycles: u64 = self.robots.iter().map(RobotStats::cycles).sum();
         let preempted: u64 = self.robots.iter().map(|r| r.preempted).sum();
@@ -309,116 +305,103 @@ impl Collector {
         let mut m = vec![
             (
                 "letters_placed".to_string(),
-                Metric::Int(self.letters_placed as i64),
+                Value::I64(self.letters_placed as i64),
             ),
             (
                 "words_completed".into(),
-                Metric::Int(self.words_completed as i64),
+                Value::I64(self.words_completed as i64),
             ),
             (
                 "letters_per_second".into(),
-                Metric::Real(self.letters_placed as f64 / window),
+                Value::F64(self.letters_placed as f64 / window),
             ),
-            ("collisions".into(), Metric::Int(self.collisions as i64)),
-            ("conflicts".into(), Metric::Int(self.conflicts as i64)),
-            ("cycles".into(), Metric::Int(cycles as i64)),
+            ("collisions".into(), Value::I64(self.collisions as i64)),
+            ("conflicts".into(), Value::I64(self.conflicts as i64)),
+            ("cycles".into(), Value::I64(cycles as i64)),
             (
                 "preempted_share".into(),
-                Metric::Real(if cycles > 0 {
+                Value::F64(if cycles > 0 {
                     preempted as f64 / cycles as f64
                 } else {
                     f64::NAN
                 }),
             ),
-            ("coordination_overhead".into(), Metric::Real(avoid / window)),
-            ("sum_ei".into(), Metric::Real(sum_ei)),
+            ("coordination_overhead".into(), Value::F64(avoid / window)),
+            ("sum_ei".into(), Value::F64(sum_ei)),
             (
                 "mean_reward".into(),
-                Metric::Real(per_cycle(
+                Value::F64(per_cycle(
                     self.robots.iter().map(|r| r.sum(|a| a.sum_reward)).sum(),
                 )),
             ),
             (
                 "action0_fraction_cycles".into(),
-                Metric::Real(self.swarm_action0(false)),
+                Value::F64(self.swarm_action0(false)),
             ),
             (
                 "action0_fraction_time".into(),
-                Metric::Real(self.swarm_action0(true)),
+                Value::F64(self.swarm_action0(true)),
             ),
-            ("diversity".into(), Metric::Real(self.diversity())),
-            ("mean_a".into(), Metric::Real(per_cycle(sum_a))),
-            ("mean_p".into(), Metric::Real(per_cycle(sum_p))),
-            ("distance".into(), Metric::Real(distance)),
-            (
-                "time_program".into(),
-                Metric::Real(time(|r| r.time_program)),
-            ),
+            ("diversity".into(), Value::F64(self.diversity())),
+            ("mean_a".into(), Value::F64(per_cycle(sum_a))),
+            ("mean_p".into(), Value::F64(per_cycle(sum_p))),
+            ("distance".into(), Value::F64(distance)),
+            ("time_program".into(), Value::F64(time(|r| r.time_program))),
             (
                 "time_avoidance".into(),
-                Metric::Real(time(|r| r.time_avoidance)),
+                Value::F64(time(|r| r.time_avoidance)),
             ),
-            (
-                "time_blocked".into(),
-                Metric::Real(time(|r| r.time_blocked)),
-            ),
+            ("time_blocked".into(), Value::F64(time(|r| r.time_blocked))),
         ];
         for (k, kind) in TaskKind::ALL.iter().enumerate() {
-            m.push((format!("tasks_{}", kind.name()), Metric::Int(tasks(k))));
+            m.push((format!("tasks_{}", kind.name()), Value::I64(tasks(k))));
         }
-        m.push(("sim_seconds_per_wall_second".into(), Metric::Real(sim_rate)));
-        m.push(("wall_seconds".into(), Metric::Real(wall_seconds)));
+        m.push(("sim_seconds_per_wall_second".into(), Value::F64(sim_rate)));
+        m.push(("wall_seconds".into(), Value::F64(wall_seconds)));
         m
     }
 
     /// One row of metrics per robot, in column order; `groups[i]` is robot
     /// i's selector group.
-    pub fn robot_metrics(
-        &self,
-        learners: &[Learner],
-        groups: &[u32],
-    ) -> Vec<Vec<(String, Metric)>> {
+    pub fn robot_metrics(&self, learners: &[Learner], groups: &[u32]) -> Vec<Vec<(String, Value)>> {
         self.robots
             .iter()
             .enumerate()
             .map(|(i, r)| {
                 let mut m = vec![
-                    ("robot".to_string(), Metric::Int(i as i64)),
-                    ("group".into(), Metric::Int(groups[i] as i64)),
+                    ("robot".to_string(), Value::I64(i as i64)),
+                    ("group".into(), Value::I64(groups[i] as i64)),
                     (
                         "selector".into(),
-                        Metric::Text(learners[i].selector.to_string()),
+                        Value::Str(learners[i].selector.to_string()),
                     ),
-                    ("distance".into(), Metric::Real(r.distance)),
-                    (
-                        "letters_placed".into(),
-                        Metric::Int(r.letters_placed as i64),
-                    ),
-                    ("collisions".into(), Metric::Int(r.collisions as i64)),
-                    ("conflicts".into(), Metric::Int(r.conflicts as i64)),
-                    ("cycles".into(), Metric::Int(r.cycles() as i64)),
-                    ("preempted".into(), Metric::Int(r.preempted as i64)),
-                    ("time_program".into(), Metric::Real(r.time_program)),
-                    ("time_avoidance".into(), Metric::Real(r.time_avoidance)),
-                    ("time_blocked".into(), Metric::Real(r.time_blocked)),
-                    ("mean_a".into(), Metric::Real(r.mean(|a| a.sum_a))),
-                    ("mean_p".into(), Metric::Real(r.mean(|a| a.sum_p))),
-                    ("mean_ei".into(), Metric::Real(r.mean(|a| a.sum_ei))),
-                    ("mean_aei".into(), Metric::Real(r.mean(|a| a.sum_aei))),
-                    ("mean_reward".into(), Metric::Real(r.mean(|a| a.sum_reward))),
+                    ("distance".into(), Value::F64(r.distance)),
+                    ("letters_placed".into(), Value::I64(r.letters_placed as i64)),
+                    ("collisions".into(), Value::I64(r.collisions as i64)),
+                    ("conflicts".into(), Value::I64(r.conflicts as i64)),
+                    ("cycles".into(), Value::I64(r.cycles() as i64)),
+                    ("preempted".into(), Value::I64(r.preempted as i64)),
+                    ("time_program".into(), Value::F64(r.time_program)),
+                    ("time_avoidance".into(), Value::F64(r.time_avoidance)),
+                    ("time_blocked".into(), Value::F64(r.time_blocked)),
+                    ("mean_a".into(), Value::F64(r.mean(|a| a.sum_a))),
+                    ("mean_p".into(), Value::F64(r.mean(|a| a.sum_p))),
+                    ("mean_ei".into(), Value::F64(r.mean(|a| a.sum_ei))),
+                    ("mean_aei".into(), Value::F64(r.mean(|a| a.sum_aei))),
+                    ("mean_reward".into(), Value::F64(r.mean(|a| a.sum_reward))),
                     (
                         "action0_fraction_cycles".into(),
-                        Metric::Real(r.action0_fraction(false)),
+                        Value::F64(r.action0_fraction(false)),
                     ),
                     (
                         "action0_fraction_time".into(),
-                        Metric::Real(r.action0_fraction(true)),
+                        Value::F64(r.action0_fraction(true)),
                     ),
                 ];
                 for (k, kind) in TaskKind::ALL.iter().enumerate() {
                     m.push((
                         format!("tasks_{}", kind.name()),
-                        Metric::Int(r.tasks[k] as i64),
+                        Value::I64(r.tasks[k] as i64),
                     ));
                 }
                 for (k, a) in r.actions.iter().enumerate() {
@@ -429,13 +412,13 @@ impl Collector {
                             f64::NAN
                         }
                     };
-                    m.push((format!("action{k}_cycles"), Metric::Int(a.cycles as i64)));
-                    m.push((format!("action{k}_avoidance_time"), Metric::Real(a.sum_a)));
-                    m.push((format!("action{k}_mean_a"), Metric::Real(mean(a.sum_a))));
-                    m.push((format!("action{k}_mean_p"), Metric::Real(mean(a.sum_p))));
-                    m.push((format!("action{k}_mean_ei"), Metric::Real(mean(a.sum_ei))));
-                    m.push((format!("action{k}_mean_aei"), Metric::Real(mean(a.sum_aei))));
-                    m.push((format!("action{k}_q"), Metric::Real(learners[i].q[k])));
+                    m.push((format!("action{k}_cycles"), Value::I64(a.cycles as i64)));
+                    m.push((format!("action{k}_avoidance_time"), Value::F64(a.sum_a)));
+                    m.push((format!("action{k}_mean_a"), Value::F64(mean(a.sum_a))));
+                    m.push((format!("action{k}_mean_p"), Value::F64(mean(a.sum_p))));
+                    m.push((format!("action{k}_mean_ei"), Value::F64(mean(a.sum_ei))));
+                    m.push((format!("action{k}_mean_aei"), Value::F64(mean(a.sum_aei))));
+                    m.push((format!("action{k}_q"), Value::F64(learners[i].q[k])));
                 }
                 m
             })

@@ -6,7 +6,9 @@
 //! Values are written as their plain text (`20`, `0.5`, `population_mix:0.3`)
 //! with `%XX` escapes for characters other than `A–Z a–z 0–9 . _ - : +`.
 
-use crate::output::{OutputError, Table, Value, read_parquet};
+use crate::output::frame::column;
+use crate::output::{OutputError, Value, read_parquet};
+use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 
 /// The text of a partition value in a path.
@@ -105,8 +107,25 @@ fn typed(s: &str) -> Value {
 /// Reads a whole dataset table as one table: the partition columns first
 /// (from the paths, unless a file has the column itself), then the file
 /// columns. Files must share their columns.
-pub fn read_dataset(root: &Path, table: &str) -> Result<Table, OutputError> {
+pub fn read_dataset(root: &Path, table: &str) -> Result<DataFrame, OutputError> {
     read_parts(root, table, part_files(root, table)?)
+}
+
+/// The `key=value` pairs of a part file's folders below `root/table`, values typed.
+pub fn partition_of(root: &Path, table: &str, file: &Path) -> Vec<(String, Value)> {
+    let base = root.join(table);
+    let Ok(rel) = file.strip_prefix(&base) else {
+        return Vec::new();
+    };
+    rel.parent()
+        .into_iter()
+        .flat_map(|p| p.components())
+        .filter_map(|c| {
+            let c = c.as_os_str().to_string_lossy();
+            c.split_once('=')
+                .map(|(k, v)| (k.to_string(), typed(&decode_value(v))))
+        })
+        .collect()
 }
 
 /// Reads the given part files of `root/table` as one table, like [`read_dataset`].
@@ -114,35 +133,56 @@ pub fn read_parts(
     root: &Path,
     table: &str,
     files: impl IntoIterator<Item = PathBuf>,
-) -> Result<Table, OutputError> {
-    let mut rows: Vec<Vec<(String, Value)>> = Vec::new();
-    let base = root.join(table);
+) -> Result<DataFrame, OutputError> {
+    let mut all: Option<DataFrame> = None;
     for file in files {
         let t = read_parquet(&file)?;
-        let mut part: Vec<(String, Value)> = Vec::new();
-        if let Ok(rel) = file.strip_prefix(&base) {
-            for c in rel.parent().into_iter().flat_map(|p| p.components()) {
-                let c = c.as_os_str().to_string_lossy();
-                if let Some((k, v)) = c.split_once('=') {
-                    part.push((k.to_string(), typed(&decode_value(v))));
-                }
-            }
+        if t.height() == 0 {
+            // No rows to add (a run without cycles, say), whatever its columns.
+            continue;
         }
         // A file that repeats a partition column (not what sweeps write, but
         // what a hand-assembled folder may hold) keeps its own value.
-        part.retain(|(k, _)| t.get(k).is_none());
-        for i in 0..t.n_rows() {
-            let mut row = part.clone();
-            row.extend(
-                t.columns
-                    .iter()
-                    .map(|(n, c)| (n.clone(), c.value(i).expect("row in range"))),
-            );
-            rows.push(row);
+        let mut columns = Vec::new();
+        for (k, v) in partition_of(root, table, &file) {
+            if t.column(&k).is_err() {
+                columns.push(column(&k, &vec![v; t.height()])?);
+            }
+        }
+        let t = if columns.is_empty() {
+            t
+        } else {
+            columns.extend(t.columns().iter().cloned());
+            crate::output::frame::frame(columns)?
+        };
+        match &mut all {
+            None => all = Some(t),
+            // Files of one sweep share their columns; a mismatch is an error.
+            Some(acc) => {
+                if acc.get_column_names() != t.get_column_names() {
+                    return Err(OutputError::Table(format!(
+                        "{} has columns [{}] where the parts before it have [{}]",
+                        file.display(),
+                        names(&t),
+                        names(acc)
+                    )));
+                }
+                acc.vstack_mut(&t)
+                    .map_err(|e| OutputError::Table(format!("{}: {e}", file.display())))?;
+            }
         }
     }
-    // Files of one sweep share their columns; a mismatch is an error from `from_rows`.
-    Table::from_rows(&rows)
+    let mut all = all.unwrap_or_else(DataFrame::empty);
+    all.rechunk_mut();
+    Ok(all)
+}
+
+fn names(t: &DataFrame) -> String {
+    t.get_column_names()
+        .iter()
+        .map(|n| n.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// What a run's part file must hold to count as written whole.
@@ -207,20 +247,16 @@ pub fn verify_part(path: &Path, expect: Expect<'_>) -> Result<(), String> {
 }
 
 /// Drops the named columns (e.g. partition columns before writing a part file).
-pub fn without_columns(t: &Table, drop: &[&str]) -> Table {
-    let mut out = Table::new();
-    for (n, c) in &t.columns {
-        if !drop.contains(&n.as_str()) {
-            out.push_col(n.clone(), c.clone());
-        }
-    }
-    out
+pub fn without_columns(t: &DataFrame, drop: &[&str]) -> DataFrame {
+    t.drop_many(drop.iter().copied())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{ColumnData, write_parquet};
+    use crate::output::frame::{frame, values};
+    use crate::output::write_parquet;
+    use polars::prelude::Column;
 
     #[test]
     fn values_round_trip_through_paths() {
@@ -245,8 +281,7 @@ mod tests {
     fn partition_columns_come_back_typed_from_the_paths() {
         let root = std::env::temp_dir().join(format!("broth-dataset-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
-        let mut t = Table::new();
-        t.push_col("letters_placed", ColumnData::I64(vec![7]));
+        let t = frame(vec![Column::new("letters_placed".into(), [7i64])]).unwrap();
         for (sel, robots, id) in [("fixed:0", 10, "a"), ("population_mix:0.5", 20, "b")] {
             let part = vec![
                 (
@@ -264,19 +299,20 @@ mod tests {
         }
         let all = read_dataset(&root, "runs").unwrap();
         assert_eq!(
-            all.get("avoidance.selector"),
-            Some(&ColumnData::Str(vec![
-                "fixed:0".into(),
-                "population_mix:0.5".into()
-            ]))
+            all.get_column_names(),
+            ["avoidance.selector", "world.robots", "letters_placed"]
         );
         assert_eq!(
-            all.get("world.robots"),
-            Some(&ColumnData::I64(vec![10, 20]))
+            values(&all, "avoidance.selector").unwrap(),
+            [Value::from("fixed:0"), Value::from("population_mix:0.5")]
         );
         assert_eq!(
-            all.get("letters_placed"),
-            Some(&ColumnData::I64(vec![7, 7]))
+            values(&all, "world.robots").unwrap(),
+            [Value::I64(10), Value::I64(20)]
+        );
+        assert_eq!(
+            values(&all, "letters_placed").unwrap(),
+            [Value::I64(7), Value::I64(7)]
         );
         std::fs::remove_dir_all(&root).unwrap();
     }

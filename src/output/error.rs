@@ -41,7 +41,7 @@ pub enum OutputError {
         cause: serde_json::Error,
     },
 
-    /// A Parquet file holds a column that `Table` cannot represent.
+    /// A Parquet file holds a column of a type tables do not hold.
     #[error("read Parquet file {path}: column `{column}` has unsupported type {dtype}")]
     UnsupportedColumn {
         /// The Parquet file.
@@ -52,7 +52,7 @@ pub enum OutputError {
         dtype: String,
     },
 
-    /// A Parquet file holds a null, which `Table` cannot represent.
+    /// A Parquet file holds a null, which tables do not hold.
     #[error("read Parquet file {path}: column `{column}` contains nulls")]
     NullValues {
         /// The Parquet file.

@@ -1,6 +1,7 @@
 //! The output layer: in-memory tables, Parquet files and the manifest; the only layer that writes files.
 //!
-//! The simulator fills polars-free [`Table`]s; [`write_parquet`] and
+//! A run's tables are polars [`DataFrame`]s built column-wise from the
+//! collector (`tables.rs`, helpers in `frame.rs`); [`write_parquet`] and
 //! [`write_manifest`] serialise them atomically into an output folder that
 //! [`prepare_out_dir`] has checked first; a run's whole result set is
 //! staged and swapped in with [`Staging`].
@@ -8,20 +9,22 @@
 pub mod dataset;
 pub mod dir;
 pub mod error;
+pub mod frame;
 pub mod manifest;
 pub mod parquet;
-pub mod table;
 pub mod tables;
 
+pub use crate::metrics::Value;
 pub use dir::{
     OPTIONAL_TABLES, RESULT_DIRS, RESULT_FILES, Staging, TABLES, atomic_write, atomic_write_with,
     check_out_path, clean_leftovers, ensure_dir, existing_results, is_leftover, prepare_out_dir,
 };
 pub use error::OutputError;
+pub use frame::{first_difference, identical};
 pub use manifest::{
     MANIFEST_FILE, Manifest, manifest_path, now_rfc3339, read_manifest, rfc3339_from_system_time,
     rfc3339_from_unix, write_manifest, write_manifest_at,
 };
 pub use parquet::{COMPRESSION, read_parquet, write_parquet};
-pub use table::{ColumnData, Table, Value};
+pub use polars::prelude::DataFrame;
 pub use tables::{RunTables, VERSION, run_row, run_tables};

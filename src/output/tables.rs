@@ -1,7 +1,9 @@
-//! Builds the `runs`, `robots`, `cycles` and `series` tables of one finished run.
+//! Builds the `runs`, `robots`, `cycles` and `series` tables of one finished run, as polars data frames.
 
-use crate::metrics::Metric;
-use crate::output::{ColumnData, OutputError, Table, Value};
+use polars::prelude::{Column, DataFrame};
+
+use super::frame::{frame, from_rows};
+use crate::output::{OutputError, Value};
 use crate::scenario::{Scenario, flat_params, run_id, scenario_hash};
 use crate::sim::{Cycle, Simulation};
 
@@ -9,21 +11,21 @@ use crate::sim::{Cycle, Simulation};
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// The tables of one run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RunTables {
     /// One row: every resolved parameter, seed, version, hash, metrics.
-    pub runs: Table,
+    pub runs: DataFrame,
     /// One row per robot.
-    pub robots: Table,
+    pub robots: DataFrame,
     /// One row per closed cycle (when the cycle log was kept).
-    pub cycles: Option<Table>,
+    pub cycles: Option<DataFrame>,
     /// One row per time bin (when a series was kept).
-    pub series: Option<Table>,
+    pub series: Option<DataFrame>,
 }
 
 impl RunTables {
     /// The table called `name` (one of [`crate::output::TABLES`]), if this run has it.
-    pub fn get(&self, name: &str) -> Option<&Table> {
+    pub fn get(&self, name: &str) -> Option<&DataFrame> {
         match name {
             "runs" => Some(&self.runs),
             "robots" => Some(&self.robots),
@@ -34,19 +36,11 @@ impl RunTables {
     }
 
     /// The tables this run has, with their names, in [`crate::output::TABLES`] order (`runs` last).
-    pub fn named(&self) -> Vec<(&'static str, &Table)> {
+    pub fn named(&self) -> Vec<(&'static str, &DataFrame)> {
         crate::output::TABLES
             .iter()
             .filter_map(|&name| self.get(name).map(|t| (name, t)))
             .collect()
-    }
-}
-
-fn metric(m: Metric) -> Value {
-    match m {
-        Metric::Int(i) => Value::I64(i),
-        Metric::Real(x) => Value::F64(x),
-        Metric::Text(t) => Value::Str(t),
     }
 }
 
@@ -86,12 +80,7 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
             .filter(|(k, _)| k != "seed")
             .map(|(k, v)| (k.clone(), param(v))),
     );
-    row.extend(
-        sim.metrics
-            .run_metrics(wall_seconds)
-            .into_iter()
-            .map(|(k, m)| (k, metric(m))),
-    );
+    row.extend(sim.metrics.run_metrics(wall_seconds));
     row
 }
 
@@ -99,28 +88,25 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
 pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, OutputError> {
     let mut row = run_row(sim, wall_seconds);
     row.retain(|(k, _)| !WALL_CLOCK_METRICS.contains(&k.as_str()));
-    let runs = Table::from_rows(&[row])?;
+    let runs = from_rows(&[row])?;
     let ids = id_columns(&sim.scenario);
     let robot_rows: Vec<Vec<(String, Value)>> = sim
         .metrics
         .robot_metrics(&sim.learners, &sim.groups)
         .into_iter()
-        .map(|m| {
-            ids.iter()
-                .cloned()
-                .chain(m.into_iter().map(|(k, v)| (k, metric(v))))
-                .collect()
-        })
+        .map(|m| ids.iter().cloned().chain(m).collect())
         .collect();
-    let robots = Table::from_rows(&robot_rows)?;
+    let robots = from_rows(&robot_rows)?;
     let cycles = sim
         .keep_cycles
-        .then(|| cycle_table(&sim.scenario, &sim.cycle_log));
+        .then(|| cycle_table(&sim.scenario, &sim.cycle_log))
+        .transpose()?;
     let series = sim
         .metrics
         .series_interval
         .is_some()
-        .then(|| series_table(sim));
+        .then(|| series_table(sim))
+        .transpose()?;
     Ok(RunTables {
         runs,
         robots,
@@ -129,62 +115,61 @@ pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, Outp
     })
 }
 
+/// A column named `name` of `values`.
+fn col<V, T: ?Sized>(name: &str, values: V) -> Column
+where
+    polars::prelude::Series: polars::prelude::NamedFrom<V, T>,
+{
+    Column::new(name.into(), values)
+}
+
 /// The cycle log as a table.
-pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Table {
-    let mut t = Table::new();
-    t.push_col("run_id", ColumnData::Str(vec![run_id(s); log.len()]));
-    t.push_col("seed", ColumnData::U64(vec![s.seed; log.len()]));
-    t.push_col(
-        "robot",
-        ColumnData::I64(log.iter().map(|c| c.robot.0 as i64).collect()),
-    );
-    t.push_col(
-        "start",
-        ColumnData::F64(log.iter().map(|c| c.start).collect()),
-    );
-    t.push_col(
-        "action",
-        ColumnData::I64(log.iter().map(|c| c.action as i64).collect()),
-    );
-    t.push_col("a", ColumnData::F64(log.iter().map(|c| c.a).collect()));
-    t.push_col("p", ColumnData::F64(log.iter().map(|c| c.p).collect()));
-    t.push_col(
-        "n_a",
-        ColumnData::I64(log.iter().map(|c| c.n_a as i64).collect()),
-    );
-    t.push_col("ei", ColumnData::F64(log.iter().map(|c| c.ei).collect()));
-    t.push_col("aei", ColumnData::F64(log.iter().map(|c| c.aei).collect()));
-    t.push_col(
-        "reward",
-        ColumnData::F64(log.iter().map(|c| c.reward).collect()),
-    );
-    t.push_col(
-        "preempted",
-        ColumnData::Bool(log.iter().map(|c| c.preempted).collect()),
-    );
-    t
+pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Result<DataFrame, OutputError> {
+    frame(vec![
+        col("run_id", vec![run_id(s); log.len()]),
+        col("seed", vec![s.seed; log.len()]),
+        col(
+            "robot",
+            log.iter().map(|c| c.robot.0 as i64).collect::<Vec<_>>(),
+        ),
+        col("start", log.iter().map(|c| c.start).collect::<Vec<_>>()),
+        col(
+            "action",
+            log.iter().map(|c| c.action as i64).collect::<Vec<_>>(),
+        ),
+        col("a", log.iter().map(|c| c.a).collect::<Vec<_>>()),
+        col("p", log.iter().map(|c| c.p).collect::<Vec<_>>()),
+        col("n_a", log.iter().map(|c| c.n_a as i64).collect::<Vec<_>>()),
+        col("ei", log.iter().map(|c| c.ei).collect::<Vec<_>>()),
+        col("aei", log.iter().map(|c| c.aei).collect::<Vec<_>>()),
+        col("reward", log.iter().map(|c| c.reward).collect::<Vec<_>>()),
+        col(
+            "preempted",
+            log.iter().map(|c| c.preempted).collect::<Vec<_>>(),
+        ),
+    ])
 }
 
 /// The time series as a table: one row per bin of the whole run.
-pub fn series_table(sim: &Simulation) -> Table {
+pub fn series_table(sim: &Simulation) -> Result<DataFrame, OutputError> {
     let s = &sim.scenario;
     let bins = sim.metrics.series_bins();
     let n = bins.len();
-    let mut t = Table::new();
-    t.push_col("run_id", ColumnData::Str(vec![run_id(s); n]));
-    t.push_col("scenario_hash", ColumnData::Str(vec![scenario_hash(s); n]));
-    t.push_col("seed", ColumnData::U64(vec![s.seed; n]));
-    t.push_col(
-        "t_start",
-        ColumnData::F64(bins.iter().map(|b| b.0).collect()),
-    );
-    t.push_col("t_end", ColumnData::F64(bins.iter().map(|b| b.1).collect()));
-    let count = |f: fn(&crate::metrics::SeriesBin) -> u64| {
-        ColumnData::I64(bins.iter().map(|b| f(&b.2) as i64).collect())
+    let count = |name: &str, f: fn(&crate::metrics::SeriesBin) -> u64| {
+        col(
+            name,
+            bins.iter().map(|b| f(&b.2) as i64).collect::<Vec<_>>(),
+        )
     };
-    t.push_col("letters_placed", count(|b| b.letters_placed));
-    t.push_col("words_completed", count(|b| b.words_completed));
-    t.push_col("collisions", count(|b| b.collisions));
-    t.push_col("conflicts", count(|b| b.conflicts));
-    t
+    frame(vec![
+        col("run_id", vec![run_id(s); n]),
+        col("scenario_hash", vec![scenario_hash(s); n]),
+        col("seed", vec![s.seed; n]),
+        col("t_start", bins.iter().map(|b| b.0).collect::<Vec<_>>()),
+        col("t_end", bins.iter().map(|b| b.1).collect::<Vec<_>>()),
+        count("letters_placed", |b| b.letters_placed),
+        count("words_completed", |b| b.words_completed),
+        count("collisions", |b| b.collisions),
+        count("conflicts", |b| b.conflicts),
+    ])
 }

@@ -2,59 +2,41 @@
 //! metric, one series per value of a third column, drawn with plotters to
 //! SVG or PNG.
 //!
-//! The sweep folder is a hive-partitioned dataset: every `*.parquet` file
-//! under `DIR/runs/` (recursively) is read and its rows concatenated; a
-//! column missing from a file is taken from the `key=value` folders on its
-//! path. A folder holding a single `runs.parquet` (from `broth run --out`)
-//! is read too.
+//! The sweep folder is a hive-partitioned dataset: the runs part of every
+//! finished run of the manifest's plan is read (every `*.parquet` file under
+//! `DIR/runs/` when there is no manifest), a column missing from a file
+//! taken from the `key=value` folders on its path. A folder holding a single
+//! `runs.parquet` (from `broth run --out`) is read too.
 //!
-//! Two kinds of chart, chosen from the x column:
-//! * x is a **parameter** (a dotted key such as `world.robots`, a top-level
-//!   key such as `duration`, or any text column): per series and x value the
+//! Which columns are parameters is known, not guessed: the manifest's plan
+//! (swept keys and fixed settings) or run scenario names them, and without
+//! a manifest the partition keys of the dataset's paths do. Two kinds of
+//! chart, chosen from the x column:
+//! * x is a **parameter** (or any text column): per series and x value the
 //!   mean of y and its 95% confidence interval (Student t, mean ± t·s/√n),
 //!   drawn as a line through the means with error bars — the paper's
 //!   Figure 6 view. Text values are placed in sorted order on the x axis.
 //! * x is a **metric** (or `--points` is given): each run is a point, with a
 //!   least-squares trend line per series — the Figure 7 view.
+//!
+//! Series and x values are grouped and ordered by
+//! [`crate::sweep::summary::group`], the path `broth summarize` uses.
 
 use super::canvas::register_font;
 use super::style::series_color;
-use crate::output::dataset::read_dataset;
-use crate::output::{ColumnData, Table, read_parquet};
+use crate::output::dataset::{part_files, partition_of, read_dataset};
+use crate::output::frame::numbers;
+use crate::output::{DataFrame, Value, read_parquet};
 use crate::sweep::stats::describe;
+use crate::sweep::summary::{group, require};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::collections::BTreeMap;
+use polars::prelude::{DataType, IdxCa, IdxSize, NamedFrom};
+use std::collections::BTreeSet;
 use std::path::Path;
 
 /// Picture size of a plot, px.
 pub const SIZE: (u32, u32) = (960, 640);
-
-/// Top-level scenario keys that are parameters although they have no dot.
-const TOP_PARAMS: &[&str] = &["name", "duration", "warmup", "seed", "dt"];
-
-/// One cell of a sweep column.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Cell {
-    Num(f64),
-    Text(String),
-}
-
-impl Cell {
-    fn num(&self) -> Option<f64> {
-        match self {
-            Cell::Num(x) => Some(*x),
-            Cell::Text(_) => None,
-        }
-    }
-    /// The value as a label.
-    pub fn label(&self) -> String {
-        match self {
-            Cell::Num(x) => fmt_num(*x),
-            Cell::Text(s) => s.clone(),
-        }
-    }
-}
 
 fn fmt_num(x: f64) -> String {
     if x.is_finite() && x == x.round() && x.abs() < 1e15 {
@@ -62,6 +44,14 @@ fn fmt_num(x: f64) -> String {
     } else {
         let s = format!("{x:.4}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// A value as a label: numbers (and booleans, as 0 or 1) formatted, text as it is.
+fn label(v: &Value) -> String {
+    match v {
+        Value::Str(s) => s.clone(),
+        other => other.as_f64().map(fmt_num).unwrap_or_default(),
     }
 }
 
@@ -76,37 +66,72 @@ pub struct PlotSpec {
     pub points: bool,
 }
 
+/// The runs of a sweep or run folder, ready to plot.
+#[derive(Debug, Clone)]
+pub struct SweepRuns {
+    /// One row per run: the columns asked for.
+    pub table: DataFrame,
+    /// The columns of the folder that are parameters of its runs.
+    pub parameters: BTreeSet<String>,
+    /// What the reader noticed and left out (unfinished runs, stray parts).
+    pub note: Option<String>,
+}
+
 /// The runs of a sweep folder (`DIR/runs/…`, partition columns from the
-/// paths) or of a single run folder (`DIR/runs.parquet`), as one table.
-fn read_runs(dir: &Path) -> Result<Table, String> {
-    // A sweep folder: only its plan's runs whose parts read back whole.
-    let is_sweep = crate::output::read_manifest(dir)
-        .is_ok_and(|m| m.extra.get("kind").and_then(|k| k.as_str()) == Some("sweep"));
-    if is_sweep {
+/// paths) or of a single run folder (`DIR/runs.parquet`), as one table, and
+/// the names of the parameter columns.
+fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>), String> {
+    let at = |e: crate::output::OutputError| format!("{}: {e}", dir.display());
+    let manifest = crate::output::read_manifest(dir).ok();
+    let kind = manifest
+        .as_ref()
+        .and_then(|m| m.extra.get("kind"))
+        .and_then(|k| k.as_str())
+        .map(str::to_string);
+    if let (Some(m), Some("sweep")) = (&manifest, kind.as_deref()) {
+        // A sweep folder: only its plan's runs whose parts read back whole.
+        let (plan, _) = crate::sweep::folder_plan(dir, m)?;
+        let id = plan.identity();
+        let mut parameters: BTreeSet<String> = id.keys.into_iter().collect();
+        parameters.extend(id.fixed.into_keys());
+        parameters.insert("seed".into());
         let st = crate::sweep::folder_status(dir)?;
-        if st.finished.len() < st.planned || !st.unknown.is_empty() {
-            eprintln!(
-                "plot: {}: {} of {} planned runs finished ({} missing, {} damaged, {} stray parts left out); plotting the finished ones (`broth status` lists the rest)",
+        let note = (st.finished.len() < st.planned || !st.unknown.is_empty()).then(|| {
+            format!(
+                "{}: {} of {} planned runs finished ({} missing, {} damaged, {} stray parts left out); plotting the finished ones (`broth status` lists the rest)",
                 dir.display(),
                 st.finished.len(),
                 st.planned,
                 st.missing.len(),
                 st.damaged.len(),
                 st.unknown.len()
-            );
-        }
+            )
+        });
         if !st.finished.is_empty() {
-            return crate::output::dataset::read_parts(dir, "runs", st.finished)
-                .map_err(|e| format!("{}: {e}", dir.display()));
+            let runs = crate::output::dataset::read_parts(dir, "runs", st.finished).map_err(at)?;
+            return Ok((runs, parameters, note));
         }
     }
-    let runs = read_dataset(dir, "runs").map_err(|e| format!("{}: {e}", dir.display()))?;
-    if runs.n_rows() > 0 {
-        return Ok(runs);
+    let files = part_files(dir, "runs").map_err(at)?;
+    let mut parameters: BTreeSet<String> = files
+        .iter()
+        .flat_map(|f| partition_of(dir, "runs", f))
+        .map(|(k, _)| k)
+        .collect();
+    let runs = read_dataset(dir, "runs").map_err(at)?;
+    if runs.height() > 0 {
+        return Ok((runs, parameters, None));
     }
     let single = dir.join("runs.parquet");
     if single.is_file() {
-        return read_parquet(&single).map_err(|e| format!("{}: {e}", single.display()));
+        if let (Some(m), Some("run")) = (&manifest, kind.as_deref()) {
+            let label = crate::output::manifest_path(dir).display().to_string();
+            let s = crate::scenario::load_str(&m.scenario_toml, &label, &[])
+                .map_err(|e| format!("its scenario does not load: {e}"))?;
+            parameters.extend(crate::scenario::flat_params(&s).into_iter().map(|(k, _)| k));
+        }
+        let runs = read_parquet(&single).map_err(|e| format!("{}: {e}", single.display()))?;
+        return Ok((runs, parameters, None));
     }
     Err(format!(
         "{}: no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
@@ -115,36 +140,20 @@ fn read_runs(dir: &Path) -> Result<Table, String> {
     ))
 }
 
-fn column_cells(col: &ColumnData) -> Vec<Cell> {
-    match col {
-        ColumnData::F64(v) => v.iter().map(|&x| Cell::Num(x)).collect(),
-        ColumnData::I64(v) => v.iter().map(|&x| Cell::Num(x as f64)).collect(),
-        ColumnData::U64(v) => v.iter().map(|&x| Cell::Num(x as f64)).collect(),
-        ColumnData::Bool(v) => v.iter().map(|&x| Cell::Num(x as u8 as f64)).collect(),
-        ColumnData::Str(v) => v.iter().map(|s| Cell::Text(s.clone())).collect(),
-    }
-}
-
 /// Reads `columns` of every run of a sweep folder: one row per run.
-pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<Vec<Vec<Cell>>, String> {
-    let table = read_runs(dir)?;
-    let mut cols = Vec::new();
+pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns, String> {
+    let (table, parameters, note) = read_runs(dir)?;
     for &c in columns {
-        match table.get(c) {
-            Some(col) => cols.push(column_cells(col)),
-            None => {
-                let available: Vec<&str> = table.names().collect();
-                return Err(format!(
-                    "{}: no column `{c}`; its columns: {}",
-                    dir.display(),
-                    available.join(", ")
-                ));
-            }
-        }
+        require(&table, c, "its runs").map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    Ok((0..table.n_rows())
-        .map(|i| cols.iter().map(|c| c[i].clone()).collect())
-        .collect())
+    let table = table
+        .select(columns.iter().copied())
+        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(SweepRuns {
+        table,
+        parameters,
+        note,
+    })
 }
 
 /// Mean and half-width of the 95% confidence interval (NaN with one value).
@@ -176,26 +185,25 @@ pub struct Plot {
     pub runs: usize,
 }
 
-fn sort_cells(v: &mut [Cell]) {
-    v.sort_by(|a, b| match (a, b) {
-        (Cell::Num(x), Cell::Num(y)) => x.total_cmp(y),
-        (Cell::Num(_), Cell::Text(_)) => std::cmp::Ordering::Less,
-        (Cell::Text(_), Cell::Num(_)) => std::cmp::Ordering::Greater,
-        (Cell::Text(x), Cell::Text(y)) => x.cmp(y),
-    });
+/// The rows `rows` of `table`.
+fn take(table: &DataFrame, rows: &[IdxSize]) -> Result<DataFrame, String> {
+    table
+        .take(&IdxCa::new("rows".into(), rows))
+        .map_err(|e| e.to_string())
 }
 
-fn distinct(mut v: Vec<Cell>) -> Vec<Cell> {
-    sort_cells(&mut v);
-    v.dedup();
-    v
-}
-
-/// Builds the plot of `spec` from a sweep's rows (columns x, y[, by]).
-pub fn build(rows: &[Vec<Cell>], spec: &PlotSpec) -> Result<Plot, String> {
-    let xs: Vec<Cell> = rows.iter().map(|r| r[0].clone()).collect();
-    let categorical = xs.iter().any(|c| matches!(c, Cell::Text(_)));
-    let is_param = spec.x.contains('.') || TOP_PARAMS.contains(&spec.x.as_str()) || categorical;
+/// Builds the plot of `spec` from a sweep's runs (columns x, y[, by]).
+pub fn build(runs: &SweepRuns, spec: &PlotSpec) -> Result<Plot, String> {
+    let t = &runs.table;
+    let n_runs = t.height();
+    for c in [Some(&spec.x), Some(&spec.y), spec.by.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        require(t, c, "the runs table")?;
+    }
+    let categorical = t.column(&spec.x).map_err(|e| e.to_string())?.dtype() == &DataType::String;
+    let is_param = categorical || runs.parameters.contains(&spec.x);
     let scatter = spec.points || !is_param;
     if categorical && scatter {
         return Err(format!(
@@ -203,62 +211,81 @@ pub fn build(rows: &[Vec<Cell>], spec: &PlotSpec) -> Result<Plot, String> {
             spec.x
         ));
     }
-    let cats = if categorical {
-        distinct(xs.clone())
+    let x_key = [spec.x.clone()];
+    // Categories in sorted order; x positions 0, 1, … along them.
+    let cats: Vec<String> = if categorical {
+        let g = group(t, &x_key)?;
+        crate::output::frame::values(&g.keys, &spec.x)
+            .map_err(|e| e.to_string())?
+            .iter()
+            .map(label)
+            .collect()
     } else {
         Vec::new()
     };
-    let x_of = |c: &Cell| match c {
-        Cell::Num(x) => *x,
-        Cell::Text(_) => cats.iter().position(|k| k == c).unwrap_or(0) as f64,
+    let xs: Vec<f64> = if categorical {
+        crate::output::frame::values(t, &spec.x)
+            .map_err(|e| e.to_string())?
+            .iter()
+            .map(|v| cats.iter().position(|c| *c == label(v)).unwrap_or(0) as f64)
+            .collect()
+    } else {
+        numbers(t, &spec.x).map_err(|e| e.to_string())?
     };
-    let by_vals: Vec<Cell> = match &spec.by {
-        Some(_) => distinct(rows.iter().map(|r| r[2].clone()).collect()),
-        None => vec![Cell::Text("all runs".into())],
+    // A text y has no numbers: every run is left out.
+    let ys: Vec<f64> = numbers(t, &spec.y).unwrap_or_else(|_| vec![f64::NAN; n_runs]);
+    let (labels, members): (Vec<String>, Vec<Vec<IdxSize>>) = match &spec.by {
+        Some(b) => {
+            let g = group(t, std::slice::from_ref(b))?;
+            let keys = crate::output::frame::values(&g.keys, b).map_err(|e| e.to_string())?;
+            (
+                keys.iter().map(|k| format!("{b} = {}", label(k))).collect(),
+                g.rows,
+            )
+        }
+        None => (
+            vec!["all runs".to_string()],
+            vec![(0..n_runs as IdxSize).collect()],
+        ),
     };
     let mut series = Vec::new();
     let mut used = 0;
-    for bv in &by_vals {
-        let mine: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| spec.by.is_none() || &r[2] == bv)
-            .filter_map(|r| Some((x_of(&r[0]), r[1].num()?)))
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
+    for (label, rows) in labels.into_iter().zip(members) {
+        let mine: Vec<IdxSize> = rows
+            .into_iter()
+            .filter(|&i| xs[i as usize].is_finite() && ys[i as usize].is_finite())
             .collect();
         used += mine.len();
-        let label = match &spec.by {
-            Some(b) => format!("{b} = {}", bv.label()),
-            None => bv.label(),
-        };
         if scatter {
-            let n = mine.len() as f64;
+            let pts: Vec<(f64, f64)> = mine
+                .iter()
+                .map(|&i| (xs[i as usize], ys[i as usize]))
+                .collect();
+            let n = pts.len() as f64;
             let (mx, my) = (
-                mine.iter().map(|p| p.0).sum::<f64>() / n,
-                mine.iter().map(|p| p.1).sum::<f64>() / n,
+                pts.iter().map(|p| p.0).sum::<f64>() / n,
+                pts.iter().map(|p| p.1).sum::<f64>() / n,
             );
-            let sxx: f64 = mine.iter().map(|p| (p.0 - mx).powi(2)).sum();
-            let sxy: f64 = mine.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-            let trend = (mine.len() >= 2 && sxx > 0.0).then(|| (sxy / sxx, my - sxy / sxx * mx));
-            let points = mine.iter().map(|&(x, y)| (x, y, f64::NAN, 1)).collect();
+            let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+            let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+            let trend = (pts.len() >= 2 && sxx > 0.0).then(|| (sxy / sxx, my - sxy / sxx * mx));
+            let points = pts.iter().map(|&(x, y)| (x, y, f64::NAN, 1)).collect();
             series.push(Series {
                 label,
                 points,
                 trend,
             });
         } else {
-            let mut groups: BTreeMap<i64, (f64, Vec<f64>)> = BTreeMap::new();
-            for (x, y) in mine {
-                groups
-                    .entry((x * 1e9).round() as i64)
-                    .or_insert((x, Vec::new()))
-                    .1
-                    .push(y);
-            }
-            let points = groups
-                .values()
-                .map(|(x, ys)| {
-                    let (m, h) = mean_ci(ys);
-                    (*x, m, h, ys.len())
+            // Per x value (in sorted order) the mean of y and its interval.
+            let sub = take(t, &mine)?;
+            let g = group(&sub, &x_key)?;
+            let points = g
+                .rows
+                .iter()
+                .map(|r| {
+                    let at: Vec<usize> = r.iter().map(|&k| mine[k as usize] as usize).collect();
+                    let (m, h) = mean_ci(&at.iter().map(|&i| ys[i]).collect::<Vec<_>>());
+                    (xs[at[0]], m, h, at.len())
                 })
                 .collect();
             series.push(Series {
@@ -285,16 +312,16 @@ pub fn build(rows: &[Vec<Cell>], spec: &PlotSpec) -> Result<Plot, String> {
         } else {
             "mean and 95% CI"
         };
-        format!("{} vs {}{by} ({how}; {} runs)", spec.y, spec.x, rows.len())
+        format!("{} vs {}{by} ({how}; {n_runs} runs)", spec.y, spec.x)
     });
     Ok(Plot {
         title,
         x_label: spec.x.clone(),
         y_label: spec.y.clone(),
-        x_categories: cats.iter().map(Cell::label).collect(),
+        x_categories: cats,
         series,
         scatter,
-        runs: rows.len(),
+        runs: n_runs,
     })
 }
 
@@ -473,6 +500,8 @@ pub fn to_png(p: &Plot) -> Result<Vec<u8>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::frame::frame;
+    use polars::prelude::Column;
 
     #[test]
     fn confidence_interval_uses_student_t() {
@@ -480,5 +509,65 @@ mod tests {
         assert!((m - 2.0).abs() < 1e-12);
         assert!((h - 4.303 * (1.0f64 / 3.0).sqrt()).abs() < 1e-9);
         assert!(mean_ci(&[5.0]).1.is_nan());
+    }
+
+    fn runs(parameters: &[&str]) -> SweepRuns {
+        SweepRuns {
+            table: frame(vec![
+                Column::new("robots".into(), [20i64, 10, 20, 10, 10]),
+                Column::new("letters".into(), [5i64, 1, 7, 3, 8]),
+                Column::new("sel".into(), ["b", "a", "a", "b", "a"]),
+            ])
+            .unwrap(),
+            parameters: parameters.iter().map(|s| s.to_string()).collect(),
+            note: None,
+        }
+    }
+
+    fn spec(x: &str, by: Option<&str>) -> PlotSpec {
+        PlotSpec {
+            x: x.into(),
+            y: "letters".into(),
+            by: by.map(str::to_string),
+            title: None,
+            points: false,
+        }
+    }
+
+    #[test]
+    fn a_parameter_on_x_gives_means_per_value_in_order() {
+        let p = build(&runs(&["robots"]), &spec("robots", Some("sel"))).unwrap();
+        assert!(!p.scatter);
+        let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["sel = a", "sel = b"]);
+        let a: Vec<(f64, f64, usize)> =
+            p.series[0].points.iter().map(|p| (p.0, p.1, p.3)).collect();
+        assert_eq!(a, [(10.0, 4.5, 2), (20.0, 7.0, 1)]);
+    }
+
+    #[test]
+    fn a_column_not_named_a_parameter_is_drawn_as_points() {
+        // The same column, unknown as a parameter: each run a point.
+        let p = build(&runs(&[]), &spec("robots", None)).unwrap();
+        assert!(p.scatter);
+        assert_eq!(p.series[0].points.len(), 5);
+        assert!(p.series[0].trend.is_some());
+    }
+
+    #[test]
+    fn text_on_x_is_placed_in_sorted_order() {
+        let p = build(&runs(&[]), &spec("sel", None)).unwrap();
+        assert_eq!(p.x_categories, ["a", "b"]);
+        let pts: Vec<(f64, usize)> = p.series[0].points.iter().map(|p| (p.0, p.3)).collect();
+        assert_eq!(pts, [(0.0, 3), (1.0, 2)]);
+        let mut points = spec("sel", None);
+        points.points = true;
+        assert!(
+            build(&runs(&[]), &points)
+                .unwrap_err()
+                .contains("cannot be drawn as points")
+        );
+        let err = build(&runs(&[]), &spec("nope", None)).unwrap_err();
+        assert!(err.contains("no column `nope`"), "{err}");
     }
 }

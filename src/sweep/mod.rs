@@ -14,7 +14,7 @@ pub mod summary;
 
 pub use error::SweepError;
 pub use runner::{
-    FolderStatus, Progress, RunState, SweepOptions, SweepReport, folder_status,
+    FolderStatus, Progress, RunState, SweepOptions, SweepReport, folder_plan, folder_status,
     prepare_folder, run_prepared, run_state, run_sweep,
 };
 

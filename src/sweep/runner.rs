@@ -12,12 +12,12 @@
 //! manifest then describes the union). Memory does not grow with the number
 //! of runs: the plan is resolved run by run and a worker keeps one run.
 
+use super::error::SweepError;
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::{self, Manifest, OPTIONAL_TABLES, TABLES, write_manifest, write_parquet};
 use crate::scenario::Seeds;
 use crate::sim::Simulation;
-use super::error::SweepError;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

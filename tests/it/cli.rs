@@ -65,8 +65,8 @@ fn run_out_writes_tables_and_refuses_to_overwrite() {
     assert!(out.status.success(), "stderr: {}", text(&out.stderr));
     let runs = read_parquet(&dir.join("runs.parquet")).expect("runs.parquet");
     let robots = read_parquet(&dir.join("robots.parquet")).expect("robots.parquet");
-    assert_eq!(runs.n_rows(), 1);
-    assert_eq!(robots.n_rows(), 20);
+    assert_eq!(runs.height(), 1);
+    assert_eq!(robots.height(), 20);
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("manifest.json")).expect("manifest.json"),
     )
@@ -117,8 +117,8 @@ fn run_out_writes_tables_and_refuses_to_overwrite() {
     );
     let runs = read_parquet(&dir.join("runs.parquet")).unwrap();
     assert_eq!(
-        runs.get("seed"),
-        Some(&broth::output::ColumnData::U64(vec![9]))
+        broth::output::frame::values(&runs, "seed").unwrap(),
+        [broth::output::Value::U64(9)]
     );
     // No temp files left behind by the atomic writes.
     let names: Vec<String> = std::fs::read_dir(&dir)

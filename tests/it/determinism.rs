@@ -3,7 +3,8 @@
 //! through the CLI's Parquet files; a different seed gives a different run.
 
 use super::{TempDir, run, scenario};
-use broth::output::{RunTables, Table, read_parquet, run_tables};
+use broth::output::frame::value;
+use broth::output::{DataFrame, RunTables, first_difference, identical, read_parquet, run_tables};
 use std::process::Command;
 
 /// Tables of one run; the same wall time for every run so wall columns agree.
@@ -13,14 +14,14 @@ fn tables(overrides: &[&str]) -> RunTables {
 }
 
 /// `t` without the named columns.
-fn without(t: &Table, cols: &[&str]) -> Table {
-    Table {
-        columns: t
-            .columns
-            .iter()
-            .filter(|(n, _)| !cols.contains(&n.as_str()))
-            .cloned()
-            .collect(),
+fn without(t: &DataFrame, cols: &[&str]) -> DataFrame {
+    t.drop_many(cols.iter().copied())
+}
+
+/// Asserts that two tables are identical, floats bit for bit.
+fn assert_same(a: &DataFrame, b: &DataFrame, what: &str) {
+    if let Some(d) = first_difference(a, b) {
+        panic!("{what}: {d}");
     }
 }
 
@@ -28,15 +29,17 @@ fn without(t: &Table, cols: &[&str]) -> Table {
 fn same_seed_gives_identical_tables() {
     let a = tables(&["duration=60", "seed=7"]);
     let b = tables(&["duration=60", "seed=7"]);
-    assert_eq!(a.runs.n_rows(), 1);
-    assert_eq!(a.robots.n_rows(), 20);
-    assert_eq!(
-        a.runs, b.runs,
-        "runs tables differ between two identical runs"
+    assert_eq!(a.runs.height(), 1);
+    assert_eq!(a.robots.height(), 20);
+    assert_same(
+        &a.runs,
+        &b.runs,
+        "runs tables differ between two identical runs",
     );
-    assert_eq!(
-        a.robots, b.robots,
-        "robots tables differ between two identical runs"
+    assert_same(
+        &a.robots,
+        &b.robots,
+        "robots tables differ between two identical runs",
     );
 }
 
@@ -69,17 +72,19 @@ fn different_seeds_give_different_runs() {
     let a = tables(&["duration=60", "seed=0"]);
     let b = tables(&["duration=60", "seed=1"]);
     // The configuration is the same, so the hash is the same ...
-    assert_eq!(a.runs.get("scenario_hash"), b.runs.get("scenario_hash"));
-    assert_ne!(a.runs.get("run_id"), b.runs.get("run_id"));
+    let cell = |t: &DataFrame, c: &str| value(t, c, 0).unwrap();
+    assert_eq!(
+        cell(&a.runs, "scenario_hash"),
+        cell(&b.runs, "scenario_hash")
+    );
+    assert_ne!(cell(&a.runs, "run_id"), cell(&b.runs, "run_id"));
     // ... but what happened differs, not just the id columns.
-    assert_ne!(
-        without(&a.runs, &ids),
-        without(&b.runs, &ids),
+    assert!(
+        !identical(&without(&a.runs, &ids), &without(&b.runs, &ids)),
         "seeds 0 and 1 gave the same run metrics"
     );
-    assert_ne!(
-        without(&a.robots, &ids),
-        without(&b.robots, &ids),
+    assert!(
+        !identical(&without(&a.robots, &ids), &without(&b.robots, &ids)),
         "seeds 0 and 1 gave the same robot metrics"
     );
 }
@@ -93,10 +98,10 @@ fn invariant_checks_and_cycle_log_do_not_change_the_run() {
     b.keep_cycles = true;
     b.run(|_| {});
     let (ta, tb) = (run_tables(&a, 1.0).unwrap(), run_tables(&b, 1.0).unwrap());
-    assert_eq!(ta.runs, tb.runs);
-    assert_eq!(ta.robots, tb.robots);
+    assert_same(&ta.runs, &tb.runs, "runs");
+    assert_same(&ta.robots, &tb.robots, "robots");
     // The kept cycle log agrees with the metrics.
-    let cycles = ta.runs.get("cycles").and_then(|c| c.value(0));
+    let cycles = value(&ta.runs, "cycles", 0);
     assert!(
         matches!(cycles, Some(broth::output::Value::I64(n)) if n as usize == b.cycle_log.len()),
         "cycles column {cycles:?} vs {} logged cycles",
@@ -126,25 +131,25 @@ fn cli_runs_with_the_same_seed_write_equal_parquet() {
     for file in ["runs.parquet", "robots.parquet"] {
         let a = read_parquet(&d1.path().join(file)).expect("read first");
         let b = read_parquet(&d2.path().join(file)).expect("read second");
-        assert!(a.n_rows() > 0, "{file} is empty");
-        assert_eq!(
-            without(&a, &wall),
-            without(&b, &wall),
-            "{file} differs between two runs of seed 11"
+        assert!(a.height() > 0, "{file} is empty");
+        assert_same(
+            &without(&a, &wall),
+            &without(&b, &wall),
+            &format!("{file} differs between two runs of seed 11"),
         );
     }
     // The files hold what the library computes for the same scenario.
     let lib = tables(&["duration=20", "seed=11"]);
     let runs = read_parquet(&d1.path().join("runs.parquet")).unwrap();
     let robots = read_parquet(&d1.path().join("robots.parquet")).unwrap();
-    assert_eq!(
-        without(&runs, &wall),
-        without(&lib.runs, &wall),
-        "CLI runs.parquet differs from the library's runs table"
+    assert_same(
+        &without(&runs, &wall),
+        &without(&lib.runs, &wall),
+        "CLI runs.parquet differs from the library's runs table",
     );
-    assert_eq!(
-        without(&robots, &wall),
-        without(&lib.robots, &wall),
-        "CLI robots.parquet differs from the library's robots table"
+    assert_same(
+        &without(&robots, &wall),
+        &without(&lib.robots, &wall),
+        "CLI robots.parquet differs from the library's robots table",
     );
 }

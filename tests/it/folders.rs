@@ -346,8 +346,8 @@ fn force_replaces_the_whole_result_set() {
     );
     let runs = broth::output::read_parquet(&dir.join("runs.parquet")).unwrap();
     assert_eq!(
-        runs.get("duration"),
-        Some(&broth::output::ColumnData::F64(vec![6.0]))
+        broth::output::frame::values(&runs, "duration").unwrap(),
+        [broth::output::Value::F64(6.0)]
     );
     assert_eq!(std::fs::read(dir.join("notes.txt")).unwrap(), b"mine");
     let mut names: Vec<String> = std::fs::read_dir(&dir)

@@ -4,18 +4,19 @@
 //! does report a broken state.
 
 use super::{run, scenario};
-use broth::output::{ColumnData, Table, run_tables};
+use broth::output::frame::value;
+use broth::output::{DataFrame, Value, run_tables};
 use broth::sim::Simulation;
 use broth::world::RobotId;
 use glam::DVec2;
 
 /// Σ A over the actions of a robots-table row (the `action{k}_avoidance_time` columns).
-fn row_sum_a(robots: &Table, row: usize) -> f64 {
+fn row_sum_a(robots: &DataFrame, row: usize) -> f64 {
     robots
-        .columns
-        .iter()
-        .filter(|(n, _)| n.starts_with("action") && n.ends_with("_avoidance_time"))
-        .map(|(n, _)| real(robots, n, row))
+        .get_column_names()
+        .into_iter()
+        .filter(|n| n.starts_with("action") && n.ends_with("_avoidance_time"))
+        .map(|n| real(robots, n, row))
         .sum()
 }
 
@@ -30,7 +31,7 @@ struct NanContext {
 /// means of a row (or of one action) with no closed cycles, time fractions of
 /// a row with no avoidance time in its cycles, and the diversity of a swarm in
 /// which fewer than two robots had any.
-fn nan_reason(t: &Table, name: &str, row: usize, cx: &NanContext) -> Option<String> {
+fn nan_reason(t: &DataFrame, name: &str, row: usize, cx: &NanContext) -> Option<String> {
     if name == "diversity" {
         return (cx.robots_with_a < 2)
             .then(|| format!("{} robots with avoidance time", cx.robots_with_a));
@@ -53,25 +54,26 @@ fn nan_reason(t: &Table, name: &str, row: usize, cx: &NanContext) -> Option<Stri
     (per_cycle && n == 0).then(|| "cycles = 0".to_string())
 }
 
-fn int(t: &Table, col: &str, row: usize) -> i64 {
-    match t.get(col) {
-        Some(ColumnData::I64(v)) => v[row],
+fn int(t: &DataFrame, col: &str, row: usize) -> i64 {
+    match value(t, col, row) {
+        Some(Value::I64(v)) => v,
         other => panic!("column {col}: expected i64, got {other:?}"),
     }
 }
 
-fn real(t: &Table, col: &str, row: usize) -> f64 {
-    match t.get(col) {
-        Some(ColumnData::F64(v)) => v[row],
+fn real(t: &DataFrame, col: &str, row: usize) -> f64 {
+    match value(t, col, row) {
+        Some(Value::F64(v)) => v,
         other => panic!("column {col}: expected f64, got {other:?}"),
     }
 }
 
 /// Every NaN of `t` is legitimate (see `nan_reason`); nothing is infinite.
-fn assert_no_unexplained_nan(t: &Table, what: &str, cx: impl Fn(usize) -> NanContext) {
-    for (name, col) in &t.columns {
-        if let ColumnData::F64(v) = col {
-            for (row, x) in v.iter().enumerate() {
+fn assert_no_unexplained_nan(t: &DataFrame, what: &str, cx: impl Fn(usize) -> NanContext) {
+    for col in t.columns() {
+        let name = col.name().as_str();
+        if let Ok(v) = col.f64() {
+            for (row, x) in v.into_no_null_iter().enumerate() {
                 assert!(!x.is_infinite(), "{what} row {row}: {name} is infinite");
                 if x.is_nan() {
                     assert!(
@@ -89,7 +91,7 @@ fn assert_no_unexplained_nan(t: &Table, what: &str, cx: impl Fn(usize) -> NanCon
 fn assert_accounting(sim: &Simulation) {
     let t = run_tables(sim, 1.0).expect("tables");
     let (runs, robots) = (&t.runs, &t.robots);
-    let n = robots.n_rows();
+    let n = robots.height();
     let sum_a: Vec<f64> = (0..n).map(|r| row_sum_a(robots, r)).collect();
     let robots_with_a = sum_a.iter().filter(|&&a| a > 0.0).count();
     let swarm_a: f64 = sum_a.iter().sum();

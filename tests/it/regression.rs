@@ -18,7 +18,8 @@
 
 use super::{TempDir, root};
 use broth::output::dataset::read_dataset;
-use broth::output::{ColumnData, Table};
+use broth::output::frame::values;
+use broth::output::{DataFrame, Value};
 use broth::scenario::load;
 use broth::sweep::stats::{describe, significantly_greater, t975, welch};
 use broth::sweep::summary::summarize;
@@ -31,19 +32,19 @@ fn update_golden() -> bool {
 }
 
 /// The runs table of the BE20/BE2000 regression sweep (run once per test binary).
-fn runs() -> &'static Table {
-    static RUNS: OnceLock<Table> = OnceLock::new();
+fn runs() -> &'static DataFrame {
+    static RUNS: OnceLock<DataFrame> = OnceLock::new();
     RUNS.get_or_init(|| sweep_runs("tests/data/regression.toml"))
 }
 
 /// The runs table of the Figure 6 fidelity sweep (run once per test binary).
-fn fig6_runs() -> &'static Table {
-    static RUNS: OnceLock<Table> = OnceLock::new();
+fn fig6_runs() -> &'static DataFrame {
+    static RUNS: OnceLock<DataFrame> = OnceLock::new();
     RUNS.get_or_init(|| sweep_runs("tests/data/fig6-fidelity.toml"))
 }
 
 /// Runs a sweep file into a temporary folder and reads its runs table.
-fn sweep_runs(file: &str) -> Table {
+fn sweep_runs(file: &str) -> DataFrame {
     {
         let base = load(&root().join(file), &[]).unwrap_or_else(|e| panic!("{e}"));
         let plan = SweepPlan::new(&base).unwrap_or_else(|e| panic!("{e}"));
@@ -67,25 +68,39 @@ fn letters(selector: &str) -> Vec<f64> {
 
 /// Letters placed by the runs of one selector in a runs table (of one
 /// group size, when `robots` is given).
-fn letters_in(t: &Table, selector: &str, seeds: usize) -> Vec<f64> {
+fn letters_in(t: &DataFrame, selector: &str, seeds: usize) -> Vec<f64> {
     letters_at(t, selector, None, seeds)
 }
 
-fn letters_at(t: &Table, selector: &str, robots: Option<i64>, seeds: usize) -> Vec<f64> {
-    let (ColumnData::Str(sel), ColumnData::I64(letters)) = (
-        t.get("avoidance.selector").unwrap(),
-        t.get("letters_placed").unwrap(),
-    ) else {
-        panic!("unexpected column types")
-    };
-    let n: Vec<i64> = match (robots, t.get("world.robots")) {
-        (Some(_), Some(ColumnData::I64(n))) => n.clone(),
-        (Some(_), _) => panic!("no integer world.robots column"),
-        (None, _) => vec![0; sel.len()],
+fn letters_at(t: &DataFrame, selector: &str, robots: Option<i64>, seeds: usize) -> Vec<f64> {
+    let column = |name: &str| values(t, name).unwrap_or_else(|e| panic!("{e}"));
+    let sel: Vec<String> = column("avoidance.selector")
+        .into_iter()
+        .map(|v| match v {
+            Value::Str(s) => s,
+            other => panic!("avoidance.selector holds {other:?}"),
+        })
+        .collect();
+    let letters: Vec<i64> = column("letters_placed")
+        .into_iter()
+        .map(|v| match v {
+            Value::I64(n) => n,
+            other => panic!("letters_placed holds {other:?}"),
+        })
+        .collect();
+    let n: Vec<i64> = match robots {
+        Some(_) => column("world.robots")
+            .into_iter()
+            .map(|v| match v {
+                Value::I64(n) => n,
+                other => panic!("no integer world.robots column: {other:?}"),
+            })
+            .collect(),
+        None => vec![0; sel.len()],
     };
     let v: Vec<f64> = sel
         .iter()
-        .zip(letters)
+        .zip(&letters)
         .zip(&n)
         .filter(|((s, _), k)| *s == selector && robots.is_none_or(|r| **k == r))
         .map(|((_, &l), _)| l as f64)

@@ -3,7 +3,8 @@
 
 use super::TempDir;
 use broth::output::dataset::{part_files, read_dataset};
-use broth::output::{Table, run_tables};
+use broth::output::frame::{value, values};
+use broth::output::{DataFrame, Value, first_difference, run_tables};
 use broth::scenario::load_str;
 use broth::sim::Simulation;
 use broth::sweep::{Shard, SweepOptions, SweepPlan, run_sweep};
@@ -46,11 +47,20 @@ fn opts(out: &Path, jobs: usize, shard: Shard) -> SweepOptions {
 const WHOLE: Shard = Shard { k: 0, n: 1 };
 
 /// Every table of a sweep folder, in path order.
-fn dataset(dir: &Path) -> Vec<Table> {
+fn dataset(dir: &Path) -> Vec<DataFrame> {
     ["runs", "robots", "cycles"]
         .iter()
         .map(|t| read_dataset(dir, t).unwrap_or_else(|e| panic!("{t}: {e}")))
         .collect()
+}
+
+/// Asserts that two folders hold the same rows in every table, floats bit for bit.
+fn assert_same_dataset(a: &Path, b: &Path) {
+    for (k, (x, y)) in dataset(a).iter().zip(dataset(b).iter()).enumerate() {
+        if let Some(d) = first_difference(x, y) {
+            panic!("table {k} of {} vs {}: {d}", a.display(), b.display());
+        }
+    }
 }
 
 #[test]
@@ -120,8 +130,8 @@ fn shards_and_jobs_give_the_same_rows_as_a_whole_sweep() {
             .collect::<Vec<_>>()
     };
     assert_eq!(rel(a, whole.path()), rel(b, sharded.path()));
-    assert_eq!(dataset(whole.path()), dataset(sharded.path()));
-    assert_eq!(read_dataset(whole.path(), "runs").unwrap().n_rows(), 12);
+    assert_same_dataset(whole.path(), sharded.path());
+    assert_eq!(read_dataset(whole.path(), "runs").unwrap().height(), 12);
 }
 
 #[test]
@@ -142,7 +152,7 @@ fn interrupted_then_resumed_gives_the_same_rows() {
     .unwrap();
     let r = run_sweep(&p, &opts(cut.path(), 2, WHOLE), |_| {}).unwrap();
     assert_eq!((r.ran, r.skipped), (7, 5));
-    assert_eq!(dataset(whole.path()), dataset(cut.path()));
+    assert_same_dataset(whole.path(), cut.path());
     // A second rerun finds everything finished.
     let r = run_sweep(&p, &opts(cut.path(), 2, WHOLE), |_| {}).unwrap();
     assert_eq!((r.ran, r.skipped), (0, 12));
@@ -154,10 +164,7 @@ fn sweep_rows_are_the_rows_of_a_single_run() {
     let dir = TempDir::new("sweep-vs-run");
     run_sweep(&p, &opts(dir.path(), 2, WHOLE), |_| {}).unwrap();
     let runs = read_dataset(dir.path(), "runs").unwrap();
-    let ids = match runs.get("run_id").unwrap() {
-        broth::output::ColumnData::Str(v) => v.clone(),
-        other => panic!("run_id column {other:?}"),
-    };
+    let ids = values(&runs, "run_id").unwrap();
     for r in [p.run(0).unwrap(), p.run(7).unwrap(), p.run(11).unwrap()] {
         let mut sim = Simulation::new(&r.scenario).unwrap();
         sim.check_invariants = false;
@@ -165,22 +172,15 @@ fn sweep_rows_are_the_rows_of_a_single_run() {
         let single = run_tables(&sim, 1.0).unwrap();
         let row = ids
             .iter()
-            .position(|x| *x == r.run_id)
+            .position(|x| *x == Value::Str(r.run_id.clone()))
             .expect("run in dataset");
-        for (name, col) in &single.runs.columns {
-            let got = runs
-                .get(name)
-                .unwrap_or_else(|| panic!("column {name} missing"))
-                .value(row);
-            let want = col.value(0);
-            let same = match (&got, &want) {
-                // Partition columns come back typed from the path.
-                (Some(broth::output::Value::I64(a)), Some(broth::output::Value::I64(b))) => a == b,
-                (Some(broth::output::Value::F64(a)), Some(broth::output::Value::F64(b))) => {
-                    a.to_bits() == b.to_bits()
-                }
-                (a, b) => a == b,
-            };
+        for name in single.runs.get_column_names() {
+            let name = name.as_str();
+            assert!(runs.column(name).is_ok(), "column {name} missing");
+            let got = value(&runs, name, row);
+            let want = value(&single.runs, name, 0);
+            // Partition columns come back typed from the path; floats compare bit for bit.
+            let same = got == want;
             assert!(
                 same,
                 "run {}: column {name}: sweep {got:?} vs run {want:?}",
@@ -211,10 +211,7 @@ fn an_optional_table_with_another_option_is_refused() {
     let mut o = opts(dir.path(), 2, WHOLE);
     o.optional = [("cycles".to_string(), serde_json::json!(5.0))].into();
     let err = run_sweep(&p, &o, |_| {}).unwrap_err();
-    assert!(
-        err.is_refused(),
-        "{err}"
-    );
+    assert!(err.is_refused(), "{err}");
     assert!(
         err.to_string()
             .contains("cycles parts written with option null"),

@@ -3,10 +3,10 @@
 use super::Failure;
 use super::RunScenario;
 use super::run::progress_bar;
+use anyhow::{Context, anyhow};
 use broth::output::atomic_write;
 use broth::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
 use broth::sim::Simulation;
-use anyhow::{Context, anyhow};
 use std::path::{Path, PathBuf};
 
 /// The largest replay data `broth replay` records, bytes (before encoding).
@@ -257,7 +257,10 @@ pub fn plot(args: &PlotArgs) -> Result<(), Failure> {
     if let Some(b) = &args.by {
         cols.push(b);
     }
-    let rows = plot::read_sweep(&args.dir, &cols).map_err(|e| Failure::input(anyhow!(e)))?;
+    let runs = plot::read_sweep(&args.dir, &cols).map_err(|e| Failure::input(anyhow!(e)))?;
+    if let Some(note) = &runs.note {
+        eprintln!("plot: {note}");
+    }
     let spec = PlotSpec {
         x: args.x.clone(),
         y: args.y.clone(),
@@ -265,7 +268,7 @@ pub fn plot(args: &PlotArgs) -> Result<(), Failure> {
         title: args.title.clone(),
         points: args.points,
     };
-    let p = plot::build(&rows, &spec).map_err(|e| Failure::input(anyhow!(e)))?;
+    let p = plot::build(&runs, &spec).map_err(|e| Failure::input(anyhow!(e)))?;
     let bytes = match format {
         Format::Svg => plot::to_svg(&p).map_err(|e| anyhow!(e))?.into_bytes(),
         Format::Png => plot::to_png(&p).map_err(|e| anyhow!(e))?,

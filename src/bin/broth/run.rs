@@ -1,10 +1,10 @@
 //! `broth run` and `broth validate`.
 
 use super::{Failure, RunArgs};
+use anyhow::Context;
 use broth::output::{self, Manifest, write_manifest_at, write_parquet};
 use broth::scenario::{self, Scenario, scenario_hash};
 use broth::sim::Simulation;
-use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -201,9 +201,8 @@ fn print_summary(sim: &Simulation, wall: f64) {
     let metrics = m.run_metrics(wall);
     let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
-        Some(broth::metrics::Metric::Real(x)) => x,
-        Some(broth::metrics::Metric::Int(i)) => i as f64,
-        _ => f64::NAN,
+        Some(v) => v.as_f64().unwrap_or(f64::NAN),
+        None => f64::NAN,
     };
     println!(
         "broth {} · scenario \"{}\" · seed {} · {} robots · actions [{}] · selector {}",

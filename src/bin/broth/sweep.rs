@@ -2,13 +2,13 @@
 
 use super::Failure;
 use super::run::load_scenario;
+use anyhow::{Context, anyhow};
 use broth::output::{self, write_parquet};
 use broth::sweep::summary::{DEFAULT_METRICS, summarize};
 use broth::sweep::{
     FolderStatus, Progress, Shard, SweepError, SweepOptions, SweepPlan, folder_status,
     prepare_folder, run_prepared,
 };
-use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
