@@ -58,3 +58,30 @@ impl SweepError {
         matches!(self, SweepError::Refused(_))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_what_failed_and_refusals_are_told_apart() {
+        let io = SweepError::Io {
+            action: "removing",
+            path: "/sweep/runs".into(),
+            cause: std::io::Error::from_raw_os_error(13),
+        };
+        assert!(
+            io.to_string()
+                .starts_with("removing /sweep/runs: Permission denied"),
+            "{io}"
+        );
+        let run = SweepError::Run {
+            run_id: "abc".into(),
+            seed: 3,
+            cause: "no room".into(),
+        };
+        assert_eq!(run.to_string(), "run abc (seed 3): no room");
+        assert!(SweepError::Refused("another plan".into()).is_refused());
+        assert!(!io.is_refused() && !SweepError::SeriesWidth.is_refused());
+    }
+}
