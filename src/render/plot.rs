@@ -146,8 +146,15 @@ pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns, String> {
     for &c in columns {
         require(&table, c, "its runs").map_err(|e| format!("{}: {e}", dir.display()))?;
     }
+    // Each column once, even when --x, --y or --by name the same one.
+    let mut unique: Vec<&str> = Vec::new();
+    for &c in columns {
+        if !unique.contains(&c) {
+            unique.push(c);
+        }
+    }
     let table = table
-        .select(columns.iter().copied())
+        .select(unique)
         .map_err(|e| format!("{}: {e}", dir.display()))?;
     Ok(SweepRuns {
         table,
