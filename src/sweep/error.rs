@@ -17,17 +17,6 @@ pub enum SweepError {
     #[error(transparent)]
     Scenario(#[from] ScenarioErrors),
 
-    /// A run's simulation could not be built.
-    #[error("run {run_id} (seed {seed}): {cause}")]
-    Run {
-        /// The run's id.
-        run_id: String,
-        /// The run's seed.
-        seed: u64,
-        /// Why the simulation could not be built.
-        cause: String,
-    },
-
     /// The `series` table was asked for without its bin width.
     #[error("the series table needs its bin width (--series SECONDS)")]
     SeriesWidth,
@@ -75,12 +64,10 @@ mod tests {
                 .starts_with("removing /sweep/runs: Permission denied"),
             "{io}"
         );
-        let run = SweepError::Run {
-            run_id: "abc".into(),
-            seed: 3,
-            cause: "no room".into(),
-        };
-        assert_eq!(run.to_string(), "run abc (seed 3): no room");
+        assert_eq!(
+            SweepError::SeriesWidth.to_string(),
+            "the series table needs its bin width (--series SECONDS)"
+        );
         assert!(SweepError::Refused("another plan".into()).is_refused());
         assert!(!io.is_refused() && !SweepError::SeriesWidth.is_refused());
     }

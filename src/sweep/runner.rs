@@ -123,11 +123,7 @@ fn run_one(
     tables: &[&str],
     options: &BTreeMap<String, serde_json::Value>,
 ) -> Result<(), SweepError> {
-    let mut sim = Simulation::new(&r.scenario).map_err(|cause| SweepError::Run {
-        run_id: r.run_id.clone(),
-        seed: r.seed,
-        cause,
-    })?;
+    let mut sim = Simulation::new(&r.scenario);
     sim.check_invariants = false;
     sim.keep_cycles = tables.contains(&"cycles");
     if tables.contains(&"series") {
