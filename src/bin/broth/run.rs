@@ -1,10 +1,10 @@
 //! `broth run` and `broth validate`.
 
 use super::{Failure, RunArgs};
-use crate::output::{self, Manifest, write_manifest_at, write_parquet};
-use crate::scenario::{self, Scenario, scenario_hash};
-use crate::sim::Simulation;
 use anyhow::Context;
+use broth::output::{self, Manifest, write_manifest_at, write_parquet};
+use broth::scenario::{self, Scenario, scenario_hash};
+use broth::sim::Simulation;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -165,7 +165,7 @@ fn write_set(
     files.push(output::MANIFEST_FILE.to_string());
     let mut extra = serde_json::Map::new();
     extra.insert("kind".into(), "run".into());
-    extra.insert("run_id".into(), crate::scenario::run_id(s).into());
+    extra.insert("run_id".into(), broth::scenario::run_id(s).into());
     extra.insert("tables".into(), names.into());
     let manifest = Manifest {
         broth_version: output::VERSION.to_string(),
@@ -205,9 +205,8 @@ fn print_summary(sim: &Simulation, wall: f64) {
     let metrics = m.run_metrics(wall);
     let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
-        Some(crate::metrics::Metric::Real(x)) => x,
-        Some(crate::metrics::Metric::Int(i)) => i as f64,
-        _ => f64::NAN,
+        Some(v) => v.as_f64().unwrap_or(f64::NAN),
+        None => f64::NAN,
     };
     println!(
         "broth {} · scenario \"{}\" · seed {} · {} robots · actions [{}] · selector {}",
