@@ -104,9 +104,14 @@ impl Congestion {
     pub fn with_cells(sim: &Simulation, max_cells: f64) -> Congestion {
         let size = sim.world.layout.size;
         let (w, l) = (size.width, size.length);
-        let cell = (2.0 * sim.scenario.world.robot_radius).max((w * l / max_cells).sqrt());
-        let nx = ((w / cell).ceil() as usize).max(1);
-        let ny = ((l / cell).ceil() as usize).max(1);
+        let mut cell = (2.0 * sim.scenario.world.robot_radius).max((w * l / max_cells).sqrt());
+        let cells = |c: f64| (((w / c).ceil()).max(1.0), ((l / c).ceil()).max(1.0));
+        // Rounding up each side can pass the bound on a long, thin floor:
+        // widen the cells until the whole grid fits.
+        while cells(cell).0 * cells(cell).1 > max_cells {
+            cell *= 1.01;
+        }
+        let (nx, ny) = (cells(cell).0 as usize, cells(cell).1 as usize);
         Congestion {
             cell,
             nx,

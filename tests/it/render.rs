@@ -535,8 +535,13 @@ fn snapshot_paints_the_congestion_map_on_request() {
         "two legend rows for the map"
     );
     let (n0, n1) = (heat_pixels(&p0), heat_pixels(&p1));
-    assert!(n0 < 50, "the plain still has {n0} pixels of the heat ramp");
+    // A plain still has a few pixels whose colour falls near the ramp
+    // (antialiased edges); the map adds thousands.
     assert!(n1 > 2_000, "the congestion still has only {n1} heat pixels");
+    assert!(
+        n0 * 20 < n1,
+        "the plain still has {n0} pixels of the heat ramp, the map {n1}"
+    );
 
     broth(&[
         "snapshot",
