@@ -78,3 +78,32 @@ fn overrides_change_only_their_key() {
     back.world.robots = base.world.robots;
     assert_eq!(back, base);
 }
+
+/// Scenario hashes name sweep folders and result sets, so a refactor of the
+/// scenario types must keep them. These values were printed by broth before
+/// the typed scenario (`broth run --out d --set duration=0.02 [...]`,
+/// `scenario_hash` in d/manifest.json).
+#[test]
+fn scenario_hashes_are_stable() {
+    use broth::scenario::scenario_hash;
+    let cases: [(&[&str], &str); 2] = [
+        (
+            &["duration=0.02"],
+            "aed7dc991fdad58a650d7752a3aa9c01b526dc1e6590feb6ea28876abfe84aef",
+        ),
+        (
+            &[
+                "duration=0.02",
+                "avoidance.selector=ctql",
+                "learning.a0=max_actions",
+                "avoidance.actions=[\"best_evade:2\",\"noise:1e-1\"]",
+            ],
+            "7ef43c4189e8e2987737d3c9d500b34c259b646ebb2e637730343af27ff2f432",
+        ),
+    ];
+    for (set, want) in cases {
+        let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let s = builtin(&overrides).unwrap();
+        assert_eq!(scenario_hash(&s), want, "{set:?}");
+    }
+}
