@@ -3,9 +3,10 @@
 //!
 //! Layering, bottom to top: `scenario` (validated parameters) → `world`
 //! (plain data: layout, robots, buckets, stations, letters) → mechanics
-//! (`motion`, `planning`, `allocation`, `avoidance`, `learning`) → `sim` (the
-//! step pipeline, events, RNG streams) → `metrics` (collectors fed by events)
-//! → `output` (Parquet tables, manifest; the only layer that writes files) →
+//! (`motion`, `planning`, `allocation`, `avoidance`, `learning`) → `events`
+//! (what the step emits) → `metrics` (collectors fed by events) → `sim` (the
+//! step pipeline and RNG streams, which feeds its events to the metrics) →
+//! `output` (Parquet tables, manifest; the only layer that writes files) →
 //! `cli` (the `broth` binary).
 //!
 //! Glossary: a *conflict* is an imminent collision that starts avoidance; a
@@ -15,6 +16,7 @@
 pub mod allocation;
 pub mod avoidance;
 pub mod cli;
+pub mod events;
 pub mod learning;
 pub mod metrics;
 pub mod motion;

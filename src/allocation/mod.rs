@@ -15,7 +15,8 @@ pub use stock::{Stock, ykey};
 
 use crate::scenario::WorldParams;
 use crate::world::{
-    BucketId, Duty, NodeId, ReqState, RequestId, RobotId, StationId, StationKind, Task, World,
+    BucketId, Duty, NodeId, ReqState, RequestId, RobotId, ServiceStage, StationId, StationKind,
+    Task, World,
 };
 use glam::DVec2;
 
@@ -162,6 +163,12 @@ impl Allocator {
             self.stock.reserve_bucket(world, c.bucket, r);
         }
         world.stations[c.station.idx()].assigned += 1;
+        // A robot carrying the bucket drives to the station; otherwise to
+        // the bucket, which is stored (available buckets are).
+        let stage = match (carried, world.buckets[c.bucket.idx()].spot) {
+            (None, Some(spot)) => ServiceStage::ToBucket { spot },
+            _ => ServiceStage::ToStation,
+        };
         if is_deliver {
             let first = c.request.expect("a delivery has a request");
             let limit = self.est.letters_per_delivery as usize;
@@ -172,6 +179,7 @@ impl Allocator {
                 bucket: c.bucket,
                 station: c.station,
                 requests,
+                stage,
             }
         } else {
             // A refill task carries one bundle.
@@ -180,6 +188,7 @@ impl Allocator {
                 bucket: c.bucket,
                 station: c.station,
                 bundles: 1,
+                stage,
             }
         }
     }

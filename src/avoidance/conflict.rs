@@ -37,61 +37,112 @@ pub fn in_cone(pos: DVec2, heading: DVec2, other: DVec2, p: &ConflictParams) -> 
     l2 <= p.evade_distance * p.evade_distance && d.dot(heading) >= p.cone_cos * l2.sqrt()
 }
 
-/// The nearest robot (then stored bucket, if loaded) in the cone of robot
-/// `i`, read from the snapshot; ties broken by the lower index.
-#[allow(clippy::too_many_arguments)]
-pub fn find(
-    i: usize,
-    pos: DVec2,
-    heading: DVec2,
-    loaded: bool,
-    robots: &Grid,
-    robot_pos: &[DVec2],
-    buckets: &Grid,
-    bucket_pos: &[DVec2],
-    p: &ConflictParams,
-) -> Option<Cause> {
-    let mut best: Option<(f64, u32)> = None;
-    robots.for_each_near(pos, p.evade_distance, |j| {
-        if j as usize != i {
-            let q = robot_pos[j as usize];
-            if in_cone(pos, heading, q, p) {
-                let d2 = q.distance_squared(pos);
-                if best.is_none_or(|(bd, bj)| d2 < bd || (d2 == bd && j < bj)) {
-                    best = Some((d2, j));
-                }
-            }
-        }
-    });
-    if let Some((_, j)) = best {
-        return Some(Cause::Robot(j));
-    }
-    if loaded {
-        let mut hit: Option<(f64, DVec2)> = None;
-        buckets.for_each_near(pos, p.evade_distance, |b| {
-            let q = bucket_pos[b as usize];
-            if in_cone(pos, heading, q, p) {
-                let d2 = q.distance_squared(pos);
-                if hit.is_none_or(|(bd, _)| d2 < bd) {
-                    hit = Some((d2, q));
+/// What a robot can see of the others: robot positions at the start of the
+/// step and stored buckets, each with its grid (built in the sense phase).
+#[derive(Debug, Clone, Copy)]
+pub struct Neighbourhood<'a> {
+    pub robots: &'a Grid,
+    /// Robot positions at the start of the step, by robot index.
+    pub robot_pos: &'a [DVec2],
+    pub buckets: &'a Grid,
+    /// Positions of stored buckets, the items of `buckets`.
+    pub bucket_pos: &'a [DVec2],
+}
+
+impl Neighbourhood<'_> {
+    /// The nearest robot (then stored bucket, if `loaded`) in the cone of
+    /// robot `i` heading along `heading`; ties broken by the lower index.
+    pub fn find_conflict(
+        &self,
+        i: usize,
+        heading: DVec2,
+        loaded: bool,
+        p: &ConflictParams,
+    ) -> Option<Cause> {
+        let pos = self.robot_pos[i];
+        let mut best: Option<(f64, u32)> = None;
+        self.robots.for_each_near(pos, p.evade_distance, |j| {
+            if j as usize != i {
+                let q = self.robot_pos[j as usize];
+                if in_cone(pos, heading, q, p) {
+                    let d2 = q.distance_squared(pos);
+                    if best.is_none_or(|(bd, bj)| d2 < bd || (d2 == bd && j < bj)) {
+                        best = Some((d2, j));
+                    }
                 }
             }
         });
-        if let Some((_, q)) = hit {
-            return Some(Cause::Bucket(q));
+        if let Some((_, j)) = best {
+            return Some(Cause::Robot(j));
+        }
+        if loaded {
+            let mut hit: Option<(f64, DVec2)> = None;
+            self.buckets.for_each_near(pos, p.evade_distance, |b| {
+                let q = self.bucket_pos[b as usize];
+                if in_cone(pos, heading, q, p) {
+                    let d2 = q.distance_squared(pos);
+                    if hit.is_none_or(|(bd, _)| d2 < bd) {
+                        hit = Some((d2, q));
+                    }
+                }
+            });
+            if let Some((_, q)) = hit {
+                return Some(Cause::Bucket(q));
+            }
+        }
+        None
+    }
+
+    /// Robots other than `i` within `radius` of robot `i` (n_a).
+    pub fn count_within(&self, i: usize, radius: f64) -> u32 {
+        let pos = self.robot_pos[i];
+        let mut n = 0;
+        let r2 = radius * radius;
+        self.robots.for_each_near(pos, radius, |j| {
+            if j as usize != i && self.robot_pos[j as usize].distance_squared(pos) <= r2 {
+                n += 1;
+            }
+        });
+        n
+    }
+
+    /// The positions of robots other than `i` within `radius` of robot `i`
+    /// (in grid order), and of stored buckets within it when `loaded`.
+    pub fn collect_near(
+        &self,
+        i: usize,
+        radius: f64,
+        loaded: bool,
+        robots: &mut Vec<DVec2>,
+        buckets: &mut Vec<DVec2>,
+    ) {
+        let pos = self.robot_pos[i];
+        let r2 = radius * radius;
+        robots.clear();
+        self.robots.for_each_near(pos, radius, |j| {
+            let q = self.robot_pos[j as usize];
+            if j as usize != i && q.distance_squared(pos) <= r2 {
+                robots.push(q);
+            }
+        });
+        buckets.clear();
+        if loaded {
+            self.buckets.for_each_near(pos, radius, |b| {
+                let q = self.bucket_pos[b as usize];
+                if q.distance_squared(pos) <= r2 {
+                    buckets.push(q);
+                }
+            });
         }
     }
-    None
-}
 
-/// Robots other than `i` within `radius` of `pos` (n_a).
-pub fn count_within(i: usize, pos: DVec2, radius: f64, robots: &Grid, robot_pos: &[DVec2]) -> u32 {
-    let mut n = 0;
-    let r2 = radius * radius;
-    robots.for_each_near(pos, radius, |j| {
-        if j as usize != i && robot_pos[j as usize].distance_squared(pos) <= r2 {
-            n += 1;
-        }
-    });
-    n
+    /// Is some robot other than `i` closer than `d` to `p`?
+    pub fn occupied(&self, i: usize, p: DVec2, d: f64) -> bool {
+        let mut hit = false;
+        let d2 = d * d;
+        self.robots.for_each_near(p, d, |j| {
+            hit |= j as usize != i && self.robot_pos[j as usize].distance_squared(p) < d2;
+        });
+        hit
+    }
 }

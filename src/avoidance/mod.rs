@@ -15,6 +15,8 @@ pub mod noise;
 pub mod original;
 pub mod repel;
 
+pub use crate::world::robot::{Active, Phase};
+
 use glam::DVec2;
 use rand_chacha::ChaCha8Rng;
 use std::fmt;
@@ -178,31 +180,6 @@ pub enum Command {
     Stop,
     /// Avoidance is over; back to the program.
     Done,
-}
-
-/// Phases a method can be in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    /// Driving in `Active::dir` until `Active::until`.
-    Cruise,
-    /// Cruising on in `Active::dir` while the next waypoint is occupied, until `Active::until`.
-    Wait,
-    /// Stopped until the blocker leaves the cone, at most until `Active::until`.
-    Hold,
-}
-
-/// A running method: the robot's avoidance state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Active {
-    /// Index of the action in the scenario's action set.
-    pub action: u16,
-    /// Time the method started, s.
-    pub started: f64,
-    pub phase: Phase,
-    /// End of the current phase, s.
-    pub until: f64,
-    /// Unit direction of the current cruise.
-    pub dir: DVec2,
 }
 
 impl Active {

@@ -15,7 +15,7 @@
 
 use crate::learning::Learner;
 use crate::scenario::Scenario;
-use crate::sim::{Cycle, Event};
+use crate::events::{Cycle, Event};
 use crate::world::{Mode, TaskKind, World};
 
 /// A metric value: integer count, real number or label.

@@ -207,7 +207,7 @@ impl Frame {
                     action,
                     carrying: r.carrying.is_some(),
                     task: r.task.kind(),
-                    stage: r.stage,
+                    stage: r.stage(),
                 }
             })
             .collect();
@@ -227,7 +227,7 @@ impl Frame {
             .map(|s| {
                 let serving = s
                     .service_holder
-                    .is_some_and(|r| w.robots[r.idx()].in_service);
+                    .is_some_and(|r| w.robots[r.idx()].in_service());
                 let items = match s.kind {
                     StationKind::Word => s.words.iter().map(|wd| wd.remaining).sum(),
                     StationKind::Letter => s.bundles.len() as u32,
@@ -250,8 +250,8 @@ impl Frame {
             let in_queue = |n: Option<crate::world::NodeId>| {
                 n.is_some_and(|n| [site.approach, site.service, site.exit].contains(&n))
             };
-            let queued = r.stage == Stage::Serving
-                || (r.stage == Stage::ToStation && (in_queue(Some(r.last)) || in_queue(r.next)));
+            let queued = r.stage() == Stage::Serving
+                || (r.stage() == Stage::ToStation && (in_queue(Some(r.last)) || in_queue(r.next)));
             if queued && let Some(v) = stations.get_mut(s) {
                 v.queue += 1;
             }

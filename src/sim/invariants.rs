@@ -41,7 +41,7 @@ impl Simulation {
         }
         // All pairs through a grid of the robots' positions.
         let pos: Vec<glam::DVec2> = self.world.robots.iter().map(|a| a.pos).collect();
-        let mut grid = self.robot_grid.clone();
+        let mut grid = self.spatial.robot_grid.clone();
         grid.rebuild(pos.iter().copied());
         for (i, &p) in pos.iter().enumerate() {
             let mut bad = None;

@@ -1,45 +1,57 @@
-//! The simulation: the step pipeline over the world, with events and RNG streams.
+//! The simulation: the step pipeline over the world, and the RNG tree.
 //!
-//! [`Simulation::step`] runs these phases, in order:
+//! [`Simulation::step`] runs these phases, in order, each over the parts of
+//! the state it needs:
 //!
-//! 1. **sense** — snapshot robot positions into the spatial grid (and stored
-//!    buckets when they changed);
-//! 2. **decide** — per robot, in id order, reading the snapshot: task stage
-//!    timers (pickup, service, queue), avoidance method or waypoint driving,
-//!    conflict detection (which opens and closes cycles and asks the
-//!    selector for an action); writes each robot's velocity;
-//! 3. **move** — in robot-id order against the positions already updated:
-//!    refused moves are physical collisions;
-//! 4. **allocate** — idle robots get tasks from the greedy allocator;
+//! 1. **sense** ([`sense`]) — snapshot robot positions into the spatial grid
+//!    (and stored buckets when they changed);
+//! 2. **decide** ([`decide`]), per robot in id order: first the timed parts
+//!    of its task ([`stations`]: pickup, set-down, service), then, reading
+//!    the snapshot, waypoint driving or its avoidance method and conflict
+//!    detection (which opens and closes cycles and asks the selector for an
+//!    action); writes the robot's velocity, and its [`decide::Intent`]
+//!    (events, a service point reached) is applied at once;
+//! 3. **move** ([`moves`]) — in robot-id order against the positions already
+//!    updated: refused moves are physical collisions;
+//! 4. **allocate** ([`allocate`]) — idle robots get tasks from the greedy
+//!    allocator, in id order;
 //! 5. **record** — time accounting and events into the metrics collector;
 //!    invariants checked when enabled (always in debug builds).
 
-pub mod events;
+mod allocate;
+mod decide;
 mod invariants;
+mod loads;
+mod moves;
 pub mod rng;
-mod robot_step;
+mod sense;
+mod stations;
 
-pub use events::{Cycle, Event};
+pub use crate::events::{Cycle, Event};
 
 use crate::allocation::Allocator;
 use crate::avoidance::Method;
 use crate::avoidance::conflict::ConflictParams;
 use crate::learning::{A0Estimator, Learner, LearningDefaults, RewardKind, RewardSpec, Selector};
 use crate::metrics::Collector;
-use crate::motion::{Grid, Kinematics, MoveCheck, MoveOutcome, try_move};
+use crate::motion::Kinematics;
 use crate::planning::Planner;
 use crate::scenario::Scenario;
-use crate::world::{NodeId, RobotId, World};
+use crate::world::World;
+use decide::{Agent, Ctx, Decision, Intent, StepParams, Workspace};
 use glam::DVec2;
+use loads::NodeLoads;
+use moves::Moves;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
+use sense::Spatial;
+use stations::{ServiceTimes, Timers};
 
 /// A run in progress.
 pub struct Simulation {
     pub scenario: Scenario,
     pub world: World,
     pub alloc: Allocator,
-    pub planner: Planner,
     /// The action set.
     pub methods: Vec<Method>,
     /// One learner per robot.
@@ -61,24 +73,18 @@ pub struct Simulation {
     pub keep_cycles: bool,
     /// Check invariants after every step (default: on in debug builds).
     pub check_invariants: bool,
-    kin: Kinematics,
-    conflict: ConflictParams,
-    robot_grid: Grid,
-    bucket_grid: Grid,
-    /// Positions of stored buckets, the items of `bucket_grid`.
-    stored_pos: Vec<DVec2>,
-    buckets_dirty: bool,
-    /// Robot positions at the start of the step.
-    snapshot: Vec<DVec2>,
+    params: StepParams,
+    times: ServiceTimes,
+    spatial: Spatial,
     /// Robot positions as moves are applied.
     cur_pos: Vec<DVec2>,
-    /// Robots whose last or next waypoint is each node.
-    node_load: Vec<u16>,
+    loads: NodeLoads,
+    /// The decisions' scratch space (planner arrays, sensed lists).
+    workspace: Workspace,
+    intent: Intent,
     rng_words: ChaCha8Rng,
     rng_methods: Vec<ChaCha8Rng>,
     rng_learners: Vec<ChaCha8Rng>,
-    scratch_robots: Vec<DVec2>,
-    scratch_buckets: Vec<DVec2>,
 }
 
 impl Simulation {
@@ -119,6 +125,19 @@ impl Simulation {
             dt: scenario.dt,
         };
         let size = world.layout.size;
+        let params = StepParams {
+            kin,
+            conflict,
+            tol: w.tolerance / 3.0,
+            robot_radius: w.robot_radius,
+            width: size.width,
+            length: size.length,
+            pickup_time: w.pickup_time,
+        };
+        let times = ServiceTimes {
+            letter: w.letter_time,
+            bundle: w.bundle_time,
+        };
         // Cells at least one conflict distance wide, and about two cells per
         // robot: few cells to clear and sum per rebuild, few items per query.
         let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
@@ -126,20 +145,15 @@ impl Simulation {
             .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt)
             .max(per_robot)
             .max(1.0);
-        let robot_grid = Grid::new(size.width, size.length, cell);
-        let bucket_grid = Grid::new(size.width, size.length, cell);
         let total_steps = (scenario.duration / scenario.dt).round() as u64;
-        let mut node_load = vec![0u16; world.layout.n_nodes()];
-        for r in &world.robots {
-            node_load[r.last.idx()] += 1;
-        }
+        let loads = NodeLoads::count(world.layout.n_nodes(), &world.robots);
         let cur_pos: Vec<DVec2> = world.robots.iter().map(|r| r.pos).collect();
+        let spatial = Spatial::new(size.width, size.length, cell, cur_pos.clone());
         let metrics = Collector::new(scenario, n, methods.len());
         let sim = Simulation {
             scenario: scenario.clone(),
             world,
             alloc,
-            planner,
             methods,
             learners,
             groups,
@@ -151,15 +165,17 @@ impl Simulation {
             cycle_log: Vec::new(),
             keep_cycles: false,
             check_invariants: cfg!(debug_assertions),
-            kin,
-            conflict,
-            robot_grid,
-            bucket_grid,
-            stored_pos: Vec::new(),
-            buckets_dirty: true,
-            snapshot: cur_pos.clone(),
+            params,
+            times,
+            spatial,
             cur_pos,
-            node_load,
+            loads,
+            workspace: Workspace {
+                planner,
+                robots: Vec::new(),
+                buckets: Vec::new(),
+            },
+            intent: Intent::default(),
             rng_words,
             rng_methods: (0..n as u64)
                 .map(|i| rng::stream(seed, "robot.methods", i))
@@ -167,8 +183,6 @@ impl Simulation {
             rng_learners: (0..n as u64)
                 .map(|i| rng::stream(seed, "robot.learner", i))
                 .collect(),
-            scratch_robots: Vec::new(),
-            scratch_buckets: Vec::new(),
         };
         if sim.check_invariants {
             sim.check().map_err(|e| format!("initial state: {e}"))?;
@@ -179,7 +193,7 @@ impl Simulation {
     /// Robots on or heading to each waypoint (what the allocator and the
     /// planner read of the crowd).
     pub fn node_load(&self) -> &[u16] {
-        &self.node_load
+        &self.loads.0
     }
 
     /// Has the run reached its duration?
@@ -202,32 +216,27 @@ impl Simulation {
     pub fn step(&mut self) {
         let t = self.t;
         // 1. Sense.
-        self.snapshot.copy_from_slice(&self.cur_pos);
-        self.robot_grid.rebuild(self.snapshot.iter().copied());
-        if self.buckets_dirty {
-            self.stored_pos.clear();
-            self.stored_pos.extend(
-                self.world
-                    .buckets
-                    .iter()
-                    .filter(|b| b.spot.is_some())
-                    .map(|b| b.pos),
-            );
-            self.bucket_grid.rebuild(self.stored_pos.iter().copied());
-            self.buckets_dirty = false;
-        }
+        self.spatial.rebuild(&self.cur_pos, &self.world.buckets);
         // 2. Decide.
-        for i in 0..self.world.robots.len() {
-            self.decide(i, t);
-        }
+        self.decide(t);
         // 3. Move.
-        self.apply_moves(t);
+        let w = &self.scenario.world;
+        Moves {
+            world: &mut self.world,
+            cur_pos: &mut self.cur_pos,
+            spatial: &self.spatial,
+            loads: &mut self.loads,
+            learners: &mut self.learners,
+            metrics: &mut self.metrics,
+            events: &mut self.events,
+        }
+        .run(w, self.params.kin.dt, self.params.kin.v_max, t);
         // 4. Allocate.
         for i in 0..self.world.robots.len() {
-            self.maybe_allocate(i, t);
+            allocate::robot(&mut self.world, &mut self.alloc, &self.loads, i, t);
         }
         // 5. Record.
-        self.metrics.on_step(&self.world, t, self.kin.dt);
+        self.metrics.on_step(&self.world, t, self.params.kin.dt);
         for e in self.events.drain(..) {
             self.metrics.on_event(&e);
             if let (true, Event::CycleEnd(c)) = (self.keep_cycles, &e) {
@@ -235,7 +244,7 @@ impl Simulation {
             }
         }
         self.steps += 1;
-        self.t = self.steps as f64 * self.kin.dt;
+        self.t = self.steps as f64 * self.params.kin.dt;
         if self.check_invariants
             && let Err(e) = self.check()
         {
@@ -246,78 +255,74 @@ impl Simulation {
         }
     }
 
-    /// Phase 3: moves in robot-id order; a refused move is a collision.
-    fn apply_moves(&mut self, t: f64) {
-        let w = &self.scenario.world;
-        let size = self.world.layout.size;
-        let mut preempted = Vec::new();
+    /// Phase 2: each robot's timers, then its decision, in id order.
+    fn decide(&mut self, t: f64) {
         for i in 0..self.world.robots.len() {
-            let r = &self.world.robots[i];
-            if r.vel == DVec2::ZERO {
+            let r = &mut self.world.robots[i];
+            if t < r.blocked_until {
+                r.vel = DVec2::ZERO;
+                r.speed = 0.0;
                 continue;
             }
-            let to = r.pos + r.vel * self.kin.dt;
-            let check = MoveCheck {
-                robot_grid: &self.robot_grid,
-                robot_pos: &self.cur_pos,
-                bucket_grid: &self.bucket_grid,
-                stored_pos: &self.stored_pos,
-                robot_radius: w.robot_radius,
-                bucket_radius: w.bucket_radius,
-                width: size.width,
-                length: size.length,
-                slack: 2.0 * self.kin.v_max * self.kin.dt,
-            };
-            let outcome = try_move(i, to, r.carrying.is_some(), &check);
-            let r = &mut self.world.robots[i];
-            match outcome {
-                MoveOutcome::Moved => {
-                    self.metrics.add_distance(i, r.pos.distance(to), t);
-                    r.pos = to;
-                    self.cur_pos[i] = to;
-                    r.stuck = 0;
-                    if let Some(b) = r.carrying {
-                        self.world.buckets[b.idx()].pos = to;
-                    }
-                }
-                MoveOutcome::Refused => {
-                    r.speed = 0.0;
-                    r.vel = DVec2::ZERO;
-                    r.blocked_until = t + w.collision_penalty;
-                    r.stuck += 1;
-                    if r.avoiding() {
-                        preempted.push(i);
-                    }
-                    self.events.push(Event::Collision {
-                        robot: RobotId(i as u32),
-                        t,
-                    });
-                }
+            Timers {
+                world: &mut self.world,
+                stock: &mut self.alloc.stock,
+                rng_words: &mut self.rng_words,
+                events: &mut self.events,
+                buckets_dirty: &mut self.spatial.buckets_dirty,
+                times: self.times,
             }
-        }
-        for i in preempted {
-            self.preempt(i, t);
+            .run(i, t);
+            let World {
+                layout,
+                robots,
+                stored_at,
+                stations,
+                ..
+            } = &mut self.world;
+            let ctx = Ctx {
+                t,
+                p: &self.params,
+                layout,
+                stored_at,
+                near: self.spatial.view(),
+                methods: &self.methods,
+            };
+            Decision {
+                c: &ctx,
+                a: Agent {
+                    i,
+                    robot: &mut robots[i],
+                    learner: &mut self.learners[i],
+                    rng_method: &mut self.rng_methods[i],
+                    rng_learner: &mut self.rng_learners[i],
+                },
+                loads: &mut self.loads,
+                ws: &mut self.workspace,
+                out: &mut self.intent,
+            }
+            .run();
+            if let Some(s) = self.intent.holds.take() {
+                stations[s.idx()].service_holder = Some(robots[i].id);
+            }
+            self.events.append(&mut self.intent.events);
         }
     }
 
-    /// Sets robot `i`'s next waypoint, keeping the node loads in step.
-    fn set_next(&mut self, i: usize, next: Option<NodeId>) {
-        let r = &mut self.world.robots[i];
-        if let Some(n) = r.next {
-            self.node_load[n.idx()] -= 1;
+    /// Robot `i` collides while avoiding: its method and cycle end (as in
+    /// the move phase).
+    #[cfg(test)]
+    fn preempt(&mut self, i: usize, t: f64) {
+        Moves {
+            world: &mut self.world,
+            cur_pos: &mut self.cur_pos,
+            spatial: &self.spatial,
+            loads: &mut self.loads,
+            learners: &mut self.learners,
+            metrics: &mut self.metrics,
+            events: &mut self.events,
         }
-        if let Some(n) = next {
-            self.node_load[n.idx()] += 1;
-        }
-        r.next = next;
-    }
-
-    /// Sets robot `i`'s last reached waypoint, keeping the node loads in step.
-    fn set_last(&mut self, i: usize, last: NodeId) {
-        let r = &mut self.world.robots[i];
-        self.node_load[r.last.idx()] -= 1;
-        self.node_load[last.idx()] += 1;
-        r.last = last;
+        .preempt(i, t);
     }
 }
 

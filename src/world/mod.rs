@@ -13,7 +13,9 @@ pub use bucket::Bucket;
 pub use ids::{BucketId, NodeId, RequestId, RobotId, StationId};
 pub use layout::{Layout, NodeKind, QueueRole, StationKind};
 pub use letters::{Alphabet, LetterType};
-pub use robot::{Duty, Mode, Robot, Stage, Task, TaskKind};
+pub use robot::{
+    Active, Duty, Mode, ParkStage, Phase, Robot, ServiceStage, Stage, StoreStage, Task, TaskKind,
+};
 pub use station::{ReqState, Request, Station, Word};
 
 use crate::scenario::WorldParams;

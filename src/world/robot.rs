@@ -1,7 +1,11 @@
-//! Robots: kinematic state, task and stage, mode (program or avoidance) and
-//! the open avoidance cycle.
+//! Robots: kinematic state, the task with its progress, mode (program or
+//! avoidance, with a running method's state) and the open avoidance cycle.
+//!
+//! A task carries its own stage, so a robot cannot be "parked" on a delivery
+//! or "being served" while storing a bucket: each variant of [`Task`] lists
+//! only the stages it has, with the times and counters they need.
 
-use crate::avoidance::Active;
+use crate::world::Layout;
 use crate::world::ids::{BucketId, NodeId, RequestId, RobotId, StationId};
 use glam::DVec2;
 
@@ -32,7 +36,41 @@ impl TaskKind {
     }
 }
 
-/// A robot's current task.
+/// Progress of a deliver or refill task.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ServiceStage {
+    /// Driving to the bucket, stored on storage spot `spot`.
+    ToBucket { spot: NodeId },
+    /// Picking the bucket up from `spot` until `until`, s.
+    PickingUp { spot: NodeId, until: f64 },
+    /// Carrying the bucket to the station's service point (through the
+    /// station's queue: robots are served in the order they reach it).
+    ToStation,
+    /// Holding the service point: `served` items (letters or bundles) are
+    /// done; the current one ends at `item_until`, s (None between items,
+    /// while the station is busy).
+    Serving { served: u32, item_until: Option<f64> },
+}
+
+/// Progress of a store task.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StoreStage {
+    /// Driving to the storage spot.
+    ToSpot,
+    /// Setting the bucket down until `until`, s.
+    SettingDown { until: f64 },
+}
+
+/// Progress of a park task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParkStage {
+    /// Driving to the storage spot.
+    ToSpot,
+    /// Waiting on it; the allocator retries at `Robot::retry_at`.
+    Parked,
+}
+
+/// A robot's current task and how far it has got.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Task {
     /// No task; the allocator retries at `Robot::retry_at`.
@@ -42,17 +80,23 @@ pub enum Task {
         bucket: BucketId,
         station: StationId,
         requests: Vec<RequestId>,
+        stage: ServiceStage,
     },
     /// Bring `bucket` to letter station `station` and load `bundles` bundles.
     Refill {
         bucket: BucketId,
         station: StationId,
         bundles: u32,
+        stage: ServiceStage,
     },
     /// Put the carried `bucket` down on storage spot `spot`.
-    Store { bucket: BucketId, spot: NodeId },
+    Store {
+        bucket: BucketId,
+        spot: NodeId,
+        stage: StoreStage,
+    },
     /// Get out of the way: wait on storage spot `spot`.
-    Park { spot: NodeId },
+    Park { spot: NodeId, stage: ParkStage },
 }
 
 impl Task {
@@ -65,16 +109,69 @@ impl Task {
             Task::Park { .. } => Some(TaskKind::Park),
         }
     }
+
+    /// The stage, without its data.
+    pub fn stage(&self) -> Stage {
+        match self {
+            Task::Idle => Stage::Idle,
+            Task::Deliver { stage, .. } | Task::Refill { stage, .. } => match stage {
+                ServiceStage::ToBucket { .. } => Stage::ToBucket,
+                ServiceStage::PickingUp { .. } => Stage::Handling,
+                ServiceStage::ToStation => Stage::ToStation,
+                ServiceStage::Serving { .. } => Stage::Serving,
+            },
+            Task::Store { stage, .. } => match stage {
+                StoreStage::ToSpot => Stage::ToSpot,
+                StoreStage::SettingDown { .. } => Stage::Handling,
+            },
+            Task::Park { stage, .. } => match stage {
+                ParkStage::ToSpot => Stage::ToSpot,
+                ParkStage::Parked => Stage::Parked,
+            },
+        }
+    }
+
+    /// The waypoint the robot is driving to, if it is driving: the final
+    /// waypoint of the current leg.
+    pub fn goal(&self, layout: &Layout) -> Option<NodeId> {
+        match self {
+            Task::Deliver { station, stage, .. } | Task::Refill { station, stage, .. } => {
+                match stage {
+                    ServiceStage::ToBucket { spot } => Some(*spot),
+                    ServiceStage::ToStation => Some(layout.stations[station.idx()].service),
+                    _ => None,
+                }
+            }
+            Task::Store {
+                spot,
+                stage: StoreStage::ToSpot,
+                ..
+            }
+            | Task::Park {
+                spot,
+                stage: ParkStage::ToSpot,
+            } => Some(*spot),
+            _ => None,
+        }
+    }
+
+    /// The station a deliver or refill task ends at.
+    pub fn station(&self) -> Option<StationId> {
+        match self {
+            Task::Deliver { station, .. } | Task::Refill { station, .. } => Some(*station),
+            _ => None,
+        }
+    }
 }
 
-/// Where a robot is within its task.
+/// Where a robot is within its task (the stage of [`Task`] without its data).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
     /// Waiting for a task.
     Idle,
     /// Driving to the bucket it will pick up.
     ToBucket,
-    /// Picking up or setting down a bucket until `Robot::busy_until`.
+    /// Picking up or setting down a bucket.
     Handling,
     /// Driving to its station's service point (through the station's
     /// queue: robots are served in the order they reach it).
@@ -100,6 +197,32 @@ pub enum Duty {
 pub enum Mode {
     Program,
     Avoidance(Active),
+}
+
+/// Phases an avoidance method can be in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Driving in `Active::dir` until `Active::until`.
+    Cruise,
+    /// Cruising on in `Active::dir` while the next waypoint is occupied, until `Active::until`.
+    Wait,
+    /// Stopped until the blocker leaves the cone, at most until `Active::until`.
+    Hold,
+}
+
+/// A running avoidance method: the robot's avoidance state (the methods
+/// themselves live in `avoidance`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Active {
+    /// Index of the action in the scenario's action set.
+    pub action: u16,
+    /// Time the method started, s.
+    pub started: f64,
+    pub phase: Phase,
+    /// End of the current phase, s.
+    pub until: f64,
+    /// Unit direction of the current cruise.
+    pub dir: DVec2,
 }
 
 /// The cycle a robot is in: opened at a conflict, closed at the next one.
@@ -133,16 +256,12 @@ pub struct Robot {
     pub carrying: Option<BucketId>,
     /// Deliver or refill (see [`Duty`]).
     pub duty: Duty,
+    /// The task and its stage.
     pub task: Task,
-    pub stage: Stage,
-    /// Final waypoint of the current leg.
-    pub goal: Option<NodeId>,
     /// The waypoint being driven to.
     pub next: Option<NodeId>,
     /// The last waypoint reached.
     pub last: NodeId,
-    /// End of pickup, set-down or service, s.
-    pub busy_until: f64,
     /// End of a collision penalty, s.
     pub blocked_until: f64,
     /// Earliest time the allocator tries an idle robot again, s.
@@ -155,10 +274,6 @@ pub struct Robot {
     pub conflict_point: DVec2,
     /// The robot that set off the current avoidance, if one did.
     pub blocker: Option<RobotId>,
-    /// A service item (letter or bundle) is in progress until `busy_until`.
-    pub in_service: bool,
-    /// Service items finished at the current station.
-    pub served: u32,
 }
 
 impl Robot {
@@ -173,11 +288,8 @@ impl Robot {
             carrying: None,
             duty: Duty::Deliver,
             task: Task::Idle,
-            stage: Stage::Idle,
-            goal: None,
             next: None,
             last: node,
-            busy_until: 0.0,
             blocked_until: 0.0,
             retry_at: 0.0,
             mode: Mode::Program,
@@ -185,13 +297,36 @@ impl Robot {
             cycle: None,
             conflict_point: pos,
             blocker: None,
-            in_service: false,
-            served: 0,
         }
     }
 
     /// Is the robot in avoidance mode?
     pub fn avoiding(&self) -> bool {
         matches!(self.mode, Mode::Avoidance(_))
+    }
+
+    /// Where the robot is within its task.
+    pub fn stage(&self) -> Stage {
+        self.task.stage()
+    }
+
+    /// Is a service item (letter or bundle) in progress?
+    pub fn in_service(&self) -> bool {
+        matches!(
+            self.task,
+            Task::Deliver {
+                stage: ServiceStage::Serving {
+                    item_until: Some(_),
+                    ..
+                },
+                ..
+            } | Task::Refill {
+                stage: ServiceStage::Serving {
+                    item_until: Some(_),
+                    ..
+                },
+                ..
+            }
+        )
     }
 }

@@ -19,6 +19,7 @@ fn check_deliver(world: &World, alloc: &Allocator, r: RobotId, task: &Task) {
         bucket,
         station,
         requests,
+        ..
     } = task
     else {
         panic!("robot {r:?}: expected Deliver, got {task:?}")
@@ -137,6 +138,7 @@ fn claims_of_many_robots_never_overlap() {
                 bucket,
                 station,
                 bundles,
+                ..
             } => {
                 assert!(
                     buckets.insert(*bucket),
@@ -222,6 +224,7 @@ fn empty_buckets_get_refill_tasks_for_the_ordered_bundles() {
         bucket,
         station,
         bundles: n,
+        ..
     } = task
     else {
         panic!("expected Refill, got {task:?}")

@@ -107,7 +107,7 @@ fn station_service_rules_hold_through_a_run() {
                 .robots
                 .iter()
                 .enumerate()
-                .filter(|(_, r)| r.stage == Stage::Serving && task_station(&r.task) == Some(st))
+                .filter(|(_, r)| r.stage() == Stage::Serving && task_station(&r.task) == Some(st))
                 .map(|(i, _)| i)
                 .collect();
             assert!(
@@ -123,7 +123,7 @@ fn station_service_rules_hold_through_a_run() {
             }
             for &i in &at_service {
                 let r = &world.robots[i];
-                if r.stage == Stage::Serving {
+                if r.stage() == Stage::Serving {
                     let d = r.pos.distance(site.pos);
                     assert!(
                         d <= w.tolerance,
@@ -248,7 +248,7 @@ fn no_robot_waits_at_a_station_queue_for_ever() {
                         .iter()
                         .any(|&n| sim.world.layout.pos[n.idx()].distance(r.pos) < 1.0)
                 });
-                let waiting = in_queue && r.stage == Stage::ToStation && r.speed == 0.0;
+                let waiting = in_queue && r.stage() == Stage::ToStation && r.speed == 0.0;
                 match (waiting, since[i]) {
                     (false, _) => since[i] = None,
                     (true, None) => since[i] = Some(sim.t),

@@ -1,4 +1,6 @@
-//! Events the mechanics emit; metrics, learners' logs and writers consume them.
+//! Events the step emits and cycles it closes: the one channel from the
+//! mechanics (`sim`) to their observers (`metrics`, the cycle log, writers).
+//! It sits below both, so neither imports the other for it.
 
 use crate::world::{RobotId, StationId, TaskKind};
 

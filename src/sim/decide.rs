@@ -1,0 +1,434 @@
+//! Phase 2 (decide) for one robot: waypoint driving, conflict detection, the
+//! avoidance methods and the cycle timeline.
+//!
+//! A decision changes only its own robot, learner and RNG streams; what it
+//! asks of shared state (events, the service point it reached) goes into its
+//! [`Intent`], which the step applies in robot-id order.
+
+use super::loads::NodeLoads;
+use crate::avoidance::conflict::{Cause, ConflictParams, Neighbourhood};
+use crate::avoidance::{Active, Command, Method, Sense, unit_or};
+use crate::events::{Cycle, Event};
+use crate::learning::Learner;
+use crate::motion::{Kinematics, drive_speed, steer};
+use crate::planning::Planner;
+use crate::world::robot::OpenCycle;
+use crate::world::{
+    BucketId, Layout, Mode, NodeId, ParkStage, Robot, RobotId, ServiceStage, StationId,
+    StoreStage, Task,
+};
+use glam::DVec2;
+use rand_chacha::ChaCha8Rng;
+
+/// Speed below which a robot counts as stopped, u/s.
+const STOPPED: f64 = 1e-6;
+
+/// Parameters of the step, derived from the scenario once.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct StepParams {
+    pub kin: Kinematics,
+    pub conflict: ConflictParams,
+    /// Distance within which a waypoint is reached (a third of the
+    /// scenario's tolerance), u.
+    pub tol: f64,
+    /// Robot radius, u.
+    pub robot_radius: f64,
+    /// Map size, u.
+    pub width: f64,
+    pub length: f64,
+    /// Time to pick up or set down a bucket, s.
+    pub pickup_time: f64,
+}
+
+/// What every decision of a step reads; fixed while decisions run.
+pub(super) struct Ctx<'a> {
+    /// Simulated time at the start of the step, s.
+    pub t: f64,
+    pub p: &'a StepParams,
+    pub layout: &'a Layout,
+    /// Bucket stored on each storage node.
+    pub stored_at: &'a [Option<BucketId>],
+    pub near: Neighbourhood<'a>,
+    pub methods: &'a [Method],
+}
+
+/// Scratch space of a decision: the planner's arrays and the sensed lists.
+/// Nothing in it outlives a decision's use of it.
+#[derive(Debug, Clone)]
+pub(super) struct Workspace {
+    pub planner: Planner,
+    pub robots: Vec<DVec2>,
+    pub buckets: Vec<DVec2>,
+}
+
+/// What a decision asks of shared state.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Intent {
+    pub events: Vec<Event>,
+    /// The station whose service point the robot reached and now holds.
+    pub holds: Option<StationId>,
+}
+
+/// One robot's own state, which its decision changes.
+pub(super) struct Agent<'a> {
+    pub i: usize,
+    pub robot: &'a mut Robot,
+    pub learner: &'a mut Learner,
+    pub rng_method: &'a mut ChaCha8Rng,
+    pub rng_learner: &'a mut ChaCha8Rng,
+}
+
+/// A decision in progress: the context, the robot and where its effects go.
+pub(super) struct Decision<'c, 'a> {
+    pub c: &'c Ctx<'c>,
+    pub a: Agent<'a>,
+    pub loads: &'a mut NodeLoads,
+    pub ws: &'a mut Workspace,
+    pub out: &'a mut Intent,
+}
+
+impl Decision<'_, '_> {
+    /// Decides the robot's velocity for this step.
+    ///
+    /// Conflicts are tested only in program mode: a running method is not
+    /// re-triggered by the cone (only a physical collision cuts it short, in
+    /// the move phase), and a robot whose method ended this decision looks
+    /// for conflicts from its next decision on.
+    pub fn run(&mut self) {
+        match self.a.robot.mode {
+            Mode::Avoidance(mut active) => match self.method_step(&mut active) {
+                Command::Done => {
+                    self.end_avoidance();
+                    self.navigate();
+                }
+                cmd => {
+                    self.a.robot.mode = Mode::Avoidance(active);
+                    self.apply_command(cmd);
+                }
+            },
+            Mode::Program => {
+                let before = (self.a.robot.vel, self.a.robot.speed);
+                let moving = self.navigate();
+                if moving && let Some(cause) = self.detect() {
+                    // The method steers from this step's starting velocity:
+                    // one change of at most a_max·dt per step.
+                    let r = &mut *self.a.robot;
+                    (r.vel, r.speed) = before;
+                    self.start_avoidance(cause);
+                }
+            }
+        }
+    }
+
+    /// Conflict detection against the snapshot (docs/model.md).
+    fn detect(&self) -> Option<Cause> {
+        let r = &*self.a.robot;
+        let p = &self.c.p.conflict;
+        if r.stuck > p.stuck_decisions {
+            return Some(Cause::Stuck);
+        }
+        self.c
+            .near
+            .find_conflict(self.a.i, r.heading, r.carrying.is_some(), p)
+    }
+
+    /// A conflict: close the cycle, choose an action, start its method.
+    fn start_avoidance(&mut self, cause: Cause) {
+        let (i, t) = (self.a.i, self.c.t);
+        close_cycle(self.a.robot, self.a.learner, t, &mut self.out.events);
+        let action = self.a.learner.choose(self.a.rng_learner);
+        let conflict = &self.c.p.conflict;
+        let pos = self.c.near.robot_pos[i];
+        let n_a = self.c.near.count_within(i, conflict.vicinity_radius);
+        let r = &mut *self.a.robot;
+        r.stuck = 0;
+        r.frustration = 0.0;
+        r.cycle = Some(OpenCycle {
+            start: t,
+            action,
+            n_a,
+            avoid_end: None,
+        });
+        let (point, blocker) = match cause {
+            Cause::Robot(j) => (self.c.near.robot_pos[j as usize], Some(RobotId(j))),
+            Cause::Bucket(p) => (p, None),
+            Cause::Stuck => (pos + r.heading * conflict.evade_distance, None),
+        };
+        r.conflict_point = point;
+        r.blocker = blocker;
+        self.out.events.push(Event::Conflict {
+            robot: RobotId(i as u32),
+            t,
+        });
+        let method = self.c.methods[action as usize];
+        let (active, cmd) = {
+            let sense = sense(self.c, i, self.a.robot, self.ws);
+            let mut active = method.start(action, &sense, self.a.rng_method);
+            let cmd = method.step(&mut active, &sense, self.a.rng_method);
+            (active, cmd)
+        };
+        self.a.robot.mode = Mode::Avoidance(active);
+        if cmd == Command::Done {
+            self.end_avoidance();
+        } else {
+            self.apply_command(cmd);
+        }
+    }
+
+    /// The method ended: back to the program; the cycle's A ends now.
+    fn end_avoidance(&mut self) {
+        let r = &mut *self.a.robot;
+        r.mode = Mode::Program;
+        if let Some(c) = &mut r.cycle {
+            c.avoid_end = Some(self.c.t);
+        }
+        rejoin(self.c.layout, self.c.stored_at, self.loads, self.a.robot);
+    }
+
+    /// One decision of the running method.
+    fn method_step(&mut self, active: &mut Active) -> Command {
+        let method = self.c.methods[active.action as usize];
+        let sense = sense(self.c, self.a.i, self.a.robot, self.ws);
+        method.step(active, &sense, self.a.rng_method)
+    }
+
+    /// Applies a method's command within the momentum cap.
+    fn apply_command(&mut self, cmd: Command) {
+        let kin = self.c.p.kin;
+        let dv = kin.a_max * kin.dt;
+        let r = &mut *self.a.robot;
+        let desired = match cmd {
+            Command::Move(dir) => {
+                r.heading = dir;
+                dir * kin.v_max
+            }
+            Command::Steer(v) => {
+                r.heading = unit_or(v, r.heading);
+                r.heading * v.length().min(kin.v_max)
+            }
+            Command::Stop | Command::Done => DVec2::ZERO,
+        };
+        r.vel = steer(r.vel, desired, dv);
+        r.speed = r.vel.length();
+    }
+
+    /// Brakes toward standstill (within the momentum cap).
+    fn brake(&mut self) {
+        let kin = self.c.p.kin;
+        let r = &mut *self.a.robot;
+        r.vel = steer(r.vel, DVec2::ZERO, kin.a_max * kin.dt);
+        r.speed = r.vel.length();
+    }
+
+    /// Program mode: drive toward the next waypoint, replanning at each one.
+    /// Returns whether the robot moves this step.
+    fn navigate(&mut self) -> bool {
+        let (c, kin) = (self.c, self.c.p.kin);
+        let tol = c.p.tol;
+        let stopped = kin.a_max * kin.dt + STOPPED;
+        let Some(goal) = self.a.robot.task.goal(c.layout) else {
+            self.brake();
+            return false;
+        };
+        for _ in 0..3 {
+            let r = &*self.a.robot;
+            let next = match r.next {
+                Some(n) => n,
+                None => {
+                    let last = r.last;
+                    let at_last = r.pos.distance(c.layout.pos[last.idx()]) <= tol;
+                    let hop = if !at_last {
+                        Some(last)
+                    } else {
+                        self.plan(last, goal)
+                    };
+                    match hop {
+                        Some(n) => {
+                            self.loads.set_next(self.a.robot, Some(n));
+                            n
+                        }
+                        None if at_last && last == goal => {
+                            self.arrive();
+                            return false;
+                        }
+                        None => {
+                            self.brake();
+                            return false;
+                        }
+                    }
+                }
+            };
+            let r = &*self.a.robot;
+            let target = c.layout.pos[next.idx()];
+            let d = r.pos.distance(target);
+            if d <= tol && r.speed <= stopped {
+                // Arrived at the waypoint: replan from it.
+                self.loads.set_last(self.a.robot, next);
+                self.loads.set_next(self.a.robot, None);
+                let r = &mut *self.a.robot;
+                r.frustration = 0.0;
+                r.speed = 0.0;
+                r.vel = DVec2::ZERO;
+                if next == goal {
+                    self.arrive();
+                    return false;
+                }
+                continue;
+            }
+            // The desired heading points at the target at once; the velocity
+            // vector follows it within the momentum cap, and never carries
+            // the robot past the target within a step.
+            let r = &mut *self.a.robot;
+            r.heading = unit_or(target - r.pos, r.heading);
+            let speed = drive_speed(r.vel.length(), d, &mut r.frustration, &kin);
+            r.vel = steer(r.vel, r.heading * speed, kin.a_max * kin.dt);
+            let v = r.vel.length();
+            if v * kin.dt > d {
+                r.vel *= d / (v * kin.dt);
+            }
+            r.speed = r.vel.length();
+            return r.speed > 0.0;
+        }
+        false
+    }
+
+    /// The next waypoint from `from` toward `goal` (None when there or unreachable).
+    fn plan(&mut self, from: NodeId, goal: NodeId) -> Option<NodeId> {
+        let r = &*self.a.robot;
+        let own = [r.last, r.next.unwrap_or(r.last)];
+        let loaded = r.carrying.is_some();
+        let (layout, load) = (self.c.layout, &self.loads.0);
+        let planner = &mut self.ws.planner;
+        planner
+            .next_hop(layout, from, goal, loaded, load, own)
+            .or_else(|| {
+                if loaded {
+                    planner.next_hop(layout, from, goal, false, load, own)
+                } else {
+                    None
+                }
+            })
+            .map(|(n, _)| n)
+    }
+
+    /// The robot reached the goal of its current leg.
+    fn arrive(&mut self) {
+        let (t, pickup) = (self.c.t, self.c.p.pickup_time);
+        let r = &mut *self.a.robot;
+        match &mut r.task {
+            Task::Deliver { station, stage, .. } | Task::Refill { station, stage, .. } => {
+                match *stage {
+                    ServiceStage::ToBucket { spot } => {
+                        *stage = ServiceStage::PickingUp {
+                            spot,
+                            until: t + pickup,
+                        };
+                    }
+                    ServiceStage::ToStation => {
+                        // At the service point: no one else can be there
+                        // (robots cannot overlap), so the robot is served in
+                        // arrival order.
+                        *stage = ServiceStage::Serving {
+                            served: 0,
+                            item_until: None,
+                        };
+                        self.out.holds = Some(*station);
+                    }
+                    _ => {}
+                }
+            }
+            Task::Store { stage, .. } => {
+                *stage = StoreStage::SettingDown { until: t + pickup };
+            }
+            Task::Park { stage, .. } => {
+                *stage = ParkStage::Parked;
+                r.retry_at = t + 1.0;
+            }
+            Task::Idle => {}
+        }
+    }
+}
+
+/// Closes the robot's open cycle at time `t` (a new conflict, or a
+/// collision during avoidance): the learner observes it and a `CycleEnd`
+/// event carries it to the metrics.
+pub(super) fn close_cycle(r: &mut Robot, learner: &mut Learner, t: f64, events: &mut Vec<Event>) {
+    let Some(c) = r.cycle.take() else { return };
+    let (a, p, preempted) = match c.avoid_end {
+        None => (t - c.start, 0.0, true),
+        Some(end) => (end - c.start, t - end, false),
+    };
+    let costs = learner.observe(c.action, a, p, c.n_a);
+    events.push(Event::CycleEnd(Cycle {
+        robot: r.id,
+        start: c.start,
+        action: c.action,
+        a,
+        p,
+        n_a: c.n_a,
+        preempted,
+        end: t,
+        ei: costs.ei,
+        aei: costs.aei,
+        reward: -costs.cost,
+    }));
+}
+
+/// After avoidance a robot does not drive straight back to the waypoint
+/// it was heading for: it takes the waypoint geometrically nearest to
+/// where it is now (ignoring edge directions), occupied or not, as the
+/// original does, and replans from there. A loaded robot passes over
+/// storage spots a bucket is stored on (it may not enter them).
+pub(super) fn rejoin(
+    layout: &Layout,
+    stored_at: &[Option<BucketId>],
+    loads: &mut NodeLoads,
+    r: &mut Robot,
+) {
+    let candidates = layout.nodes_by_distance(r.pos);
+    let loaded = r.carrying.is_some();
+    let n = candidates
+        .iter()
+        .copied()
+        .find(|&n| !(loaded && stored_at[n.idx()].is_some()))
+        .unwrap_or(candidates[0]);
+    loads.set_next(r, None);
+    loads.set_last(r, n);
+}
+
+/// What robot `i`'s method sees: its neighbourhood from the snapshot
+/// (gathered into the workspace's lists).
+fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace) -> Sense<'w> {
+    let p = c.p;
+    c.near.collect_near(
+        i,
+        p.conflict.vicinity_radius,
+        r.carrying.is_some(),
+        &mut ws.robots,
+        &mut ws.buckets,
+    );
+    let target = r.next.map(|n| c.layout.pos[n.idx()]);
+    let occupied = target.is_some_and(|q| c.near.occupied(i, q, 2.0 * p.robot_radius));
+    Sense {
+        t: c.t,
+        pos: c.near.robot_pos[i],
+        heading: r.heading,
+        speed: r.speed,
+        dt: p.kin.dt,
+        loaded: r.carrying.is_some(),
+        conflict: r.conflict_point,
+        blocker: r.blocker.map(|b| c.near.robot_pos[b.idx()]),
+        robots: &ws.robots,
+        buckets: &ws.buckets,
+        width: p.width,
+        length: p.length,
+        sense_radius: p.conflict.vicinity_radius,
+        target,
+        target_occupied: occupied,
+        evade_distance: p.conflict.evade_distance,
+        cone_cos: p.conflict.cone_cos,
+        robot_radius: p.robot_radius,
+        v_max: p.kin.v_max,
+        a_max: p.kin.a_max,
+    }
+}

@@ -1,0 +1,41 @@
+//! Node loads: how many robots are on or heading to each waypoint (what the
+//! allocator and the planner read of the crowd), kept in step with the
+//! robots' `last` and `next` waypoints.
+
+use crate::world::{NodeId, Robot};
+
+/// Robots whose last or next waypoint is each node, by node index.
+#[derive(Debug, Clone)]
+pub(super) struct NodeLoads(pub Vec<u16>);
+
+impl NodeLoads {
+    /// The loads of `robots` on a layout of `n_nodes` waypoints.
+    pub fn count(n_nodes: usize, robots: &[Robot]) -> Self {
+        let mut load = vec![0u16; n_nodes];
+        for r in robots {
+            load[r.last.idx()] += 1;
+            if let Some(n) = r.next {
+                load[n.idx()] += 1;
+            }
+        }
+        NodeLoads(load)
+    }
+
+    /// Sets the robot's next waypoint, keeping the loads in step.
+    pub fn set_next(&mut self, r: &mut Robot, next: Option<NodeId>) {
+        if let Some(n) = r.next {
+            self.0[n.idx()] -= 1;
+        }
+        if let Some(n) = next {
+            self.0[n.idx()] += 1;
+        }
+        r.next = next;
+    }
+
+    /// Sets the robot's last reached waypoint, keeping the loads in step.
+    pub fn set_last(&mut self, r: &mut Robot, last: NodeId) {
+        self.0[r.last.idx()] -= 1;
+        self.0[last.idx()] += 1;
+        r.last = last;
+    }
+}
