@@ -65,8 +65,8 @@ fn run_out_writes_tables_and_refuses_to_overwrite() {
     assert!(out.status.success(), "stderr: {}", text(&out.stderr));
     let runs = read_parquet(&dir.join("runs.parquet")).expect("runs.parquet");
     let robots = read_parquet(&dir.join("robots.parquet")).expect("robots.parquet");
-    assert_eq!(runs.n_rows(), 1);
-    assert_eq!(robots.n_rows(), 20);
+    assert_eq!(runs.height(), 1);
+    assert_eq!(robots.height(), 20);
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("manifest.json")).expect("manifest.json"),
     )
@@ -117,8 +117,8 @@ fn run_out_writes_tables_and_refuses_to_overwrite() {
     );
     let runs = read_parquet(&dir.join("runs.parquet")).unwrap();
     assert_eq!(
-        runs.get("seed"),
-        Some(&broth::output::ColumnData::U64(vec![9]))
+        broth::output::frame::values(&runs, "seed").unwrap(),
+        [broth::output::Value::U64(9)]
     );
     // No temp files left behind by the atomic writes.
     let names: Vec<String> = std::fs::read_dir(&dir)
@@ -169,6 +169,39 @@ fn validate_rejects_every_invalid_scenario() {
             text(&out.stderr)
         );
         assert!(!out.stderr.is_empty(), "{}: no message", p.display());
+    }
+}
+
+/// Groups holding more robots than the world, and worlds that do not fit
+/// their layout, fail in validation: `broth validate` (and so `broth run`)
+/// exits 2 naming the key and the problem; nothing is built first.
+#[test]
+fn validate_rejects_bad_group_sizes_and_worlds_that_do_not_fit() {
+    let cases: [(&[&str], &str, &str); 4] = [
+        (
+            &[
+                "world.robots=5",
+                "avoidance.groups=[{robots=4, selector=\"fixed:0\"}, {robots=2, selector=\"random\"}]",
+            ],
+            " avoidance.groups: ",
+            "the groups hold 6 robots (4 + 2), more than world.robots = 5",
+        ),
+        (&["world.robots=5000"], " world: ", "5000 robots do not fit"),
+        (&["world.buckets=5000"], " world: ", "storage spots"),
+        (&["world.width=30"], " world: ", "the map is too narrow"),
+    ];
+    for (set, key, what) in cases {
+        for command in ["validate", "run"] {
+            let mut args = vec![command, "scenarios/default.toml"];
+            for s in set {
+                args.extend(["--set", *s]);
+            }
+            let out = broth(&args);
+            let err = text(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(err.contains(key) && err.contains(what), "{args:?}: {err}");
+            assert!(out.stdout.is_empty(), "{args:?}: {}", text(&out.stdout));
+        }
     }
 }
 

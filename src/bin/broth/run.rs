@@ -1,10 +1,10 @@
 //! `broth run` and `broth validate`.
 
 use super::{Failure, RunArgs};
-use crate::output::{self, Manifest, write_manifest_at, write_parquet};
-use crate::scenario::{self, Scenario, scenario_hash};
-use crate::sim::Simulation;
 use anyhow::Context;
+use broth::output::{self, Manifest, write_manifest_at, write_parquet};
+use broth::scenario::{self, Scenario, scenario_hash};
+use broth::sim::Simulation;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -29,16 +29,20 @@ pub fn load_scenario(
 
 /// `broth validate`: report every problem, or say the file is fine.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
+    // Validation covers everything a run could fail on, the world fit included.
     let s = load_scenario(Some(path), set, None)?;
-    crate::world::Layout::generate(&s.world)
-        .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
     println!(
         "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
         path.display(),
         s.name,
         s.world.robots,
         s.duration,
-        s.avoidance.actions.join(", "),
+        s.avoidance
+            .actions
+            .iter()
+            .map(|m| m.canonical())
+            .collect::<Vec<_>>()
+            .join(", "),
         s.avoidance.selector
     );
     Ok(())
@@ -100,7 +104,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         None => None,
     };
     let started = output::now_rfc3339();
-    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    let mut sim = Simulation::new(&s);
     sim.keep_cycles = args.cycles;
     if let Some(w) = series {
         sim.metrics.keep_series(w);
@@ -161,7 +165,7 @@ fn write_set(
     files.push(output::MANIFEST_FILE.to_string());
     let mut extra = serde_json::Map::new();
     extra.insert("kind".into(), "run".into());
-    extra.insert("run_id".into(), crate::scenario::run_id(s).into());
+    extra.insert("run_id".into(), broth::scenario::run_id(s).into());
     extra.insert("tables".into(), names.into());
     let manifest = Manifest {
         broth_version: output::VERSION.to_string(),
@@ -201,9 +205,8 @@ fn print_summary(sim: &Simulation, wall: f64) {
     let metrics = m.run_metrics(wall);
     let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
-        Some(crate::metrics::Metric::Real(x)) => x,
-        Some(crate::metrics::Metric::Int(i)) => i as f64,
-        _ => f64::NAN,
+        Some(v) => v.as_f64().unwrap_or(f64::NAN),
+        None => f64::NAN,
     };
     println!(
         "broth {} · scenario \"{}\" · seed {} · {} robots · actions [{}] · selector {}",
@@ -211,7 +214,12 @@ fn print_summary(sim: &Simulation, wall: f64) {
         s.name,
         s.seed,
         s.world.robots,
-        s.avoidance.actions.join(", "),
+        s.avoidance
+            .actions
+            .iter()
+            .map(|m| m.canonical())
+            .collect::<Vec<_>>()
+            .join(", "),
         s.avoidance.selector
     );
     println!(
