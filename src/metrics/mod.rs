@@ -13,9 +13,9 @@
 //! population mix of two fixed halves gives about 0.5. A cycle belongs to the window in which it closes; cycles still
 //! open at the end of the run are not counted.
 
+use crate::events::{Cycle, Event};
 use crate::learning::Learner;
 use crate::scenario::Scenario;
-use crate::sim::{Cycle, Event};
 use crate::world::{Mode, TaskKind, World};
 
 mod value;

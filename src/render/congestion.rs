@@ -68,7 +68,10 @@ pub fn classify(r: &Robot, t: f64) -> Option<Congested> {
     if r.avoiding() {
         return Some(Congested::Avoiding);
     }
-    let driving = matches!(r.stage, Stage::ToBucket | Stage::ToStation | Stage::ToSpot);
+    let driving = matches!(
+        r.stage(),
+        Stage::ToBucket | Stage::ToStation | Stage::ToSpot
+    );
     (driving && r.vel == DVec2::ZERO).then_some(Congested::Blocked)
 }
 
