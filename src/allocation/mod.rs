@@ -4,14 +4,22 @@
 //!
 //! Indexes: letter type → available buckets holding it, letter type → open
 //! (unclaimed) requests, the set of types with open requests, available
-//! buckets with room for a bundle, and free storage spots. An allocation
-//! looks only at types that are both requested and in stock, so its cost does
-//! not grow with buckets × requests × bucket contents. All sets are ordered
-//! (`BTreeSet`), and ties go to the first candidate in id order.
+//! buckets with room for a bundle, free storage spots, letter stations with
+//! bundles. An allocation looks only at types that are both requested and in
+//! stock, so its cost does not grow with buckets × requests × bucket
+//! contents; and the buckets, requests, spots and stations are filed by
+//! layout tile (`tiles`), so a search goes outward from the robot ring by
+//! ring and stops when no further ring can hold a cheaper candidate (travel
+//! is at least the straight-line distance). The answer is the one a scan of
+//! everything would give, and its cost does not grow with the warehouse. All
+//! sets are ordered (`BTreeSet`), and ties go to the first candidate in id
+//! order.
 
 mod stock;
+pub mod tiles;
 
-pub use stock::{Stock, ykey};
+pub use stock::{Stock, tile_key};
+pub use tiles::TileSet;
 
 use crate::scenario::WorldParams;
 use crate::world::{
@@ -67,6 +75,41 @@ struct Candidate {
     station: StationId,
     /// The request a delivery is for.
     request: Option<RequestId>,
+}
+
+/// The cheapest candidate so far; ties go to the least key.
+struct Best<K> {
+    cand: Option<(Candidate, K)>,
+}
+
+impl<K: Ord> Best<K> {
+    fn new() -> Self {
+        Best { cand: None }
+    }
+
+    /// The cost to beat (infinite before the first candidate).
+    fn bound(&self) -> f64 {
+        self.cand.as_ref().map_or(f64::INFINITY, |(c, _)| c.cost)
+    }
+
+    /// Can a candidate whose travel is at least `dist` u beat the best?
+    fn reachable(&self, dist: f64, v_max: f64) -> bool {
+        (dist - tiles::BOUND_SLACK) / v_max <= self.bound()
+    }
+
+    fn offer(&mut self, c: Candidate, key: K) {
+        if self
+            .cand
+            .as_ref()
+            .is_none_or(|(b, bk)| c.cost < b.cost || (c.cost == b.cost && key < *bk))
+        {
+            self.cand = Some((c, key));
+        }
+    }
+
+    fn take(self) -> Option<Candidate> {
+        self.cand.map(|(c, _)| c)
+    }
 }
 
 /// What the allocator reads of the robots besides the world: for each
@@ -127,18 +170,14 @@ impl Allocator {
                 // Refill only when no stored bucket, reserved or not, holds a
                 // requested letter; while some robot is bringing such a
                 // bucket, the others wait for the next delivery instead.
-                None if self.stored_holds_requested(world) => None,
+                None if self.stored_holds_requested() => None,
                 None => self.best_refill(world, load, r, pos, None).map(|c| {
                     world.robots[r.idx()].duty = Duty::Refill;
                     (c, false)
                 }),
             },
             (Duty::Refill, Some(_)) => {
-                let any_bundle = world
-                    .stations
-                    .iter()
-                    .any(|st| st.kind == StationKind::Letter && st.unclaimed_bundles() > 0);
-                if any_bundle {
+                if !self.stock.bundle_stations.is_empty() {
                     self.best_refill(world, load, r, pos, carried)
                         .map(|c| (c, false))
                 } else {
@@ -176,6 +215,7 @@ impl Allocator {
         } else {
             // A refill task carries one bundle.
             world.stations[c.station.idx()].bundles_claimed += 1;
+            self.stock.note_bundles(world, c.station);
             Task::Refill {
                 bucket: c.bucket,
                 station: c.station,
@@ -186,19 +226,21 @@ impl Allocator {
 
     /// Does some stored bucket (reserved or not) hold a letter that an open,
     /// unclaimed request needs?
-    fn stored_holds_requested(&self, world: &World) -> bool {
+    fn stored_holds_requested(&self) -> bool {
         self.stock.demand_types.iter().any(|&t| {
             !self.stock.avail_by_type[t as usize].is_empty()
-                || world.robots.iter().any(|rb| {
-                    rb.carrying.is_none()
-                        && matches!(rb.task, Task::Deliver { bucket, .. } | Task::Refill { bucket, .. }
-                            if world.buckets[bucket.idx()].letters.iter().any(|&(lt, c)| lt.0 == t && c > 0))
-                })
+                || self.stock.reserved_holding[t as usize] > 0
         })
     }
 
     /// The cheapest delivery: from the carried bucket, or from any available
-    /// bucket holding a requested letter.
+    /// bucket holding a requested letter. Ties go to the lowest (letter
+    /// type, bucket, request).
+    ///
+    /// Buckets are visited ring by ring outward from the robot, and for each
+    /// bucket the requests ring by ring outward from it; a ring is skipped,
+    /// and the rest with it, when even its nearest point makes the trip
+    /// dearer than the best candidate so far.
     fn best_deliver(
         &self,
         world: &World,
@@ -207,86 +249,76 @@ impl Allocator {
         pos: DVec2,
         carried: Option<BucketId>,
     ) -> Option<Candidate> {
-        // Search near the robot first (in y: a scaled layout is long), then
-        // everywhere if nothing is near; the window covers the whole default
-        // world, so there it changes nothing.
-        self.deliver_within(world, load, r, pos, carried, Some(self.stock.window))
-            .or_else(|| self.deliver_within(world, load, r, pos, carried, None))
-    }
-
-    /// The cheapest delivery among buckets and stations within `window` u in
-    /// y of the robot (everything with `None`). Ties go to the lowest
-    /// (letter type, bucket, request), whatever the iteration order.
-    fn deliver_within(
-        &self,
-        world: &World,
-        load: NodeLoad<'_>,
-        r: RobotId,
-        pos: DVec2,
-        carried: Option<BucketId>,
-        window: Option<f64>,
-    ) -> Option<Candidate> {
-        let mut best: Option<(Candidate, (u16, BucketId, RequestId))> = None;
-        let mut consider =
-            |cost: f64, bucket: BucketId, station: StationId, request: RequestId, t: u16| {
-                let tie = (t, bucket, request);
-                if best
-                    .as_ref()
-                    .is_none_or(|(b, bt)| cost < b.cost || (cost == b.cost && tie < *bt))
-                {
-                    best = Some((
-                        Candidate {
-                            cost,
-                            bucket,
-                            station,
-                            request: Some(request),
-                        },
-                        tie,
-                    ));
-                }
-            };
-        let station_pos = |s: StationId| world.layout.stations[s.idx()].pos;
-        let near = |y: f64| match window {
-            Some(w) => (ykey(y - w), ykey(y + w)),
-            None => (i64::MIN, i64::MAX),
-        };
+        let layout = &world.layout;
+        let v = self.est.v_max;
+        let mut best: Best<(u16, BucketId, RequestId)> = Best::new();
+        let station_pos = |s: StationId| layout.stations[s.idx()].pos;
+        let home = layout.tile_xy(pos);
+        let (mut ranges, mut near_bucket) = (Vec::new(), Vec::new());
         if let Some(b) = carried {
-            let (lo, hi) = near(pos.y);
-            for &(t, _) in &world.buckets[b.idx()].letters {
-                for &(_, q) in self.stock.open_by_type[t.0 as usize]
-                    .range((lo, RequestId(0))..=(hi, RequestId(u32::MAX)))
-                {
-                    let s = world.requests[q.idx()].station;
-                    if let Some(wait) = self.wait(world, load, s, r) {
-                        let travel = self.est.travel(&[pos, station_pos(s)]);
-                        consider(travel.max(wait), b, s, q, t.0);
+            for j in 0..tiles::rings(layout, home) {
+                if !best.reachable(tiles::ring_gap(layout, j), v) {
+                    break;
+                }
+                tiles::ring(layout, home, j, &mut ranges);
+                for &(t, _) in &world.buckets[b.idx()].letters {
+                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &ranges) {
+                        let s = world.requests[q.idx()].station;
+                        if let Some(wait) = self.wait(world, load, s, r) {
+                            let travel = self.est.travel(&[pos, station_pos(s)]);
+                            let c = Candidate {
+                                cost: travel.max(wait),
+                                bucket: b,
+                                station: s,
+                                request: Some(q),
+                            };
+                            best.offer(c, (t.0, b, q));
+                        }
                     }
                 }
             }
-            return best.map(|(c, _)| c);
+            return best.take();
         }
-        let (lo, hi) = near(pos.y);
-        for &t in &self.stock.demand_types {
-            let buckets = &self.stock.avail_by_type[t as usize];
-            for &(_, b) in buckets.range((lo, BucketId(0))..=(hi, BucketId(u32::MAX))) {
-                let bpos = world.buckets[b.idx()].pos;
-                let (qlo, qhi) = near(bpos.y);
-                for &(_, q) in self.stock.open_by_type[t as usize]
-                    .range((qlo, RequestId(0))..=(qhi, RequestId(u32::MAX)))
-                {
-                    let s = world.requests[q.idx()].station;
-                    if let Some(wait) = self.wait(world, load, s, r) {
-                        let travel = self.est.travel(&[pos, bpos, station_pos(s)]);
-                        consider(travel.max(wait), b, s, q, t);
+        for j in 0..tiles::rings(layout, home) {
+            if !best.reachable(tiles::ring_gap(layout, j), v) {
+                break;
+            }
+            tiles::ring(layout, home, j, &mut ranges);
+            for &t in &self.stock.demand_types {
+                let open = &self.stock.open_by_type[t as usize];
+                for b in tiles::in_ranges(&self.stock.avail_by_type[t as usize], &ranges) {
+                    let bpos = world.buckets[b.idx()].pos;
+                    let to_bucket = pos.distance(bpos);
+                    let at = layout.tile_xy(bpos);
+                    for i in 0..tiles::rings(layout, at) {
+                        if !best.reachable(to_bucket + tiles::ring_gap(layout, i), v) {
+                            break;
+                        }
+                        tiles::ring(layout, at, i, &mut near_bucket);
+                        for q in tiles::in_ranges(open, &near_bucket) {
+                            let s = world.requests[q.idx()].station;
+                            if let Some(wait) = self.wait(world, load, s, r) {
+                                let travel = self.est.travel(&[pos, bpos, station_pos(s)]);
+                                let c = Candidate {
+                                    cost: travel.max(wait),
+                                    bucket: b,
+                                    station: s,
+                                    request: Some(q),
+                                };
+                                best.offer(c, (t, b, q));
+                            }
+                        }
                     }
                 }
             }
         }
-        best.map(|(c, _)| c)
+        best.take()
     }
 
     /// The cheapest refill: a letter station with unclaimed bundles and a
     /// bucket (the carried one, or an available one) with room for a bundle.
+    /// Ties go to the lowest (station, bucket). Searched ring by ring as in
+    /// `best_deliver`: buckets around the robot, stations around the bucket.
     fn best_refill(
         &self,
         world: &World,
@@ -295,79 +327,107 @@ impl Allocator {
         pos: DVec2,
         carried: Option<BucketId>,
     ) -> Option<Candidate> {
-        let bundle = self.stock.bundle_size;
-        let mut best: Option<Candidate> = None;
-        for (i, st) in world.stations.iter().enumerate() {
-            if st.kind != StationKind::Letter || st.unclaimed_bundles() == 0 {
-                continue;
-            }
-            let s = StationId(i as u32);
-            let spos = world.layout.stations[i].pos;
-            let Some(wait) = self.wait(world, load, s, r) else {
-                continue;
-            };
-            let mut consider = |cost: f64, bucket: BucketId| {
-                if best.as_ref().is_none_or(|b| cost < b.cost) {
-                    best = Some(Candidate {
-                        cost,
-                        bucket,
+        let layout = &world.layout;
+        let v = self.est.v_max;
+        let mut best: Best<(StationId, BucketId)> = Best::new();
+        // Letter stations of a tile have consecutive ids (after all word
+        // stations), so a range of tiles is a range of station ids.
+        let per = (layout.size.letter_stations / layout.size.tiles()) as u32;
+        let first_letter = layout.size.word_stations as u32;
+        let stations_in = |tiles: &std::ops::RangeInclusive<u32>| {
+            StationId(first_letter + *tiles.start() * per)
+                ..StationId(first_letter + (*tiles.end() + 1) * per)
+        };
+        // Offers the refills from bucket `b` (at `bpos`, `to_bucket` u from
+        // the robot) to the stations with bundles in `ranges`.
+        let offer_stations = |best: &mut Best<(StationId, BucketId)>,
+                              ranges: &[std::ops::RangeInclusive<u32>],
+                              b: BucketId,
+                              bpos: Option<DVec2>| {
+            for tiles in ranges {
+                for &s in self.stock.bundle_stations.range(stations_in(tiles)) {
+                    let Some(wait) = self.wait(world, load, s, r) else {
+                        continue;
+                    };
+                    let spos = layout.stations[s.idx()].pos;
+                    let travel = match bpos {
+                        Some(bpos) => self.est.travel(&[pos, bpos, spos]),
+                        None => self.est.travel(&[pos, spos]),
+                    };
+                    let c = Candidate {
+                        cost: travel.max(wait),
+                        bucket: b,
                         station: s,
                         request: None,
-                    });
+                    };
+                    best.offer(c, (s, b));
                 }
-            };
-            match carried {
-                Some(b) => {
-                    if world.buckets[b.idx()].room(self.stock.capacity) >= bundle {
-                        consider(self.est.travel(&[pos, spos]).max(wait), b);
-                    }
+            }
+        };
+        let home = layout.tile_xy(pos);
+        let (mut ranges, mut near_bucket) = (Vec::new(), Vec::new());
+        if let Some(b) = carried {
+            if world.buckets[b.idx()].room(self.stock.capacity) < self.stock.bundle_size {
+                return None;
+            }
+            for j in 0..tiles::rings(layout, home) {
+                if !best.reachable(tiles::ring_gap(layout, j), v) {
+                    break;
                 }
-                None => {
-                    for &b in &self.stock.avail_room {
-                        let bpos = world.buckets[b.idx()].pos;
-                        consider(self.est.travel(&[pos, bpos, spos]).max(wait), b);
+                tiles::ring(layout, home, j, &mut ranges);
+                offer_stations(&mut best, &ranges, b, None);
+            }
+            return best.take();
+        }
+        if self.stock.bundle_stations.is_empty() {
+            return None;
+        }
+        for j in 0..tiles::rings(layout, home) {
+            if !best.reachable(tiles::ring_gap(layout, j), v) {
+                break;
+            }
+            tiles::ring(layout, home, j, &mut ranges);
+            for b in self.stock.avail_room.in_ranges(&ranges) {
+                let bpos = world.buckets[b.idx()].pos;
+                let to_bucket = pos.distance(bpos);
+                let at = layout.tile_xy(bpos);
+                for i in 0..tiles::rings(layout, at) {
+                    if !best.reachable(to_bucket + tiles::ring_gap(layout, i), v) {
+                        break;
                     }
+                    tiles::ring(layout, at, i, &mut near_bucket);
+                    offer_stations(&mut best, &near_bucket, b, Some(bpos));
                 }
             }
         }
-        best
+        best.take()
     }
 
     /// A storage spot for robot `r` to put its bucket on: the nearest free
     /// spot, else the nearest spot a parked robot holds (that robot is
-    /// returned so the caller can send it elsewhere).
+    /// returned so the caller can send it elsewhere). Ties: lower id.
     pub fn store_spot(&mut self, world: &World, r: RobotId) -> Option<(NodeId, Option<RobotId>)> {
         let pos = world.robots[r.idx()].pos;
-        let nearest = |spots: &mut dyn Iterator<Item = NodeId>| {
-            spots.min_by(|&a, &b| {
-                let (da, db) = (
-                    world.layout.pos[a.idx()].distance_squared(pos),
-                    world.layout.pos[b.idx()].distance_squared(pos),
-                );
-                da.total_cmp(&db).then(a.cmp(&b))
-            })
-        };
-        if let Some(n) = nearest(&mut self.stock.free_spots.iter().copied()) {
+        if let Some(n) = self.stock.free_spots.nearest(&world.layout, pos) {
             self.stock.free_spots.remove(&n);
             return Some((n, None));
         }
-        let n = nearest(&mut self.stock.parked.keys().copied())?;
+        let n = self.stock.parked_spots.nearest(&world.layout, pos)?;
+        self.stock.parked_spots.remove(&n);
         let parker = self.stock.parked.remove(&n);
         Some((n, parker))
     }
 
-    /// A free storage spot for robot `r` to park on, reserved for it.
+    /// A free storage spot for robot `r` to park on, reserved for it: the
+    /// nearest (ties: lower id).
     pub fn park_spot(&mut self, world: &World, r: RobotId) -> Option<NodeId> {
         let pos = world.robots[r.idx()].pos;
-        let n = self.stock.free_spots.iter().copied().min_by(|&a, &b| {
-            let (da, db) = (
-                world.layout.pos[a.idx()].distance_squared(pos),
-                world.layout.pos[b.idx()].distance_squared(pos),
-            );
-            da.total_cmp(&db).then(a.cmp(&b))
-        })?;
+        let n = self.stock.free_spots.nearest(&world.layout, pos)?;
         self.stock.free_spots.remove(&n);
         self.stock.parked.insert(n, r);
+        self.stock
+            .parked_spots
+            .insert(n, world.layout.tile_of(world.layout.pos[n.idx()]));
         Some(n)
     }
 
@@ -375,7 +435,9 @@ impl Allocator {
     pub fn unpark(&mut self, spot: NodeId, r: RobotId) {
         if self.stock.parked.get(&spot) == Some(&r) {
             self.stock.parked.remove(&spot);
-            self.stock.free_spots.insert(spot);
+            let tile = self.stock.parked_spots.tile(&spot).expect("parked spot");
+            self.stock.parked_spots.remove(&spot);
+            self.stock.free_spots.insert(spot, tile);
         }
     }
 

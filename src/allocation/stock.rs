@@ -6,6 +6,7 @@ use crate::world::{
     BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind,
     Word, World,
 };
+use super::tiles::TileSet;
 use rand::Rng;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
@@ -16,31 +17,40 @@ pub struct Placed {
     pub word_completed: bool,
 }
 
-/// The index key of a position's y: sets ordered by it answer "what is
-/// within this band of y" (a scaled layout is long in y) by range.
-pub fn ykey(y: f64) -> i64 {
-    (y * 1024.0).round() as i64
+/// The index key of a position: its layout tile. Sets ordered by it
+/// answer "what lies in these tiles" by range (see `tiles`).
+pub fn tile_key(world: &World, p: glam::DVec2) -> u32 {
+    world.layout.tile_of(p) as u32
 }
 
 /// Stock bookkeeping and indexes.
 #[derive(Debug, Clone)]
 pub struct Stock {
-    /// Available (stored, unreserved) buckets holding each letter type, by (y key, id).
-    pub avail_by_type: Vec<BTreeSet<(i64, BucketId)>>,
-    /// Available buckets with room for a bundle.
-    pub avail_room: BTreeSet<BucketId>,
-    /// Open, unclaimed requests per letter type, by (y key of their station, id).
-    pub open_by_type: Vec<BTreeSet<(i64, RequestId)>>,
+    /// Available (stored, unreserved) buckets holding each letter type, by (tile, id).
+    pub avail_by_type: Vec<BTreeSet<(u32, BucketId)>>,
+    /// Available buckets with room for a bundle, by tile.
+    pub avail_room: TileSet<BucketId>,
+    /// Open, unclaimed requests per letter type, by (tile of their station, id).
+    pub open_by_type: Vec<BTreeSet<(u32, RequestId)>>,
+    /// Per letter type, the buckets reserved for a robot and not yet picked
+    /// up that hold it.
+    pub reserved_holding: Vec<u32>,
     /// Letter types with at least one open, unclaimed request.
     pub demand_types: BTreeSet<u16>,
     /// Unplaced letters of each type that exist (buckets, stations, backlog).
     pub supply: Vec<i64>,
     /// Unplaced requests of each type.
     pub demand: Vec<i64>,
-    /// Storage spots with no bucket that no robot has reserved.
-    pub free_spots: BTreeSet<NodeId>,
-    /// Storage spots held by parked robots.
+    /// Storage spots with no bucket that no robot has reserved, by tile.
+    pub free_spots: TileSet<NodeId>,
+    /// Storage spots held by parked robots, and by tile.
     pub parked: BTreeMap<NodeId, RobotId>,
+    pub parked_spots: TileSet<NodeId>,
+    /// Letter stations with unclaimed bundles.
+    pub bundle_stations: BTreeSet<StationId>,
+    /// Every letter station by (bundles held, id): the first one below
+    /// capacity is the next to take a bundle from the backlog.
+    pub station_fill: BTreeSet<(usize, StationId)>,
     /// Ordered bundles waiting for room at a letter station, oldest first.
     pub backlog: VecDeque<LetterType>,
     /// Spare letters per type: ordered for earlier words but not claimed by
@@ -54,9 +64,6 @@ pub struct Stock {
     pub word_capacity: u32,
     pub letter_time: f64,
     pub word_time: f64,
-    /// Half-width in y of the allocator's first, local search, u (twice the
-    /// unscaled map length: the whole default world).
-    pub window: f64,
 }
 
 impl Stock {
@@ -65,13 +72,23 @@ impl Stock {
         let n = world.alphabet.n_types();
         let mut s = Stock {
             avail_by_type: vec![BTreeSet::new(); n],
-            avail_room: BTreeSet::new(),
+            avail_room: TileSet::new(world.buckets.len()),
             open_by_type: vec![BTreeSet::new(); n],
+            reserved_holding: vec![0; n],
             demand_types: BTreeSet::new(),
             supply: vec![0; n],
             demand: vec![0; n],
-            free_spots: BTreeSet::new(),
+            free_spots: TileSet::new(world.layout.n_nodes()),
             parked: BTreeMap::new(),
+            parked_spots: TileSet::new(world.layout.n_nodes()),
+            bundle_stations: BTreeSet::new(),
+            station_fill: world
+                .stations
+                .iter()
+                .enumerate()
+                .filter(|(_, st)| st.kind == StationKind::Letter)
+                .map(|(i, st)| (st.bundles.len(), StationId(i as u32)))
+                .collect(),
             backlog: VecDeque::new(),
             spare: vec![0; n],
             bundles_ordered: 0,
@@ -81,7 +98,6 @@ impl Stock {
             word_capacity: w.word_station_capacity,
             letter_time: w.letter_time,
             word_time: w.word_completion_time,
-            window: 2.0 * w.length,
         };
         for (i, b) in world.buckets.iter().enumerate() {
             for &(t, c) in &b.letters {
@@ -91,7 +107,7 @@ impl Stock {
         }
         for &n in &world.layout.storage {
             if world.stored_at[n.idx()].is_none() {
-                s.free_spots.insert(n);
+                s.free_spots.insert(n, world.layout.tile_of(world.layout.pos[n.idx()]));
             }
         }
         s
@@ -143,7 +159,7 @@ impl Stock {
                 self.order_bundle(world, t);
                 self.spare[ti] += self.bundle_size as i64 - 1;
             }
-            self.open_by_type[ti].insert((ykey(world.layout.stations[s.idx()].pos.y), q));
+            self.open_by_type[ti].insert((world.layout.stations[s.idx()].tile as u32, q));
             self.demand_types.insert(t.0);
         }
         let word = &mut world.stations[s.idx()].words[slot as usize];
@@ -166,50 +182,62 @@ impl Stock {
     fn feed_stations(&mut self, world: &mut World) {
         let cap = self.station_capacity as usize;
         while !self.backlog.is_empty() {
-            let Some(st) = world
-                .stations
-                .iter_mut()
-                .filter(|st| st.kind == StationKind::Letter && st.bundles.len() < cap)
-                .min_by_key(|st| st.bundles.len())
-            else {
+            let Some(&(held, s)) = self.station_fill.first() else {
                 return;
             };
+            if held >= cap {
+                return;
+            }
+            self.station_fill.remove(&(held, s));
+            let st = &mut world.stations[s.idx()];
             st.bundles
                 .push_back(self.backlog.pop_front().expect("non-empty"));
+            self.station_fill.insert((st.bundles.len(), s));
+            self.note_bundles(world, s);
+        }
+    }
+
+    /// Keeps `bundle_stations` up to date after letter station `s` changed.
+    pub fn note_bundles(&mut self, world: &World, s: StationId) {
+        if world.stations[s.idx()].unclaimed_bundles() > 0 {
+            self.bundle_stations.insert(s);
+        } else {
+            self.bundle_stations.remove(&s);
         }
     }
 
     /// Is request `q` open and unclaimed in the index?
     pub fn is_open(&self, world: &World, q: RequestId) -> bool {
         let req = &world.requests[q.idx()];
-        let key = ykey(world.layout.stations[req.station.idx()].pos.y);
+        let key = world.layout.stations[req.station.idx()].tile as u32;
         self.open_by_type[req.ty.0 as usize].contains(&(key, q))
     }
 
     /// Is bucket `b` listed as available for letter type `t`?
     pub fn is_available(&self, world: &World, t: LetterType, b: BucketId) -> bool {
-        self.avail_by_type[t.0 as usize].contains(&(ykey(world.buckets[b.idx()].pos.y), b))
+        self.avail_by_type[t.0 as usize].contains(&(tile_key(world, world.buckets[b.idx()].pos), b))
     }
 
     /// Puts bucket `b` (stored, unreserved) into the availability indexes.
     pub fn make_available(&mut self, world: &World, b: BucketId) {
         let bucket = &world.buckets[b.idx()];
-        let key = ykey(bucket.pos.y);
+        let key = tile_key(world, bucket.pos);
         for &(t, _) in &bucket.letters {
             self.avail_by_type[t.0 as usize].insert((key, b));
         }
         if bucket.room(self.capacity) >= self.bundle_size {
-            self.avail_room.insert(b);
+            self.avail_room.insert(b, key as usize);
         }
     }
 
     /// Reserves bucket `b` for robot `r`: it leaves the availability indexes.
     pub fn reserve_bucket(&mut self, world: &mut World, b: BucketId, r: RobotId) {
+        let key = tile_key(world, world.buckets[b.idx()].pos);
         let bucket = &mut world.buckets[b.idx()];
         bucket.reserved_by = Some(r);
-        let key = ykey(bucket.pos.y);
         for &(t, _) in &bucket.letters {
             self.avail_by_type[t.0 as usize].remove(&(key, b));
+            self.reserved_holding[t.0 as usize] += 1;
         }
         self.avail_room.remove(&b);
     }
@@ -220,7 +248,11 @@ impl Stock {
         let bucket = &mut world.buckets[b.idx()];
         bucket.spot = None;
         bucket.carrier = Some(r);
-        self.free_spots.insert(spot);
+        for &(t, _) in &bucket.letters {
+            self.reserved_holding[t.0 as usize] -= 1;
+        }
+        let tile = world.layout.tile_of(world.layout.pos[spot.idx()]);
+        self.free_spots.insert(spot, tile);
     }
 
     /// Bucket `b` was set down on `spot` (reserved for it) and is available again.
@@ -267,7 +299,7 @@ impl Stock {
                 e.1 -= 1;
                 req.state = ReqState::Claimed(r);
                 let ti = req.ty.0 as usize;
-                self.open_by_type[ti].remove(&(ykey(world.layout.stations[s.idx()].pos.y), q));
+                self.open_by_type[ti].remove(&(world.layout.stations[s.idx()].tile as u32, q));
                 if self.open_by_type[ti].is_empty() {
                     self.demand_types.remove(&req.ty.0);
                 }
@@ -315,11 +347,15 @@ impl Stock {
     /// refills the station from the backlog.
     pub fn load_bundle(&mut self, world: &mut World, s: StationId, b: BucketId) {
         let st = &mut world.stations[s.idx()];
+        let held = st.bundles.len();
         let Some(t) = st.bundles.pop_front() else {
             return;
         };
         st.bundles_claimed = st.bundles_claimed.saturating_sub(1);
+        self.station_fill.remove(&(held, s));
+        self.station_fill.insert((held - 1, s));
         world.buckets[b.idx()].add(t, self.bundle_size);
+        self.note_bundles(world, s);
         self.feed_stations(world);
     }
 }

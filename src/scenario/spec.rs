@@ -51,7 +51,7 @@ pub const MAX_MAP_SIDE: f64 = 100_000.0;
 /// The largest radius or tolerance, u.
 pub const MAX_RADIUS: f64 = 10_000.0;
 /// The most waypoints a layout may have (columns × rows after scaling).
-pub const MAX_WAYPOINTS: f64 = 1_000_000.0;
+pub const MAX_WAYPOINTS: f64 = 4_000_000.0;
 /// The most letters the initial stock may hold (scaled buckets × bucket_capacity).
 pub const MAX_STOCK_LETTERS: f64 = 50_000_000.0;
 /// The most values one sweep axis may list.
@@ -263,16 +263,16 @@ pub const PARAMS: &[ParamSpec] = &[
     p(
         "world.length",
         "u",
-        "Map length (y, along), multiplied by scale; the layout may hold at most 1000000 waypoints.",
+        "Map length (y, along), multiplied by scale; the layout may hold at most 4000000 waypoints.",
         up_to(MAX_MAP_SIDE),
     ),
     p(
         "world.scale",
         "",
-        "Layout scale multiplying the floor area, the buckets and the stations.",
+        "Layout scale: the world is round(scale) copies (tiles) of the width × length map, each with its buckets and stations, tiled in both directions.",
         Kind::Float {
-            lo: Bound::Excl(0.0),
-            hi: Bound::Incl(1000.0),
+            lo: Bound::Incl(1.0),
+            hi: Bound::Incl(10000.0),
         },
     ),
     p(

@@ -34,8 +34,16 @@
 //!   approach is entered from, and the exit leads to, the nearest node of
 //!   that outer column, by diagonal links 22.5–25 u long.
 //!
-//! `scale` stretches the length (and multiplies buckets and stations), so
-//! station spacing and density stay the same.
+//! `scale` tiles this world in both directions (see [`tiling`]): `n =
+//! round(scale)` copies of it, `tiles_x × tiles_y` with the floor as square
+//! as the factors of `n` allow. Every tile keeps its own grid, storage spots
+//! and stations, so the travel distances inside a tile are the original's.
+//! Between two tiles side by side lies a **station strip**: the word stations
+//! of the left tile and the letter stations of the right one. The grid columns
+//! run on through the tiles above and below (the tile gap is one longer
+//! edge), and each tile's bottom row (−x) and top row (+x) run on across the
+//! strips into the neighbouring tiles, clear of the station queues; so
+//! circulation stays one-way and strongly connected across tile boundaries.
 
 use crate::scenario::WorldParams;
 use crate::world::ids::{NodeId, StationId};
@@ -80,6 +88,8 @@ pub enum StationKind {
 #[derive(Debug, Clone)]
 pub struct StationSite {
     pub kind: StationKind,
+    /// The tile it belongs to (row-major from the bottom left).
+    pub tile: usize,
     /// Centre of the station disc (its service waypoint), u.
     pub pos: DVec2,
     pub approach: NodeId,
@@ -90,27 +100,65 @@ pub struct StationSite {
 /// Counts after applying `scale`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldSize {
-    /// Map width, u.
+    /// Map width, u (`tiles_x` tile widths).
     pub width: f64,
-    /// Map length, u.
+    /// Map length, u (`tiles_y` tile lengths).
     pub length: f64,
     pub buckets: usize,
     pub word_stations: usize,
     pub letter_stations: usize,
+    /// Tiles across (x) and along (y); 1 × 1 at scale 1.
+    pub tiles_x: usize,
+    pub tiles_y: usize,
+    /// Size of one tile (the unscaled map), u.
+    pub tile: DVec2,
+}
+
+/// The tile grid for `scale`: `n = max(1, round(scale))` tiles of `tile_w ×
+/// tile_l` u, arranged as the factor pair `tiles_x × tiles_y = n` whose floor
+/// is nearest to square (smallest |ln(width / length)|; ties: more tiles
+/// across). A prime `n` therefore gives one row of tiles.
+pub fn tiling(scale: f64, tile_w: f64, tile_l: f64) -> (usize, usize) {
+    let n = (scale.round().max(1.0)) as usize;
+    let mut best = (n, 1);
+    let mut best_score = f64::INFINITY;
+    let mut a = 1;
+    while a * a <= n {
+        if n % a == 0 {
+            for (nx, ny) in [(n / a, a), (a, n / a)] {
+                let score = ((nx as f64 * tile_w) / (ny as f64 * tile_l)).ln().abs();
+                if score < best_score - 1e-12 || (score <= best_score + 1e-12 && nx > best.0) {
+                    best = (nx, ny);
+                    best_score = score;
+                }
+            }
+        }
+        a += 1;
+    }
+    best
 }
 
 impl WorldSize {
-    /// Applies the layout scale to the world parameters.
+    /// Applies the layout scale to the world parameters: the tile grid of
+    /// [`tiling`], and the buckets and stations of one tile times the tiles.
     pub fn of(w: &WorldParams) -> Self {
-        let scaled =
-            |n: u32| ((n as f64 * w.scale).round() as usize).max(if n > 0 { 1 } else { 0 });
+        let (nx, ny) = tiling(w.scale, w.width, w.length);
+        let n = nx * ny;
         WorldSize {
-            width: w.width,
-            length: w.length * w.scale,
-            buckets: scaled(w.buckets),
-            word_stations: scaled(w.word_stations),
-            letter_stations: scaled(w.letter_stations),
+            width: nx as f64 * w.width,
+            length: ny as f64 * w.length,
+            buckets: w.buckets as usize * n,
+            word_stations: w.word_stations as usize * n,
+            letter_stations: w.letter_stations as usize * n,
+            tiles_x: nx,
+            tiles_y: ny,
+            tile: DVec2::new(w.width, w.length),
         }
+    }
+
+    /// Number of tiles.
+    pub fn tiles(&self) -> usize {
+        self.tiles_x * self.tiles_y
     }
 }
 
@@ -118,11 +166,17 @@ impl WorldSize {
 #[derive(Debug, Clone)]
 pub struct Layout {
     pub size: WorldSize,
-    /// Waypoint spacing, u.
+    /// Waypoint spacing inside a tile, u.
     pub spacing: f64,
-    /// Grid columns and rows (station queues lie outside the grid).
+    /// Grid columns and rows over all tiles (station queues lie outside the grid).
     pub cols: usize,
     pub rows: usize,
+    /// Grid columns and rows of one tile.
+    pub tile_cols: usize,
+    pub tile_rows: usize,
+    /// x of each grid column and y of each grid row, u (increasing).
+    pub col_x: Vec<f64>,
+    pub row_y: Vec<f64>,
     /// Waypoint positions, indexed by `NodeId`.
     pub pos: Vec<DVec2>,
     pub kind: Vec<NodeKind>,
@@ -136,9 +190,9 @@ pub struct Layout {
     pub storage: Vec<NodeId>,
     /// Waypoints robots may start on (travel and storage), in id order.
     pub start_nodes: Vec<NodeId>,
-    /// Word stations first, then letter stations.
+    /// Word stations first, then letter stations; each kind tile by tile.
     pub stations: Vec<StationSite>,
-    /// Position of grid column 0, row 0, u.
+    /// Position of grid column 0, row 0 inside a tile, u.
     pub origin: DVec2,
     /// Grid cell (row-major) → node.
     grid: Vec<Option<NodeId>>,
@@ -204,8 +258,9 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
             2.0 * w.robot_radius
         ));
     }
+    // One tile is laid out; `scale` repeats it.
     let x0 = w.station_radius + STATION_LINK;
-    let span_x = size.width - 2.0 * (w.station_radius + STATION_LINK);
+    let span_x = w.width - 2.0 * (w.station_radius + STATION_LINK);
     let n_cols = if span_x >= 0.0 {
         (span_x / s + 1e-9).floor() as i64 + 1
     } else {
@@ -214,11 +269,11 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
     if n_cols < 5 {
         return Err(format!(
             "the map is too narrow: width {} u holds {n_cols} waypoint columns of spacing {s} u between the station lines, and the layout needs at least 5 (two one-way columns each side and one storage column)",
-            size.width
+            w.width
         ));
     }
     let y0 = w.robot_radius + s / 2.0;
-    let span_y = size.length - 2.0 * y0 - s;
+    let span_y = w.length - 2.0 * y0 - s;
     let blocks = if span_y > 0.0 {
         (span_y / (BLOCK_ROWS as f64 * s) + 1e-9).floor() as usize
     } else {
@@ -227,7 +282,7 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
     if blocks < 1 {
         return Err(format!(
             "the map is too short: length {} u holds no block of {BLOCK_ROWS} waypoint rows of spacing {s} u (at least {} u are needed)",
-            size.length,
+            w.length,
             2.0 * y0 + s * (BLOCK_ROWS as f64 + 1.0)
         ));
     }
@@ -245,37 +300,39 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
 /// buckets, robots fit on the map. Returns what is wrong.
 pub fn check_fits(w: &WorldParams) -> Result<(), String> {
     let d = dims(w)?;
+    let tiles = d.size.tiles();
     let storage_cols = d.cols.iter().filter(|&&c| c == ColKind::Storage).count();
     let storage_rows = d.rows.iter().filter(|&&t| !t).count();
-    let spots = storage_cols * storage_rows;
+    let spots = storage_cols * storage_rows * tiles;
     if d.size.buckets > spots {
         return Err(format!(
             "{} buckets do not fit: the layout has only {spots} storage spots (scale {}); at most {spots} buckets are allowed",
             d.size.buckets, w.scale
         ));
     }
-    let waypoints = d.cols.len() * d.rows.len();
+    let waypoints = d.cols.len() * d.rows.len() * tiles;
     if w.robots as usize > waypoints {
         return Err(format!(
             "{} robots do not fit: the layout has {waypoints} waypoints; use at most {waypoints} robots or a larger `scale`",
             w.robots
         ));
     }
+    // Stations repeat with the tiles, so one tile's edge must hold them.
     for (n, what) in [
-        (d.size.word_stations, "word"),
-        (d.size.letter_stations, "letter"),
+        (w.word_stations as usize, "word"),
+        (w.letter_stations as usize, "letter"),
     ] {
         if n == 0 {
             return Err(format!(
                 "the world has no {what} stations; at least 1 is needed"
             ));
         }
-        let gap = d.size.length / (n as f64 + 1.0);
+        let gap = w.length / (n as f64 + 1.0);
         let need = 3.0 * QUEUE_GAP;
         if gap < need - 1e-9 {
             return Err(format!(
                 "{n} {what} stations do not fit along the {:.0} u edge: stations {gap:.1} u apart, and each station queue needs {need:.1} u",
-                d.size.length
+                w.length
             ));
         }
     }
@@ -283,39 +340,69 @@ pub fn check_fits(w: &WorldParams) -> Result<(), String> {
 }
 
 impl Layout {
-    /// Generates the compact layout. Fails with the message of `check_fits`.
+    /// Generates the layout. Fails with the message of `check_fits`.
     pub fn generate(w: &WorldParams) -> Result<Layout, String> {
         check_fits(w)?;
         let d = dims(w)?;
-        let (cols, rows, s) = (d.cols.len(), d.rows.len(), d.s);
-        let x_of = |c: usize| d.x0 + c as f64 * s;
-        let y_of = |r: usize| d.y0 + r as f64 * s;
-        let mut pos = Vec::new();
-        let mut kind = Vec::new();
-        let mut grid = vec![None; cols * rows];
-        for (r, &travel) in d.rows.iter().enumerate() {
-            for (c, &ck) in d.cols.iter().enumerate() {
-                let k = if !travel && ck == ColKind::Storage {
+        let (tc, tr, s) = (d.cols.len(), d.rows.len(), d.s);
+        let size = d.size;
+        let (nx, ny) = (size.tiles_x, size.tiles_y);
+        let (cols, rows) = (tc * nx, tr * ny);
+        let (tile_w, tile_l) = (w.width, w.length);
+        // Tile offset plus the position inside the tile (exactly the
+        // unscaled coordinates in tile 0).
+        let col_x: Vec<f64> = (0..cols)
+            .map(|c| (c / tc) as f64 * tile_w + (d.x0 + (c % tc) as f64 * s))
+            .collect();
+        let row_y: Vec<f64> = (0..rows)
+            .map(|r| (r / tr) as f64 * tile_l + (d.y0 + (r % tr) as f64 * s))
+            .collect();
+        let col_kind = |c: usize| d.cols[c % tc];
+        let row_travel = |r: usize| d.rows[r % tr];
+        // Travel rows alternate −x, +x, … from the bottom of each tile.
+        let plus_x_in_tile: Vec<bool> = {
+            let mut travel_index = 0;
+            d.rows
+                .iter()
+                .map(|&travel| {
+                    let plus = travel && travel_index % 2 == 1;
+                    if travel {
+                        travel_index += 1;
+                    }
+                    plus
+                })
+                .collect()
+        };
+        let n_grid = cols * rows;
+        let n_queue = 3 * (size.word_stations + size.letter_stations);
+        let mut pos = Vec::with_capacity(n_grid + n_queue);
+        let mut kind = Vec::with_capacity(n_grid + n_queue);
+        let mut grid = vec![None; n_grid];
+        for r in 0..rows {
+            let travel = row_travel(r);
+            for c in 0..cols {
+                let k = if !travel && col_kind(c) == ColKind::Storage {
                     NodeKind::Storage
                 } else {
                     NodeKind::Travel
                 };
                 grid[r * cols + c] = Some(NodeId(pos.len() as u32));
-                pos.push(DVec2::new(x_of(c), y_of(r)));
+                pos.push(DVec2::new(col_x[c], row_y[r]));
                 kind.push(k);
             }
         }
-        let at = |c: usize, r: usize| grid[r * cols + c].expect("grid node");
-        let mut edges: Vec<(NodeId, NodeId)> = Vec::new();
-        // Rows: travel rows one-way, alternating from −x at the bottom;
-        // storage rows two-way across the whole width.
-        let mut travel_index = 0;
-        for (r, &travel) in d.rows.iter().enumerate() {
-            let plus_x = travel && travel_index % 2 == 1;
-            if travel {
-                travel_index += 1;
-            }
+        let at = |c: usize, r: usize| NodeId((r * cols + c) as u32);
+        let mut edges: Vec<(NodeId, NodeId)> = Vec::with_capacity(5 * n_grid);
+        // Rows: travel rows one-way, storage rows two-way across the tile.
+        // Between tiles side by side only each tile's bottom row (−x) and
+        // top row (+x) cross the station strip.
+        for r in 0..rows {
+            let (travel, plus_x) = (row_travel(r), plus_x_in_tile[r % tr]);
+            let crosses = r % tr == 0 || r % tr == tr - 1;
             for c in 0..cols - 1 {
+                if (c + 1) % tc == 0 && !crosses {
+                    continue;
+                }
                 let (a, b) = (at(c, r), at(c + 1, r));
                 match (travel, plus_x) {
                     (true, true) => edges.push((a, b)),
@@ -324,8 +411,10 @@ impl Layout {
                 }
             }
         }
-        // Columns: one-way columns over the full height, storage columns two-way.
-        for (c, &ck) in d.cols.iter().enumerate() {
+        // Columns: one-way columns over the full height, storage columns
+        // two-way; both run on into the tile above.
+        for c in 0..cols {
+            let ck = col_kind(c);
             for r in 0..rows - 1 {
                 let (a, b) = (at(c, r), at(c, r + 1));
                 match ck {
@@ -335,68 +424,76 @@ impl Layout {
                 }
             }
         }
-        // Stations: word stations on the right (queues flowing −y beside the
-        // right outer column, which runs −y), letter stations on the left
-        // (flowing +y beside the left outer column, which runs +y).
-        let mut stations = Vec::new();
-        let length = d.size.length;
-        for (kind_s, n, x, col, dir) in [
+        // Stations: in each tile, word stations on its right (queues flowing
+        // −y beside the right outer column, which runs −y), letter stations
+        // on its left (flowing +y beside the left outer column, which runs
+        // +y). All word stations come first, then all letter stations.
+        let mut stations = Vec::with_capacity(size.word_stations + size.letter_stations);
+        for (kind_s, n, side_x, local_col, dir) in [
             (
                 StationKind::Word,
-                d.size.word_stations,
-                d.size.width - w.station_radius,
-                cols - 1,
+                w.word_stations as usize,
+                tile_w - w.station_radius,
+                tc - 1,
                 -1.0,
             ),
             (
                 StationKind::Letter,
-                d.size.letter_stations,
+                w.letter_stations as usize,
                 w.station_radius,
                 0,
                 1.0,
             ),
         ] {
-            // The outer column's node nearest to a point (ties: lower row).
-            let nearest_in_col = |p: DVec2| {
-                (0..rows)
-                    .min_by(|&a, &b| {
-                        (y_of(a) - p.y)
-                            .abs()
-                            .total_cmp(&(y_of(b) - p.y).abs())
-                            .then(a.cmp(&b))
-                    })
-                    .map(|r| at(col, r))
-                    .expect("rows")
-            };
-            for k in 1..=n {
-                let id = StationId(stations.len() as u32);
-                let y = length * k as f64 / (n as f64 + 1.0);
-                let mut node = |p: DVec2, role: QueueRole| {
-                    pos.push(p);
-                    kind.push(NodeKind::Queue(id, role));
-                    NodeId(pos.len() as u32 - 1)
+            for tile in 0..nx * ny {
+                let (tx, ty) = (tile % nx, tile / nx);
+                let col = tx * tc + local_col;
+                let x = tx as f64 * tile_w + side_x;
+                let rows_of_tile = ty * tr..(ty + 1) * tr;
+                // The tile's outer-column node nearest to a point (ties: lower row).
+                let nearest_in_col = |p: DVec2| {
+                    rows_of_tile
+                        .clone()
+                        .min_by(|&a, &b| {
+                            (row_y[a] - p.y)
+                                .abs()
+                                .total_cmp(&(row_y[b] - p.y).abs())
+                                .then(a.cmp(&b))
+                        })
+                        .map(|r| at(col, r))
+                        .expect("rows")
                 };
-                let (pa, ps, pe) = (
-                    DVec2::new(x, y - dir * QUEUE_GAP),
-                    DVec2::new(x, y),
-                    DVec2::new(x, y + dir * QUEUE_GAP),
-                );
-                let approach = node(pa, QueueRole::Approach);
-                let service = node(ps, QueueRole::Service);
-                let exit = node(pe, QueueRole::Exit);
-                edges.extend([
-                    (nearest_in_col(pa), approach),
-                    (approach, service),
-                    (service, exit),
-                    (exit, nearest_in_col(pe)),
-                ]);
-                stations.push(StationSite {
-                    kind: kind_s,
-                    pos: ps,
-                    approach,
-                    service,
-                    exit,
-                });
+                for k in 1..=n {
+                    let id = StationId(stations.len() as u32);
+                    let y = ty as f64 * tile_l + tile_l * k as f64 / (n as f64 + 1.0);
+                    let mut node = |p: DVec2, role: QueueRole| {
+                        pos.push(p);
+                        kind.push(NodeKind::Queue(id, role));
+                        NodeId(pos.len() as u32 - 1)
+                    };
+                    let (pa, ps, pe) = (
+                        DVec2::new(x, y - dir * QUEUE_GAP),
+                        DVec2::new(x, y),
+                        DVec2::new(x, y + dir * QUEUE_GAP),
+                    );
+                    let approach = node(pa, QueueRole::Approach);
+                    let service = node(ps, QueueRole::Service);
+                    let exit = node(pe, QueueRole::Exit);
+                    edges.extend([
+                        (nearest_in_col(pa), approach),
+                        (approach, service),
+                        (service, exit),
+                        (exit, nearest_in_col(pe)),
+                    ]);
+                    stations.push(StationSite {
+                        kind: kind_s,
+                        tile,
+                        pos: ps,
+                        approach,
+                        service,
+                        exit,
+                    });
+                }
             }
         }
         let mut graph = DiGraph::<(), f64>::with_capacity(pos.len(), edges.len());
@@ -427,10 +524,15 @@ impl Layout {
             .map(|i| NodeId(i as u32))
             .collect();
         Ok(Layout {
-            size: d.size,
+            size,
             spacing: s,
             cols,
             rows,
+            tile_cols: tc,
+            tile_rows: tr,
+            origin: DVec2::new(col_x[0], row_y[0]),
+            col_x,
+            row_y,
             pos,
             kind,
             graph,
@@ -440,7 +542,6 @@ impl Layout {
             storage,
             start_nodes,
             stations,
-            origin: DVec2::new(x_of(0), y_of(0)),
             grid,
         })
     }
@@ -463,14 +564,44 @@ impl Layout {
             .zip(self.out_len[a..b].iter().copied())
     }
 
-    /// The grid waypoint nearest to a point (queue waypoints excluded).
-    pub fn nearest_grid_node(&self, p: DVec2) -> NodeId {
+    /// The tile a point lies in, as (column, row) of the tile grid (points
+    /// off the floor count to the nearest tile).
+    #[inline]
+    pub fn tile_xy(&self, p: DVec2) -> (usize, usize) {
+        let t = self.size.tile;
+        let along = |v: f64, side: f64, n: usize| ((v / side).floor().max(0.0) as usize).min(n - 1);
+        (
+            along(p.x, t.x, self.size.tiles_x),
+            along(p.y, t.y, self.size.tiles_y),
+        )
+    }
+
+    /// The tile a point lies in, row-major from the bottom left.
+    #[inline]
+    pub fn tile_of(&self, p: DVec2) -> usize {
+        let (tx, ty) = self.tile_xy(p);
+        ty * self.size.tiles_x + tx
+    }
+
+    /// The grid cell (global column, row) of a point: the nearest column and
+    /// row of the tile it lies in.
+    fn cell(&self, p: DVec2) -> (i64, i64) {
+        let (tx, ty) = self.tile_xy(p);
+        let t = self.size.tile;
         let s = self.spacing;
-        let c =
-            (((p.x - self.origin.x) / s).round() as i64).clamp(0, self.cols as i64 - 1) as usize;
-        let r =
-            (((p.y - self.origin.y) / s).round() as i64).clamp(0, self.rows as i64 - 1) as usize;
-        self.grid[r * self.cols + c].expect("grid node")
+        let local = |v: f64, o: f64, n: usize| ((v - o) / s).round().clamp(0.0, n as f64 - 1.0) as i64;
+        (
+            (tx * self.tile_cols) as i64
+                + local(p.x - tx as f64 * t.x, self.origin.x, self.tile_cols),
+            (ty * self.tile_rows) as i64
+                + local(p.y - ty as f64 * t.y, self.origin.y, self.tile_rows),
+        )
+    }
+
+    /// The grid waypoint nearest to a point in its tile (queue waypoints excluded).
+    pub fn nearest_grid_node(&self, p: DVec2) -> NodeId {
+        let (c, r) = self.cell(p);
+        self.grid[r as usize * self.cols + c as usize].expect("grid node")
     }
 
     /// The waypoint nearest to a point, station queues included, ignoring
@@ -480,27 +611,53 @@ impl Layout {
     }
 
     /// Waypoints near a point, nearest first (ties: lower id): the grid
-    /// nodes within two cells of it, and station queue waypoints when the
-    /// point lies beyond the first or last column.
+    /// nodes within two cells of it, and, when the point lies beyond its
+    /// tile's first or last column, the queue waypoints of the station strip
+    /// there (in its tile row and the ones above and below).
     pub fn nodes_by_distance(&self, p: DVec2) -> Vec<NodeId> {
-        let s = self.spacing;
-        let cell = |v: f64, n: usize| ((v / s).round() as i64).clamp(0, n as i64 - 1);
-        let (c0, r0) = (
-            cell(p.x - self.origin.x, self.cols),
-            cell(p.y - self.origin.y, self.rows),
-        );
-        let mut out = Vec::with_capacity(32);
+        let (c0, r0) = self.cell(p);
+        let mut out = Vec::with_capacity(48);
         for r in (r0 - 2).max(0)..=(r0 + 2).min(self.rows as i64 - 1) {
             for c in (c0 - 2).max(0)..=(c0 + 2).min(self.cols as i64 - 1) {
                 out.extend(self.grid[r as usize * self.cols + c as usize]);
             }
         }
-        // Queue waypoints lie outside the grid's columns; only a point
-        // beyond the first or last column can be nearer to one of them.
-        let (lo, hi) = (self.origin.x, self.origin.x + (self.cols - 1) as f64 * s);
-        if p.x < lo || p.x > hi {
-            for st in &self.stations {
-                out.extend([st.approach, st.service, st.exit]);
+        // Queue waypoints lie outside a tile's columns; only a point beyond
+        // its tile's first or last column can be nearer to one of them.
+        let (tx, ty) = self.tile_xy(p);
+        let local_x = p.x - tx as f64 * self.size.tile.x;
+        let (lo, hi) = (
+            self.origin.x,
+            self.origin.x + (self.tile_cols - 1) as f64 * self.spacing,
+        );
+        let strip = if local_x < lo {
+            // Letter stations of this tile, word stations of the one left of it.
+            Some((tx.checked_sub(1), Some(tx)))
+        } else if local_x > hi {
+            Some((Some(tx), (tx + 1 < self.size.tiles_x).then_some(tx + 1)))
+        } else {
+            None
+        };
+        if let Some((word_tx, letter_tx)) = strip {
+            let nx = self.size.tiles_x;
+            let (per_word, per_letter) = (
+                self.size.word_stations / self.size.tiles(),
+                self.size.letter_stations / self.size.tiles(),
+            );
+            for tyy in ty.saturating_sub(1)..=(ty + 1).min(self.size.tiles_y - 1) {
+                let tiles_kinds = [
+                    word_tx.map(|x| (tyy * nx + x) * per_word),
+                    letter_tx.map(|x| self.size.word_stations + (tyy * nx + x) * per_letter),
+                ];
+                for (first, count) in [
+                    (tiles_kinds[0], per_word),
+                    (tiles_kinds[1], per_letter),
+                ] {
+                    let Some(first) = first else { continue };
+                    for st in &self.stations[first..first + count] {
+                        out.extend([st.approach, st.service, st.exit]);
+                    }
+                }
             }
         }
         out.sort_by(|a, b| {

@@ -48,19 +48,23 @@ fn start_positions<R: Rng>(layout: &Layout, w: &WorldParams, rng: &mut R) -> Vec
     let cell = 2.0 * r;
     let gx = (width / cell).ceil() as usize + 1;
     let gy = (length / cell).ceil() as usize + 1;
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); gx * gy];
+    // Robots placed so far, by cell: the first in each cell, then a chain
+    // through `next` (u32::MAX ends it); a flat grid stays small at any scale.
+    let mut head: Vec<u32> = vec![u32::MAX; gx * gy];
+    let mut next: Vec<u32> = Vec::with_capacity(w.robots as usize);
     let mut out: Vec<glam::DVec2> = Vec::with_capacity(w.robots as usize);
     let mut taken = vec![false; layout.n_nodes()];
     let cell_of = |p: glam::DVec2| ((p.x / cell) as usize, (p.y / cell) as usize);
-    let free = |p: glam::DVec2, out: &[glam::DVec2], cells: &[Vec<u32>]| {
+    let free = |p: glam::DVec2, out: &[glam::DVec2], head: &[u32], next: &[u32]| {
         let (cx, cy) = cell_of(p);
         for y in cy.saturating_sub(1)..=(cy + 1).min(gy - 1) {
             for x in cx.saturating_sub(1)..=(cx + 1).min(gx - 1) {
-                if cells[y * gx + x]
-                    .iter()
-                    .any(|&j| out[j as usize].distance_squared(p) < (2.0 * r) * (2.0 * r))
-                {
-                    return false;
+                let mut j = head[y * gx + x];
+                while j != u32::MAX {
+                    if out[j as usize].distance_squared(p) < (2.0 * r) * (2.0 * r) {
+                        return false;
+                    }
+                    j = next[j as usize];
                 }
             }
         }
@@ -75,7 +79,7 @@ fn start_positions<R: Rng>(layout: &Layout, w: &WorldParams, rng: &mut R) -> Vec
                 rng.random_range(r..length - r),
             );
             last = p;
-            if free(p, &out, &cells) {
+            if free(p, &out, &head, &next) {
                 chosen = Some(p);
                 break;
             }
@@ -86,7 +90,7 @@ fn start_positions<R: Rng>(layout: &Layout, w: &WorldParams, rng: &mut R) -> Vec
                 .start_nodes
                 .iter()
                 .copied()
-                .filter(|n| !taken[n.idx()] && free(layout.pos[n.idx()], &out, &cells))
+                .filter(|n| !taken[n.idx()] && free(layout.pos[n.idx()], &out, &head, &next))
                 .min_by(|a, b| {
                     layout.pos[a.idx()]
                         .distance_squared(last)
@@ -98,7 +102,8 @@ fn start_positions<R: Rng>(layout: &Layout, w: &WorldParams, rng: &mut R) -> Vec
         });
         taken[layout.nearest_grid_node(p).idx()] = true;
         let (cx, cy) = cell_of(p);
-        cells[cy * gx + cx].push(out.len() as u32);
+        next.push(head[cy * gx + cx]);
+        head[cy * gx + cx] = out.len() as u32;
         out.push(p);
     }
     out

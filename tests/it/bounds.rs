@@ -34,7 +34,7 @@ fn huge_maps_are_refused_by_validate() {
     refused(&["world.length=1e8"], &["world.length"]);
     refused(
         &["world.length=100000", "world.scale=1000"],
-        &["waypoints", "at most 1000000"],
+        &["waypoints", "at most 4000000"],
     );
     refused(
         &["world.bucket_radius=0.001", "world.tolerance=0.001"],

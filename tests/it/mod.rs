@@ -4,6 +4,7 @@
 //! * `determinism` — same scenario and seed → identical tables; other seeds differ.
 //! * `invariants` — whole runs keep the step invariants; `check()` catches breaks.
 //! * `planning` — A* on the default layout: one-way edges, loaded rule, queues.
+//! * `layout` — scaled layouts: tiles, connectivity across tile boundaries, counts.
 //! * `allocation` — the greedy allocator's tasks and claims.
 //! * `stations` — station service: one robot at a time, timings, capacities.
 //! * `scenarios` — every shipped scenario file loads and runs.
@@ -25,6 +26,7 @@ mod determinism;
 mod folders;
 mod fuzz;
 mod invariants;
+mod layout;
 mod planning;
 mod regression;
 mod render;
