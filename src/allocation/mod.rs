@@ -8,12 +8,13 @@
 //! bundles. An allocation looks only at types that are both requested and in
 //! stock, so its cost does not grow with buckets × requests × bucket
 //! contents; and the buckets, requests, spots and stations are filed by
-//! layout tile (`tiles`), so a search goes outward from the robot ring by
-//! ring and stops when no further ring can hold a cheaper candidate (travel
-//! is at least the straight-line distance). The answer is the one a scan of
-//! everything would give, and its cost does not grow with the warehouse. All
-//! sets are ordered (`BTreeSet`), and ties go to the first candidate in id
-//! order.
+//! layout tile (`tiles`). A search looks at the tiles near the robot first
+//! and widens only when nothing there fits (at scale 1 the first window is
+//! the whole world), and skips candidates whose straight-line travel alone
+//! is dearer than the best so far; its cost does not grow with the
+//! warehouse. Free and parked spots are found by an exact nearest search
+//! over rings of tiles. All sets are ordered (`BTreeSet`), and ties go to the
+//! first candidate in id order.
 
 mod stock;
 pub mod tiles;
@@ -237,10 +238,12 @@ impl Allocator {
     /// bucket holding a requested letter. Ties go to the lowest (letter
     /// type, bucket, request).
     ///
-    /// Buckets are visited ring by ring outward from the robot, and for each
-    /// bucket the requests ring by ring outward from it; a ring is skipped,
-    /// and the rest with it, when even its nearest point makes the trip
-    /// dearer than the best candidate so far.
+    /// The search is local: buckets within `k` tiles of the robot and
+    /// requests within `k` tiles of the bucket (of the robot, for a carried
+    /// bucket), with `k` = 1, then 2, 4, … while nothing is found and the
+    /// window is not yet the whole layout (which is searched whole). At
+    /// scale 1 the first window is the whole layout, so this is the
+    /// original's scan of everything.
     fn best_deliver(
         &self,
         world: &World,
@@ -251,21 +254,25 @@ impl Allocator {
     ) -> Option<Candidate> {
         let layout = &world.layout;
         let v = self.est.v_max;
-        let mut best: Best<(u16, BucketId, RequestId)> = Best::new();
-        let station_pos = |s: StationId| layout.stations[s.idx()].pos;
         let home = layout.tile_xy(pos);
-        let (mut ranges, mut near_bucket) = (Vec::new(), Vec::new());
-        if let Some(b) = carried {
-            for j in 0..tiles::rings(layout, home) {
-                if !best.reachable(tiles::ring_gap(layout, j), v) {
-                    break;
-                }
-                tiles::ring(layout, home, j, &mut ranges);
+        let (mut near_robot, mut reach) = (Vec::new(), Vec::new());
+        // Open requests of one type in reach: (request, station, its position, its tile).
+        let mut requests: Vec<(RequestId, StationId, DVec2, (usize, usize))> = Vec::new();
+        let mut k = 1;
+        loop {
+            let mut best: Best<(u16, BucketId, RequestId)> = Best::new();
+            let covers_all = tiles::window(layout, home, k, &mut near_robot);
+            if let Some(b) = carried {
                 for &(t, _) in &world.buckets[b.idx()].letters {
-                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &ranges) {
+                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &near_robot)
+                    {
                         let s = world.requests[q.idx()].station;
+                        let spos = layout.stations[s.idx()].pos;
+                        if !best.reachable(pos.distance(spos), v) {
+                            continue;
+                        }
                         if let Some(wait) = self.wait(world, load, s, r) {
-                            let travel = self.est.travel(&[pos, station_pos(s)]);
+                            let travel = self.est.travel(&[pos, spos]);
                             let c = Candidate {
                                 cost: travel.max(wait),
                                 bucket: b,
@@ -276,29 +283,42 @@ impl Allocator {
                         }
                     }
                 }
-            }
-            return best.take();
-        }
-        for j in 0..tiles::rings(layout, home) {
-            if !best.reachable(tiles::ring_gap(layout, j), v) {
-                break;
-            }
-            tiles::ring(layout, home, j, &mut ranges);
-            for &t in &self.stock.demand_types {
-                let open = &self.stock.open_by_type[t as usize];
-                for b in tiles::in_ranges(&self.stock.avail_by_type[t as usize], &ranges) {
-                    let bpos = world.buckets[b.idx()].pos;
-                    let to_bucket = pos.distance(bpos);
-                    let at = layout.tile_xy(bpos);
-                    for i in 0..tiles::rings(layout, at) {
-                        if !best.reachable(to_bucket + tiles::ring_gap(layout, i), v) {
-                            break;
-                        }
-                        tiles::ring(layout, at, i, &mut near_bucket);
-                        for q in tiles::in_ranges(open, &near_bucket) {
+            } else {
+                // Requests within k of a bucket within k of the robot.
+                tiles::window(layout, home, 2 * k, &mut reach);
+                for &t in &self.stock.demand_types {
+                    let mut buckets =
+                        tiles::in_ranges(&self.stock.avail_by_type[t as usize], &near_robot)
+                            .peekable();
+                    if buckets.peek().is_none() {
+                        continue;
+                    }
+                    requests.clear();
+                    requests.extend(
+                        tiles::in_ranges(&self.stock.open_by_type[t as usize], &reach).map(|q| {
                             let s = world.requests[q.idx()].station;
+                            let site = &layout.stations[s.idx()];
+                            (q, s, site.pos, layout.tile_xy(site.pos))
+                        }),
+                    );
+                    if requests.is_empty() {
+                        continue;
+                    }
+                    for b in buckets {
+                        let bpos = world.buckets[b.idx()].pos;
+                        let to_bucket = pos.distance(bpos);
+                        if !best.reachable(to_bucket, v) {
+                            continue;
+                        }
+                        let at = layout.tile_xy(bpos);
+                        for &(q, s, spos, st) in &requests {
+                            if (!covers_all && tiles::tile_distance(at, st) > k)
+                                || !best.reachable(to_bucket + bpos.distance(spos), v)
+                            {
+                                continue;
+                            }
                             if let Some(wait) = self.wait(world, load, s, r) {
-                                let travel = self.est.travel(&[pos, bpos, station_pos(s)]);
+                                let travel = self.est.travel(&[pos, bpos, spos]);
                                 let c = Candidate {
                                     cost: travel.max(wait),
                                     bucket: b,
@@ -311,14 +331,18 @@ impl Allocator {
                     }
                 }
             }
+            if best.cand.is_some() || covers_all {
+                return best.take();
+            }
+            k *= 2;
         }
-        best.take()
     }
 
     /// The cheapest refill: a letter station with unclaimed bundles and a
     /// bucket (the carried one, or an available one) with room for a bundle.
-    /// Ties go to the lowest (station, bucket). Searched ring by ring as in
-    /// `best_deliver`: buckets around the robot, stations around the bucket.
+    /// Ties go to the lowest (station, bucket). Local as `best_deliver`:
+    /// buckets within `k` tiles of the robot, stations within `k` of the
+    /// bucket (of the robot, for a carried bucket), `k` = 1, 2, 4, ….
     fn best_refill(
         &self,
         world: &World,
@@ -329,78 +353,81 @@ impl Allocator {
     ) -> Option<Candidate> {
         let layout = &world.layout;
         let v = self.est.v_max;
-        let mut best: Best<(StationId, BucketId)> = Best::new();
+        if self.stock.bundle_stations.is_empty() {
+            return None;
+        }
+        if let Some(b) = carried
+            && world.buckets[b.idx()].room(self.stock.capacity) < self.stock.bundle_size
+        {
+            return None;
+        }
         // Letter stations of a tile have consecutive ids (after all word
         // stations), so a range of tiles is a range of station ids.
         let per = (layout.size.letter_stations / layout.size.tiles()) as u32;
         let first_letter = layout.size.word_stations as u32;
-        let stations_in = |tiles: &std::ops::RangeInclusive<u32>| {
-            StationId(first_letter + *tiles.start() * per)
-                ..StationId(first_letter + (*tiles.end() + 1) * per)
-        };
-        // Offers the refills from bucket `b` (at `bpos`, `to_bucket` u from
-        // the robot) to the stations with bundles in `ranges`.
-        let offer_stations = |best: &mut Best<(StationId, BucketId)>,
-                              ranges: &[std::ops::RangeInclusive<u32>],
-                              b: BucketId,
-                              bpos: Option<DVec2>| {
-            for tiles in ranges {
-                for &s in self.stock.bundle_stations.range(stations_in(tiles)) {
-                    let Some(wait) = self.wait(world, load, s, r) else {
-                        continue;
-                    };
-                    let spos = layout.stations[s.idx()].pos;
-                    let travel = match bpos {
-                        Some(bpos) => self.est.travel(&[pos, bpos, spos]),
-                        None => self.est.travel(&[pos, spos]),
-                    };
-                    let c = Candidate {
-                        cost: travel.max(wait),
-                        bucket: b,
-                        station: s,
-                        request: None,
-                    };
-                    best.offer(c, (s, b));
-                }
-            }
-        };
         let home = layout.tile_xy(pos);
-        let (mut ranges, mut near_bucket) = (Vec::new(), Vec::new());
-        if let Some(b) = carried {
-            if world.buckets[b.idx()].room(self.stock.capacity) < self.stock.bundle_size {
-                return None;
-            }
-            for j in 0..tiles::rings(layout, home) {
-                if !best.reachable(tiles::ring_gap(layout, j), v) {
-                    break;
-                }
-                tiles::ring(layout, home, j, &mut ranges);
-                offer_stations(&mut best, &ranges, b, None);
-            }
-            return best.take();
-        }
-        if self.stock.bundle_stations.is_empty() {
-            return None;
-        }
-        for j in 0..tiles::rings(layout, home) {
-            if !best.reachable(tiles::ring_gap(layout, j), v) {
-                break;
-            }
-            tiles::ring(layout, home, j, &mut ranges);
-            for b in self.stock.avail_room.in_ranges(&ranges) {
-                let bpos = world.buckets[b.idx()].pos;
-                let to_bucket = pos.distance(bpos);
-                let at = layout.tile_xy(bpos);
-                for i in 0..tiles::rings(layout, at) {
-                    if !best.reachable(to_bucket + tiles::ring_gap(layout, i), v) {
-                        break;
+        let (mut near_robot, mut reach) = (Vec::new(), Vec::new());
+        let mut stations: Vec<(StationId, DVec2, (usize, usize), f64)> = Vec::new();
+        let mut k = 1;
+        loop {
+            let mut best: Best<(StationId, BucketId)> = Best::new();
+            let covers_all = tiles::window(layout, home, k, &mut near_robot);
+            let station_window = if carried.is_some() { k } else { 2 * k };
+            tiles::window(layout, home, station_window, &mut reach);
+            stations.clear();
+            for tiles in &reach {
+                let ids = StationId(first_letter + *tiles.start() * per)
+                    ..StationId(first_letter + (*tiles.end() + 1) * per);
+                for &s in self.stock.bundle_stations.range(ids) {
+                    if let Some(wait) = self.wait(world, load, s, r) {
+                        let spos = layout.stations[s.idx()].pos;
+                        stations.push((s, spos, layout.tile_xy(spos), wait));
                     }
-                    tiles::ring(layout, at, i, &mut near_bucket);
-                    offer_stations(&mut best, &near_bucket, b, Some(bpos));
                 }
             }
+            match carried {
+                Some(b) => {
+                    for &(s, spos, _, wait) in &stations {
+                        let c = Candidate {
+                            cost: self.est.travel(&[pos, spos]).max(wait),
+                            bucket: b,
+                            station: s,
+                            request: None,
+                        };
+                        best.offer(c, (s, b));
+                    }
+                }
+                None if !stations.is_empty() => {
+                    for b in self.stock.avail_room.in_ranges(&near_robot) {
+                        let bpos = world.buckets[b.idx()].pos;
+                        let to_bucket = pos.distance(bpos);
+                        if !best.reachable(to_bucket, v) {
+                            continue;
+                        }
+                        let at = layout.tile_xy(bpos);
+                        for &(s, spos, st, wait) in &stations {
+                            if (!covers_all && tiles::tile_distance(at, st) > k)
+                                || !best.reachable(to_bucket + bpos.distance(spos), v)
+                            {
+                                continue;
+                            }
+                            let c = Candidate {
+                                cost: self.est.travel(&[pos, bpos, spos]).max(wait),
+                                bucket: b,
+                                station: s,
+                                request: None,
+                            };
+                            best.offer(c, (s, b));
+                        }
+                    }
+                }
+                None => {}
+            }
+            if best.cand.is_some() || covers_all {
+                return best.take();
+            }
+            k *= 2;
         }
-        best.take()
     }
 
     /// A storage spot for robot `r` to put its bucket on: the nearest free

@@ -50,6 +50,34 @@ pub fn ring(layout: &Layout, c: (usize, usize), j: usize, out: &mut Vec<RangeInc
     }
 }
 
+/// The tiles within `k` of tile `c` (rings 0 to `k`) as inclusive ranges of
+/// tile numbers, into `out`; returns whether they are all the layout's tiles.
+pub fn window(
+    layout: &Layout,
+    c: (usize, usize),
+    k: usize,
+    out: &mut Vec<RangeInclusive<u32>>,
+) -> bool {
+    out.clear();
+    let (nx, ny) = (layout.size.tiles_x, layout.size.tiles_y);
+    let (x0, x1) = (c.0.saturating_sub(k), (c.0 + k).min(nx - 1));
+    let (y0, y1) = (c.1.saturating_sub(k), (c.1 + k).min(ny - 1));
+    if (x0, x1) == (0, nx - 1) {
+        // Whole rows: one range.
+        out.push((y0 * nx) as u32..=(y1 * nx + nx - 1) as u32);
+    } else {
+        for y in y0..=y1 {
+            out.push((y * nx + x0) as u32..=(y * nx + x1) as u32);
+        }
+    }
+    (x0, x1, y0, y1) == (0, nx - 1, 0, ny - 1)
+}
+
+/// Chebyshev distance between two tiles, in tiles.
+pub fn tile_distance(a: (usize, usize), b: (usize, usize)) -> usize {
+    a.0.abs_diff(b.0).max(a.1.abs_diff(b.1))
+}
+
 /// Members of a tile-filed set `(tile, id)` in the given tile ranges.
 pub fn in_ranges<'a, T: Copy + Ord + Bounded>(
     set: &'a BTreeSet<(u32, T)>,

@@ -263,7 +263,7 @@ pub const PARAMS: &[ParamSpec] = &[
     p(
         "world.length",
         "u",
-        "Map length (y, along), multiplied by scale; the layout may hold at most 4000000 waypoints.",
+        "Map length (y, along) of one tile (see scale); the layout may hold at most 4000000 waypoints.",
         up_to(MAX_MAP_SIDE),
     ),
     p(
