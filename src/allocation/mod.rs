@@ -264,8 +264,7 @@ impl Allocator {
             let covers_all = tiles::window(layout, home, k, &mut near_robot);
             if let Some(b) = carried {
                 for &(t, _) in &world.buckets[b.idx()].letters {
-                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &near_robot)
-                    {
+                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &near_robot) {
                         let s = world.requests[q.idx()].station;
                         let spos = layout.stations[s.idx()].pos;
                         if !best.reachable(pos.distance(spos), v) {

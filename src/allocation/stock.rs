@@ -1,12 +1,12 @@
 //! The stock: open words and their letter requests, bundles at letter
 //! stations, and the allocator's indexes over buckets and spots.
 
+use super::tiles::TileSet;
 use crate::scenario::WorldParams;
 use crate::world::{
     BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind,
     Word, World,
 };
-use super::tiles::TileSet;
 use rand::Rng;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
@@ -107,7 +107,8 @@ impl Stock {
         }
         for &n in &world.layout.storage {
             if world.stored_at[n.idx()].is_none() {
-                s.free_spots.insert(n, world.layout.tile_of(world.layout.pos[n.idx()]));
+                s.free_spots
+                    .insert(n, world.layout.tile_of(world.layout.pos[n.idx()]));
             }
         }
         s

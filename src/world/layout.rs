@@ -589,7 +589,8 @@ impl Layout {
         let (tx, ty) = self.tile_xy(p);
         let t = self.size.tile;
         let s = self.spacing;
-        let local = |v: f64, o: f64, n: usize| ((v - o) / s).round().clamp(0.0, n as f64 - 1.0) as i64;
+        let local =
+            |v: f64, o: f64, n: usize| ((v - o) / s).round().clamp(0.0, n as f64 - 1.0) as i64;
         (
             (tx * self.tile_cols) as i64
                 + local(p.x - tx as f64 * t.x, self.origin.x, self.tile_cols),
@@ -649,10 +650,7 @@ impl Layout {
                     word_tx.map(|x| (tyy * nx + x) * per_word),
                     letter_tx.map(|x| self.size.word_stations + (tyy * nx + x) * per_letter),
                 ];
-                for (first, count) in [
-                    (tiles_kinds[0], per_word),
-                    (tiles_kinds[1], per_letter),
-                ] {
+                for (first, count) in [(tiles_kinds[0], per_word), (tiles_kinds[1], per_letter)] {
                     let Some(first) = first else { continue };
                     for st in &self.stations[first..first + count] {
                         out.extend([st.approach, st.service, st.exit]);

@@ -23,7 +23,12 @@ fn layout(scale: f64) -> Layout {
 
 /// Nodes reachable from `start` over edges whose both ends pass `keep`,
 /// following edges forward, or backward when `backward`.
-fn reach(layout: &Layout, start: NodeId, keep: &dyn Fn(NodeId) -> bool, backward: bool) -> Vec<bool> {
+fn reach(
+    layout: &Layout,
+    start: NodeId,
+    keep: &dyn Fn(NodeId) -> bool,
+    backward: bool,
+) -> Vec<bool> {
     let n = layout.n_nodes();
     let mut into: Vec<Vec<NodeId>> = Vec::new();
     if backward {
@@ -110,10 +115,16 @@ fn counts_grow_with_the_scale() {
         let n = (scale as usize).max(1);
         let (nx, ny) = tiling(scale, 200.0, 300.0);
         assert_eq!(l.size.tiles(), n);
-        assert_eq!((l.size.width, l.size.length), (200.0 * nx as f64, 300.0 * ny as f64));
+        assert_eq!(
+            (l.size.width, l.size.length),
+            (200.0 * nx as f64, 300.0 * ny as f64)
+        );
         assert_eq!(l.storage.len(), 84 * n, "scale {scale}");
         assert_eq!(l.size.buckets, 68 * n);
-        assert_eq!((l.size.word_stations, l.size.letter_stations), (7 * n, 3 * n));
+        assert_eq!(
+            (l.size.word_stations, l.size.letter_stations),
+            (7 * n, 3 * n)
+        );
         assert_eq!(l.stations.len(), 10 * n);
         assert_eq!((l.cols, l.rows), (12 * nx, 22 * ny));
         assert_eq!(l.n_nodes(), one.n_nodes() * n);
@@ -124,7 +135,11 @@ fn counts_grow_with_the_scale() {
             } else {
                 (StationKind::Letter, (i - 7 * n) / 3)
             };
-            assert_eq!((s.kind, s.tile), (kind, tile), "station {i} at scale {scale}");
+            assert_eq!(
+                (s.kind, s.tile),
+                (kind, tile),
+                "station {i} at scale {scale}"
+            );
             assert_eq!(l.tile_of(s.pos), tile);
         }
     }
@@ -155,13 +170,21 @@ fn every_tile_is_the_default_world() {
                     v.sort_by(|x, y| x.0.x.total_cmp(&y.0.x).then(x.0.y.total_cmp(&y.0.y)));
                     v
                 };
-                assert_eq!(inside(&l, b, off), inside(&one, a, DVec2::ZERO), "tile {tile} node {a:?}");
+                assert_eq!(
+                    inside(&l, b, off),
+                    inside(&one, a, DVec2::ZERO),
+                    "tile {tile} node {a:?}"
+                );
             }
         }
     }
     for (i, s) in l.stations.iter().enumerate() {
         let (nw, nl) = (7 * l.size.tiles(), 3 * l.size.tiles());
-        let base = if i < nw { &one.stations[i % 7] } else { &one.stations[7 + (i - nw) % 3] };
+        let base = if i < nw {
+            &one.stations[i % 7]
+        } else {
+            &one.stations[7 + (i - nw) % 3]
+        };
         let off = DVec2::new((s.tile % nx) as f64 * 200.0, (s.tile / nx) as f64 * 300.0);
         assert_eq!(s.pos, base.pos + off, "station {i} of {}", nw + nl);
     }
@@ -189,7 +212,10 @@ fn scaled_layouts_are_strongly_connected_empty_and_loaded() {
             }
         }
         for &spot in &l.storage {
-            assert!(into_spot_from_travel[spot.idx()], "scale {scale}: spot {spot:?} not entered from a travel node");
+            assert!(
+                into_spot_from_travel[spot.idx()],
+                "scale {scale}: spot {spot:?} not entered from a travel node"
+            );
             assert!(
                 l.out_edges(spot).any(|(b, _)| is_travel(&l, b)),
                 "scale {scale}: spot {spot:?} not left to a travel node"
@@ -197,7 +223,10 @@ fn scaled_layouts_are_strongly_connected_empty_and_loaded() {
         }
         // Every station: a travel node → approach → service → exit → a travel node.
         for (i, s) in l.stations.iter().enumerate() {
-            assert!(into_spot_from_travel[s.approach.idx()], "scale {scale}: station {i} approach");
+            assert!(
+                into_spot_from_travel[s.approach.idx()],
+                "scale {scale}: station {i} approach"
+            );
             assert!(l.out_edges(s.approach).any(|(b, _)| b == s.service));
             assert!(l.out_edges(s.service).any(|(b, _)| b == s.exit));
             assert!(
@@ -272,7 +301,11 @@ fn loaded_paths_cross_the_warehouse_and_back() {
     let mut p = Planner::new(&l, 40.0);
     let load = vec![0u16; l.n_nodes()];
     let spot = l.storage[0];
-    let far = l.stations.iter().rposition(|s| s.kind == StationKind::Word).expect("a word station");
+    let far = l
+        .stations
+        .iter()
+        .rposition(|s| s.kind == StationKind::Word)
+        .expect("a word station");
     let s = &l.stations[far];
     for (from, to) in [(spot, s.service), (s.service, spot)] {
         let mut cur = from;
@@ -284,7 +317,9 @@ fn loaded_paths_cross_the_warehouse_and_back() {
             assert!(l.out_edges(cur).any(|(b, _)| b == next));
             match l.kind[next.idx()] {
                 NodeKind::Storage => assert_eq!(next, to, "passes spot {next:?}"),
-                NodeKind::Queue(st, _) => assert_eq!(st.idx(), far, "passes station {st:?}'s queue"),
+                NodeKind::Queue(st, _) => {
+                    assert_eq!(st.idx(), far, "passes station {st:?}'s queue")
+                }
                 NodeKind::Travel => {}
             }
             cur = next;
