@@ -124,7 +124,7 @@ pub fn tiling(scale: f64, tile_w: f64, tile_l: f64) -> (usize, usize) {
     let mut best_score = f64::INFINITY;
     let mut a = 1;
     while a * a <= n {
-        if n % a == 0 {
+        if n.is_multiple_of(a) {
             for (nx, ny) in [(n / a, a), (a, n / a)] {
                 let score = ((nx as f64 * tile_w) / (ny as f64 * tile_l)).ln().abs();
                 if score < best_score - 1e-12 || (score <= best_score + 1e-12 && nx > best.0) {
