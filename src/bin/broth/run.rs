@@ -37,12 +37,7 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
         s.name,
         s.world.robots,
         s.duration,
-        s.avoidance
-            .actions
-            .iter()
-            .map(|m| m.canonical())
-            .collect::<Vec<_>>()
-            .join(", "),
+        actions_text(&s),
         s.avoidance.selector
     );
     Ok(())
@@ -199,6 +194,12 @@ pub(super) fn progress_bar(total: u64) -> Option<ProgressBar> {
     Some(bar)
 }
 
+/// The action set as the scenario spells it: `a, b, …`.
+fn actions_text(s: &Scenario) -> String {
+    let names: Vec<String> = s.avoidance.actions.iter().map(|m| m.canonical()).collect();
+    names.join(", ")
+}
+
 fn print_summary(sim: &Simulation, wall: f64) {
     let s = &sim.scenario;
     let m = &sim.metrics;
@@ -214,12 +215,7 @@ fn print_summary(sim: &Simulation, wall: f64) {
         s.name,
         s.seed,
         s.world.robots,
-        s.avoidance
-            .actions
-            .iter()
-            .map(|m| m.canonical())
-            .collect::<Vec<_>>()
-            .join(", "),
+        actions_text(s),
         s.avoidance.selector
     );
     println!(
