@@ -888,10 +888,127 @@ display(Markdown(markdown_table(targets)))"""
     ]
 
 
+def foraging() -> list:
+    return [
+        new_markdown_cell(
+            """\
+# Figures 8 and 10: the Krembot foraging arena
+
+Mirrors the paper's Figures 8 (§5.2.2) and 10 (§5.3) in broth's foraging
+arena (docs/model.md, "The foraging arena"): 4 and 8 robots choosing between
+BestEvade for 500 ms (BE500, action 0) and for 10 s (BE10000, action 1);
+1 h runs, the last 15 min measured; the y-axis is items brought home.
+
+- *Population mix*: round(p · robots) robots always take BE500, the others BE10000 (a line).
+- *EI-adaptation* (α 0.5, ε 0.1) and *EI-learning* (α 0.05, ε 0.02): Figure 8's learner points.
+- *CTQL* (τ 10 s, ε 0.02) with EI and with the minimum-over-actions A0: Figure 10 adds them.
+
+Every point sits at the swarm's mean share of avoidance time on BE500 (the
+runs table's `action0_fraction_time`), with 95% confidence intervals. Sweeps:
+
+```sh
+for s in fig8-population-mix fig8-ei-learners fig10-ctql; do
+  broth sweep scenarios/paper/$s.toml --out analysis/sweeps/$s
+  broth summarize analysis/sweeps/$s --metric items_collected --metric action0_fraction_time
+done
+```
+
+Folders: `$BROTH_SWEEP_FIG8_POPULATION_MIX`, `$BROTH_SWEEP_FIG8_EI_LEARNERS`,
+`$BROTH_SWEEP_FIG10_CTQL`, else `$BROTH_SWEEPS/<name>` (default
+`analysis/sweeps/`). Saves `fig8_foraging.png` and `fig10_foraging.png`."""
+        ),
+        new_code_cell(SETUP),
+        new_code_cell(
+            """\
+population = bd.load_runs(bd.sweep_dir("fig8-population-mix"))
+learners = bd.load_runs_optional(bd.sweep_dir("fig8-ei-learners"))
+ctql = bd.load_runs_optional(bd.sweep_dir("fig10-ctql"))
+for name, r in [("population mix", population), ("EI learners", learners), ("CTQL", ctql)]:
+    if r is not None:
+        print(f"{name}: {r.height} runs, duration {r['duration'][0]:g} s, warmup {r['warmup'][0]:g} s")"""
+        ),
+        new_code_cell(
+            """\
+def with_share(runs):
+    return runs.with_columns((pl.col("action0_fraction_time") * 100).alias("be500_percent"))
+
+
+def mix_stats(runs):
+    r = with_share(runs).with_columns(
+        pl.col("avoidance.selector").map_elements(bd.selector_p, return_dtype=pl.Float64).alias("p"))
+    return bd.mean_ci(r, ["foraging.robots", "p"], ["be500_percent", "items_collected"]).sort(
+        ["foraging.robots", "p"])
+
+
+def point_stats(runs, by):
+    return bd.mean_ci(with_share(runs), ["foraging.robots", by], ["be500_percent", "items_collected"])
+
+
+def draw_mix(ax, s, label, **kw):
+    s = s.filter(pl.col("be500_percent_mean").is_not_nan()).sort("be500_percent_mean")
+    x, y = s["be500_percent_mean"].to_numpy(), s["items_collected_mean"].to_numpy()
+    yerr = [y - s["items_collected_lo"].to_numpy(), s["items_collected_hi"].to_numpy() - y]
+    ax.errorbar(x, y, yerr=yerr, marker="o", markersize=4, capsize=2, label=label, **kw)
+
+
+def draw_point(ax, row, label, marker):
+    x, y = row["be500_percent_mean"], row["items_collected_mean"]
+    if x != x:  # no avoidance time in the window: no share to place it at
+        return
+    ax.errorbar([x], [y],
+                xerr=[[x - row["be500_percent_lo"]], [row["be500_percent_hi"] - x]],
+                yerr=[[y - row["items_collected_lo"]], [row["items_collected_hi"] - y]],
+                marker=marker, markersize=9, linestyle="none", capsize=3, label=label)"""
+        ),
+        new_code_cell(
+            """\
+pop = mix_stats(population)
+ei = point_stats(learners, "avoidance.selector") if learners is not None else None
+ct = point_stats(ctql, "learning.a0") if ctql is not None else None
+pl.concat([t.select(["foraging.robots", "n", "be500_percent_mean", "items_collected_mean",
+                     "items_collected_lo", "items_collected_hi"])
+           for t in [pop, ei, ct] if t is not None], how="vertical_relaxed")"""
+        ),
+        new_code_cell(
+            """\
+CTQL_LABELS = {"zero": "CTQL, EI", "min_actions": "CTQL, min over actions"}
+
+
+def figure(number, with_ctql):
+    sizes = sorted(pop["foraging.robots"].unique().to_list())
+    fig, axes = plt.subplots(len(sizes), 1, figsize=(7, 4 * len(sizes)), squeeze=False)
+    for ax, n in zip(axes[:, 0], sizes):
+        draw_mix(ax, pop.filter(pl.col("foraging.robots") == n), "population mix", color="0.5")
+        markers = iter("*Dsv^<>")
+        if ei is not None:
+            for row in ei.filter(pl.col("foraging.robots") == n).iter_rows(named=True):
+                draw_point(ax, row, bd.method_label(row["avoidance.selector"]), next(markers))
+        if with_ctql and ct is not None:
+            for row in ct.filter(pl.col("foraging.robots") == n).iter_rows(named=True):
+                draw_point(ax, row, CTQL_LABELS.get(row["learning.a0"], row["learning.a0"]), next(markers))
+        ax.set_title(f"Figure {number}: {n} robots, BE500 / BE10000", fontsize="medium")
+        ax.set_ylabel("items collected, last 15 min (mean, 95% CI)")
+        ax.set_xlim(-3, 103)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="x-small")
+    axes[-1, 0].set_xlabel("time on BE500 (% of avoidance time)")
+    fig.tight_layout()
+    out = bd.figure_path(f"fig{number}_foraging.png")
+    fig.savefig(out, dpi=120)
+    print("saved", out)
+
+
+figure(8, with_ctql=False)
+figure(10, with_ctql=True)"""
+        ),
+    ]
+
+
 NOTEBOOKS = {
     "fig6_group_size.ipynb": fig6,
     "fig7_mixes.ipynb": fig7,
     "fig9_learners.ipynb": fig9,
+    "fig8_fig10_foraging.ipynb": foraging,
     "co_vs_letters.ipynb": co_vs_letters,
     "validation.ipynb": validation,
 }

@@ -15,6 +15,8 @@
 pub mod allocation;
 pub mod avoidance;
 pub mod cli;
+pub mod env;
+pub mod foraging;
 pub mod learning;
 pub mod metrics;
 pub mod motion;

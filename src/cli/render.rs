@@ -137,13 +137,117 @@ fn run_until(sim: &mut Simulation, until: f64, mut each: impl FnMut(&Simulation)
     }
 }
 
-fn new_sim(run: &RunScenario) -> Result<Simulation, Failure> {
-    Simulation::new(&run.load()?).map_err(|e| Failure::input(anyhow!("{e}")))
+/// The span and sampling of a replay over a run of `duration` s, checked.
+fn replay_span(args: &ReplayArgs, duration: f64) -> Result<f64, Failure> {
+    let to = args.to.unwrap_or(duration);
+    if !(args.from >= 0.0 && args.from <= to && to <= duration) {
+        return Err(Failure::input(anyhow!(
+            "--from {} --to {to}: need 0 <= from <= to <= duration ({duration} s)",
+            args.from
+        )));
+    }
+    if let Some(e) = args.every
+        && !(e > 0.0 && e.is_finite())
+    {
+        return Err(Failure::input(anyhow!(
+            "--every {e}: the sampling interval must be a positive number of seconds"
+        )));
+    }
+    Ok(to)
+}
+
+/// `broth replay` of a foraging run.
+fn replay_arena(args: &ReplayArgs, s: &crate::scenario::Scenario) -> Result<(), Failure> {
+    use crate::foraging::{Arena, replay as arena_replay};
+    let mut a = Arena::new(s).map_err(|e| Failure::input(anyhow!("{e}")))?;
+    let to = replay_span(args, s.duration)?;
+    let per = arena_replay::frame_bytes(a.bots.len());
+    let every = args
+        .every
+        .unwrap_or_else(|| replay::auto_every(to - args.from, s.dt, per));
+    let frames = ((to - args.from) / every).floor() + 1.0;
+    if frames * per as f64 > MAX_REPLAY_BYTES {
+        return Err(Failure::input(anyhow!(
+            "--every {every}: {frames:.0} frames of {per} bytes would take {:.0} MB; at most {:.0} MB \
+             are allowed: sample less often or shorten --from/--to",
+            frames * per as f64 / 1e6,
+            MAX_REPLAY_BYTES / 1e6
+        )));
+    }
+    check_writable(&args.out)?;
+    let mut rec = arena_replay::Recorder::new(&a, every, args.from, to);
+    rec.observe(&a);
+    let target = ((to / s.dt).round() as u64).min(a.total_steps);
+    while a.steps < target {
+        a.step();
+        rec.observe(&a);
+    }
+    let html = rec.html();
+    write(&args.out, html.as_bytes())?;
+    eprintln!(
+        "wrote {} ({:.1} MB, {} frames every {:.2} s over [{:.1}, {:.1}] s)",
+        args.out.display(),
+        html.len() as f64 / 1e6,
+        rec.frames(),
+        rec.every(),
+        args.from,
+        to
+    );
+    Ok(())
+}
+
+/// `broth snapshot` of a foraging run.
+fn snapshot_arena(
+    args: &SnapshotArgs,
+    s: &crate::scenario::Scenario,
+    format: Format,
+) -> Result<(), Failure> {
+    use crate::foraging::{Arena, picture};
+    let mut a = Arena::new(s).map_err(|e| Failure::input(anyhow!("{e}")))?;
+    if !(args.at >= 0.0 && args.at <= s.duration) {
+        return Err(Failure::input(anyhow!(
+            "--at {}: allowed 0 <= at <= duration ({} s)",
+            args.at,
+            s.duration
+        )));
+    }
+    let scale = args.scale * picture::DEFAULT_SCALE / still::DEFAULT_SCALE;
+    let (w, h) = picture::size(a.params.width, a.params.height, scale);
+    if f64::from(w) * f64::from(h) > MAX_PIXELS {
+        return Err(Failure::input(anyhow!(
+            "--scale {}: the picture of this arena would be {w} × {h} px; at most {:.0} million pixels are allowed",
+            args.scale,
+            MAX_PIXELS / 1e6
+        )));
+    }
+    check_writable(&args.out)?;
+    let target = ((args.at / s.dt).round() as u64).min(a.total_steps);
+    while a.steps < target {
+        a.step();
+    }
+    let pic = picture::picture(&a, scale);
+    let bytes = match format {
+        Format::Svg => pic.to_svg().into_bytes(),
+        Format::Png => pic.to_png().map_err(|e| anyhow!(e))?,
+    };
+    write(&args.out, &bytes)?;
+    eprintln!(
+        "wrote {} ({} × {} px, t = {:.2} s)",
+        args.out.display(),
+        pic.width,
+        pic.height,
+        a.t
+    );
+    Ok(())
 }
 
 /// `broth replay`.
 pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
-    let mut sim = new_sim(&args.run)?;
+    let s = args.run.load()?;
+    if s.foraging.is_some() {
+        return replay_arena(args, &s);
+    }
+    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow!("{e}")))?;
     let duration = sim.scenario.duration;
     let to = args.to.unwrap_or(duration);
     if !(args.from >= 0.0 && args.from <= to && to <= duration) {
@@ -213,7 +317,11 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
             args.scale
         )));
     }
-    let mut sim = new_sim(&args.run)?;
+    let s = args.run.load()?;
+    if s.foraging.is_some() {
+        return snapshot_arena(args, &s, format);
+    }
+    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow!("{e}")))?;
     let duration = sim.scenario.duration;
     if !(args.at >= 0.0 && args.at <= duration) {
         return Err(Failure::input(anyhow!(

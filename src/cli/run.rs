@@ -3,7 +3,7 @@
 use super::{Failure, RunArgs};
 use crate::output::{self, Manifest, write_manifest_at, write_parquet};
 use crate::scenario::{self, Scenario, scenario_hash};
-use crate::sim::Simulation;
+use crate::env::{Environment, RunOutput};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -30,13 +30,20 @@ pub fn load_scenario(
 /// `broth validate`: report every problem, or say the file is fine.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     let s = load_scenario(Some(path), set, None)?;
-    crate::world::Layout::generate(&s.world)
-        .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
+    if s.foraging.is_none() {
+        crate::world::Layout::generate(&s.world)
+            .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
+    }
     println!(
-        "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
+        "{}: ok (scenario \"{}\", {} robots{}, {} s, actions [{}], selector {})",
         path.display(),
         s.name,
-        s.world.robots,
+        s.robots(),
+        if s.foraging.is_some() {
+            " in the foraging arena"
+        } else {
+            ""
+        },
         s.duration,
         s.avoidance.actions.join(", "),
         s.avoidance.selector
@@ -100,12 +107,12 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         None => None,
     };
     let started = output::now_rfc3339();
-    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
-    sim.keep_cycles = args.cycles;
+    let mut sim = Environment::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    sim.keep_cycles(args.cycles);
     if let Some(w) = series {
-        sim.metrics.keep_series(w);
+        sim.keep_series(w);
     }
-    let bar = progress_bar(sim.total_steps);
+    let bar = progress_bar(sim.total_steps());
     let clock = Instant::now();
     sim.run(|done| {
         if let Some(b) = &bar {
@@ -195,9 +202,9 @@ pub(super) fn progress_bar(total: u64) -> Option<ProgressBar> {
     Some(bar)
 }
 
-fn print_summary(sim: &Simulation, wall: f64) {
-    let s = &sim.scenario;
-    let m = &sim.metrics;
+fn print_summary(sim: &Environment, wall: f64) {
+    let s = sim.scenario();
+    let m = sim.metrics();
     let metrics = m.run_metrics(wall);
     let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
@@ -210,7 +217,7 @@ fn print_summary(sim: &Simulation, wall: f64) {
         output::VERSION,
         s.name,
         s.seed,
-        s.world.robots,
+        s.robots(),
         s.avoidance.actions.join(", "),
         s.avoidance.selector
     );
@@ -218,8 +225,12 @@ fn print_summary(sim: &Simulation, wall: f64) {
         "  simulated {:.0} s, measured over [{:.0}, {:.0}] s",
         s.duration, s.warmup, s.duration
     );
-    println!("  letters placed          {:>10}", m.letters_placed);
-    println!("  words completed         {:>10}", m.words_completed);
+    if let Some(items) = m.items_collected {
+        println!("  items collected         {items:>10}");
+    } else {
+        println!("  letters placed          {:>10}", m.letters_placed);
+        println!("  words completed         {:>10}", m.words_completed);
+    }
     println!("  physical collisions     {:>10}", m.collisions);
     println!("  conflicts               {:>10}", m.conflicts);
     println!(

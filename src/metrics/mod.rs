@@ -52,6 +52,8 @@ pub struct RobotStats {
     pub collisions: u64,
     pub conflicts: u64,
     pub letters_placed: u64,
+    /// Items brought home (foraging arena).
+    pub items_collected: u64,
     pub preempted: u64,
     pub actions: Vec<ActionStats>,
 }
@@ -105,6 +107,9 @@ pub struct Collector {
     pub words_completed: u64,
     pub collisions: u64,
     pub conflicts: u64,
+    /// Items brought home in the window: Some in the foraging arena, whose
+    /// metrics then replace the warehouse's letters, words and tasks.
+    pub items_collected: Option<u64>,
     pub robots: Vec<RobotStats>,
 }
 
@@ -123,6 +128,7 @@ impl Collector {
             words_completed: 0,
             collisions: 0,
             conflicts: 0,
+            items_collected: None,
             robots: vec![robot; n_robots],
         }
     }
@@ -172,13 +178,25 @@ impl Collector {
 
     /// Per-step time accounting: each step goes to blocked, avoidance or program.
     pub fn on_step(&mut self, world: &World, t: f64, dt: f64) {
+        self.on_step_states(
+            t,
+            dt,
+            world
+                .robots
+                .iter()
+                .map(|r| (t < r.blocked_until, matches!(r.mode, Mode::Avoidance(_)))),
+        );
+    }
+
+    /// Per-step time accounting from each robot's (blocked, avoiding) state.
+    pub fn on_step_states(&mut self, t: f64, dt: f64, states: impl Iterator<Item = (bool, bool)>) {
         if !self.in_window(t) {
             return;
         }
-        for (r, s) in world.robots.iter().zip(&mut self.robots) {
-            if t < r.blocked_until {
+        for ((blocked, avoiding), s) in states.zip(&mut self.robots) {
+            if blocked {
                 s.time_blocked += dt;
-            } else if matches!(r.mode, Mode::Avoidance(_)) {
+            } else if avoiding {
                 s.time_avoidance += dt;
             } else {
                 s.time_program += dt;
@@ -198,6 +216,10 @@ impl Collector {
                 }
                 Event::WordCompleted { t, .. } => {
                     self.bin(t).into_iter().for_each(|b| b.words_completed += 1)
+                }
+                // The arena's deliveries go where the warehouse's letters do.
+                Event::ItemDelivered { t, .. } => {
+                    self.bin(t).into_iter().for_each(|b| b.letters_placed += 1)
                 }
                 _ => {}
             }
@@ -222,6 +244,12 @@ impl Collector {
                     .position(|&x| x == kind)
                     .expect("task kind");
                 self.robots[robot.idx()].tasks[k] += 1;
+            }
+            Event::ItemDelivered { robot, t } if self.in_window(t) => {
+                if let Some(n) = &mut self.items_collected {
+                    *n += 1;
+                }
+                self.robots[robot.idx()].items_collected += 1;
             }
             Event::CycleEnd(c) if self.in_window(c.end) => self.on_cycle(&c),
             _ => {}
@@ -368,6 +396,14 @@ impl Collector {
         }
         m.push(("sim_seconds_per_wall_second".into(), Metric::Real(sim_rate)));
         m.push(("wall_seconds".into(), Metric::Real(wall_seconds)));
+        if let Some(items) = self.items_collected {
+            m.retain(|(k, _)| !warehouse_only(k));
+            m.insert(0, ("items_collected".into(), Metric::Int(items as i64)));
+            m.insert(
+                1,
+                ("items_per_minute".into(), Metric::Real(60.0 * items as f64 / window)),
+            );
+        }
         m
     }
 
@@ -421,6 +457,16 @@ impl Collector {
                         Metric::Int(r.tasks[k] as i64),
                     ));
                 }
+                if self.items_collected.is_some() {
+                    m.retain(|(k, _)| !warehouse_only(k));
+                    m.insert(
+                        4,
+                        (
+                            "items_collected".into(),
+                            Metric::Int(r.items_collected as i64),
+                        ),
+                    );
+                }
                 for (k, a) in r.actions.iter().enumerate() {
                     let mean = |x: f64| {
                         if a.cycles > 0 {
@@ -441,4 +487,12 @@ impl Collector {
             })
             .collect()
     }
+}
+
+/// Metrics of the warehouse's letters, words and tasks, left out of the arena's rows.
+fn warehouse_only(key: &str) -> bool {
+    matches!(
+        key,
+        "letters_placed" | "words_completed" | "letters_per_second"
+    ) || key.starts_with("tasks_")
 }

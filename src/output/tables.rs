@@ -3,7 +3,8 @@
 use crate::metrics::Metric;
 use crate::output::{ColumnData, OutputError, Table, Value};
 use crate::scenario::{Scenario, flat_params, run_id, scenario_hash};
-use crate::sim::{Cycle, Simulation};
+use crate::env::RunOutput;
+use crate::sim::Cycle;
 
 /// broth's version, as written into every table and manifest.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -76,8 +77,8 @@ pub const WALL_CLOCK_METRICS: [&str; 2] = ["sim_seconds_per_wall_second", "wall_
 
 /// The `runs` row as (column, value) pairs: ids, version, parameters,
 /// metrics (with the wall-clock ones).
-pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
-    let s = &sim.scenario;
+pub fn run_row(sim: &impl RunOutput, wall_seconds: f64) -> Vec<(String, Value)> {
+    let s = sim.scenario();
     let mut row = id_columns(s);
     row.push(("broth_version".to_string(), Value::Str(VERSION.to_string())));
     row.extend(
@@ -87,7 +88,7 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
             .map(|(k, v)| (k.clone(), param(v))),
     );
     row.extend(
-        sim.metrics
+        sim.metrics()
             .run_metrics(wall_seconds)
             .into_iter()
             .map(|(k, m)| (k, metric(m))),
@@ -96,14 +97,14 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
 }
 
 /// All tables of a finished run.
-pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, OutputError> {
+pub fn run_tables(sim: &impl RunOutput, wall_seconds: f64) -> Result<RunTables, OutputError> {
     let mut row = run_row(sim, wall_seconds);
     row.retain(|(k, _)| !WALL_CLOCK_METRICS.contains(&k.as_str()));
     let runs = Table::from_rows(&[row])?;
-    let ids = id_columns(&sim.scenario);
+    let ids = id_columns(sim.scenario());
     let robot_rows: Vec<Vec<(String, Value)>> = sim
-        .metrics
-        .robot_metrics(&sim.learners, &sim.groups)
+        .metrics()
+        .robot_metrics(sim.learners(), sim.groups())
         .into_iter()
         .map(|m| {
             ids.iter()
@@ -113,11 +114,9 @@ pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, Outp
         })
         .collect();
     let robots = Table::from_rows(&robot_rows)?;
-    let cycles = sim
-        .keep_cycles
-        .then(|| cycle_table(&sim.scenario, &sim.cycle_log));
+    let cycles = sim.cycle_log().map(|log| cycle_table(sim.scenario(), log));
     let series = sim
-        .metrics
+        .metrics()
         .series_interval
         .is_some()
         .then(|| series_table(sim));
@@ -166,9 +165,9 @@ pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Table {
 }
 
 /// The time series as a table: one row per bin of the whole run.
-pub fn series_table(sim: &Simulation) -> Table {
-    let s = &sim.scenario;
-    let bins = sim.metrics.series_bins();
+pub fn series_table(sim: &impl RunOutput) -> Table {
+    let s = sim.scenario();
+    let bins = sim.metrics().series_bins();
     let n = bins.len();
     let mut t = Table::new();
     t.push_col("run_id", ColumnData::Str(vec![run_id(s); n]));
@@ -182,7 +181,12 @@ pub fn series_table(sim: &Simulation) -> Table {
     let count = |f: fn(&crate::metrics::SeriesBin) -> u64| {
         ColumnData::I64(bins.iter().map(|b| f(&b.2) as i64).collect())
     };
-    t.push_col("letters_placed", count(|b| b.letters_placed));
+    // The arena counts its deliveries in the bin's letter count.
+    let delivered = match sim.metrics().items_collected {
+        Some(_) => "items_collected",
+        None => "letters_placed",
+    };
+    t.push_col(delivered, count(|b| b.letters_placed));
     t.push_col("words_completed", count(|b| b.words_completed));
     t.push_col("collisions", count(|b| b.collisions));
     t.push_col("conflicts", count(|b| b.conflicts));

@@ -63,6 +63,15 @@ pub fn load_str(
     let mut doc = Doc::default();
     doc.walk_top(root.get_ref(), &src);
     doc.apply_overrides(overrides);
+    // An empty `[foraging]` table still selects the arena, with its defaults.
+    if let Some(header) = doc.tables.get("foraging")
+        && !doc.leaves.keys().any(|k| k.starts_with("foraging."))
+        && let Some(spec) = spec::find("foraging.robots")
+    {
+        let robots = i64::from(super::ForagingParams::default().robots);
+        doc.leaves
+            .insert(spec.key, Leaf::new(Value::Integer(robots), header.clone()));
+    }
     let fallback = src.fallback();
     let header = doc.tables.get("world").cloned();
     let (scenario, mut errors) = build(&doc.leaves, header.as_ref(), &fallback);
@@ -1021,6 +1030,10 @@ fn build(
             key: "world".into(),
             message,
         });
+    }
+    if !bad.iter().any(|k| k.starts_with("foraging.") || k.starts_with("avoidance.")) {
+        let written: Vec<&str> = leaves.keys().copied().collect();
+        errors.extend(super::foraging::check(&s, &written, None, &at));
     }
     if errors.is_empty() {
         (Some(s), errors)

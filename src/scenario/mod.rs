@@ -1,5 +1,6 @@
 //! Scenario files: the TOML schema, validation, overrides and errors, plus the scenario's hash and flat parameter list.
 mod error;
+pub mod foraging;
 mod load;
 mod params;
 mod spec;
@@ -7,6 +8,7 @@ mod spec;
 mod tests;
 
 pub use error::{Location, ScenarioError, ScenarioErrors};
+pub use foraging::ForagingParams;
 pub use load::{BUILTIN, OVERRIDE, builtin, load, load_str, with_value};
 pub use params::*;
 pub use spec::{
@@ -33,6 +35,11 @@ fn to_table(s: &Scenario) -> toml::Table {
         Seeds::List(v) => toml::Value::Array(v.iter().map(|n| seed(*n)).collect()),
     };
     table.insert("seeds".into(), seeds);
+    if s.foraging.is_some() {
+        // The arena reads neither: they would only be noise in its columns.
+        table.remove("world");
+        table.remove("planning");
+    }
     table
 }
 

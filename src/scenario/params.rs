@@ -29,6 +29,10 @@ pub struct Scenario {
     pub planning: PlanningParams,
     pub avoidance: AvoidanceParams,
     pub learning: LearningParams,
+    /// The foraging arena (default none: the warehouse). Present when the
+    /// file has a `[foraging]` table; then `world` and `planning` are unused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub foraging: Option<super::foraging::ForagingParams>,
     /// Sweep axes: dotted scenario key -> values to cross (default empty).
     pub sweep: BTreeMap<String, Vec<toml::Value>>,
 }
@@ -171,6 +175,16 @@ pub struct LearningParams {
     pub window: u32,
 }
 
+impl Scenario {
+    /// Number of robots of the run, in whichever environment it runs.
+    pub fn robots(&self) -> u32 {
+        match &self.foraging {
+            Some(f) => f.robots,
+            None => self.world.robots,
+        }
+    }
+}
+
 impl Default for Scenario {
     fn default() -> Self {
         Scenario {
@@ -184,6 +198,7 @@ impl Default for Scenario {
             planning: PlanningParams::default(),
             avoidance: AvoidanceParams::default(),
             learning: LearningParams::default(),
+            foraging: None,
             sweep: BTreeMap::new(),
         }
     }

@@ -204,7 +204,7 @@ const fn p(key: &'static str, unit: &'static str, doc: &'static str, kind: Kind)
 }
 
 /// The tables of a scenario file, in file order ("" is the top level).
-pub const TABLES: &[&str] = &["", "world", "planning", "avoidance", "learning"];
+pub const TABLES: &[&str] = &["", "world", "planning", "avoidance", "learning", "foraging"];
 
 /// The reward names `learning.reward` accepts.
 pub const REWARDS: &[&str] = &["ei", "aei"];
@@ -506,13 +506,17 @@ pub const PARAMS: &[ParamSpec] = &[
 
 /// The spec of a dotted key, if it is one.
 pub fn find(key: &str) -> Option<&'static ParamSpec> {
-    PARAMS.iter().find(|s| s.key == key)
+    all().find(|s| s.key == key)
+}
+
+/// The warehouse's keys, then the foraging arena's.
+pub fn all() -> impl Iterator<Item = &'static ParamSpec> {
+    PARAMS.iter().chain(super::foraging::FORAGING_PARAMS)
 }
 
 /// The keys allowed directly in a table ("" for the top level, which also holds the tables).
 pub fn keys_in(table: &str) -> Vec<&'static str> {
-    let mut keys: Vec<&'static str> = PARAMS
-        .iter()
+    let mut keys: Vec<&'static str> = all()
         .filter(|s| s.table() == table)
         .map(|s| s.leaf())
         .collect();
@@ -548,7 +552,7 @@ pub fn defaults_toml() -> String {
     out.push_str(
         "# Copy this file and change what you need; keys left out keep these defaults.\n\n",
     );
-    for table in TABLES {
+    for table in TABLES.iter().filter(|t| **t != "foraging") {
         if !table.is_empty() {
             let _ = write!(out, "\n[{table}]\n");
         }
@@ -582,5 +586,6 @@ pub fn defaults_toml() -> String {
          # [sweep]\n\
          # \"avoidance.selector\" = [\"population_mix:0.0\", \"population_mix:0.5\", \"population_mix:1.0\"]\n",
     );
+    out.push_str(&super::foraging::defaults_section());
     out
 }

@@ -54,4 +54,14 @@ pub enum Event {
         kind: TaskKind,
         t: f64,
     },
+    /// Foraging arena: a robot touched a station and took an item.
+    ItemTaken {
+        robot: RobotId,
+        t: f64,
+    },
+    /// Foraging arena: a robot brought its item into the home area.
+    ItemDelivered {
+        robot: RobotId,
+        t: f64,
+    },
 }

@@ -324,7 +324,7 @@ impl Simulation {
 /// One learner per robot: groups first (lowest ids), then the default
 /// selector; a population mix is resolved within its group by the
 /// `population_mix` stream (round(p · group size) robots on action 0).
-fn build_learners(
+pub(crate) fn build_learners(
     s: &Scenario,
     n: usize,
     n_actions: usize,

@@ -16,7 +16,7 @@ use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::{self, Manifest, OPTIONAL_TABLES, TABLES, write_manifest, write_parquet};
 use crate::scenario::Seeds;
-use crate::sim::Simulation;
+use crate::env::Environment;
 use anyhow::{Context, Result, anyhow};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -106,7 +106,7 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
         }
         let rows = match t {
             "runs" => Some(1),
-            "robots" => Some(r.scenario.world.robots as usize),
+            "robots" => Some(r.scenario.robots() as usize),
             _ => None,
         };
         let expect = Expect {
@@ -128,16 +128,16 @@ fn run_one(
     tables: &[&str],
     options: &BTreeMap<String, serde_json::Value>,
 ) -> Result<()> {
-    let mut sim = Simulation::new(&r.scenario)
+    let mut sim = Environment::new(&r.scenario)
         .map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
-    sim.check_invariants = false;
-    sim.keep_cycles = tables.contains(&"cycles");
+    sim.check_invariants(false);
+    sim.keep_cycles(tables.contains(&"cycles"));
     if tables.contains(&"series") {
         let width = options
             .get("series")
             .and_then(serde_json::Value::as_f64)
             .ok_or_else(|| anyhow!("the series table needs its bin width (--series SECONDS)"))?;
-        sim.metrics.keep_series(width);
+        sim.keep_series(width);
     }
     let clock = Instant::now();
     sim.run(|_| {});

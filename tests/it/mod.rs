@@ -10,6 +10,8 @@
 //! * `cli` — the `broth` binary: output, files, exit codes and messages.
 //! * `sweep` — sweeps: shards, jobs and resumption give the same rows as a
 //!   whole run, and the rows are those of `broth run`.
+//! * `foraging` — the foraging arena: invariants, determinism, its scenarios
+//!   through the CLI, refused input, a fixed-seed contrast of the paper.
 //! * `regression` — fixed-seed sweeps: broth against the original's measured
 //!   runs, the Figure 6 ordering, mixed swarms, and a golden summary.
 //! * `render` — pictures: the replay viewer in headless Chromium, snapshots, plots.
@@ -23,6 +25,7 @@ mod cli;
 mod cluster;
 mod determinism;
 mod folders;
+mod foraging;
 mod fuzz;
 mod invariants;
 mod planning;

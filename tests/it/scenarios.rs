@@ -37,6 +37,14 @@ fn every_scenario_file_loads_and_runs() {
     for p in &files {
         let s = load(p, &overrides).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         assert_eq!(s.duration, 30.0);
+        if s.foraging.is_some() {
+            let mut a = broth::foraging::Arena::new(&s)
+                .unwrap_or_else(|e| panic!("{}: Arena::new: {e}", p.display()));
+            a.check_invariants = true;
+            a.run(|_| {});
+            assert_eq!(a.steps, (30.0 / s.dt).round() as u64, "{}", p.display());
+            continue;
+        }
         let mut sim =
             Simulation::new(&s).unwrap_or_else(|e| panic!("{}: Simulation::new: {e}", p.display()));
         sim.check_invariants = true;

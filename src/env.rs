@@ -1,0 +1,149 @@
+//! The environments a scenario can run in — the warehouse and the foraging
+//! arena — as one closed set, and what every finished run offers the output
+//! layer whatever its environment.
+//!
+//! Both environments run the same conflicts, cycles, avoidance methods,
+//! selectors, learners and metrics collector; they differ in the world and
+//! its step. The CLI, the sweep runner and the tables see only
+//! [`Environment`] and [`RunOutput`].
+
+use crate::foraging::Arena;
+use crate::learning::Learner;
+use crate::metrics::Collector;
+use crate::scenario::Scenario;
+use crate::sim::{Cycle, Simulation};
+
+/// What the tables read of a finished run.
+pub trait RunOutput {
+    /// The run's scenario.
+    fn scenario(&self) -> &Scenario;
+    /// The run's metrics.
+    fn metrics(&self) -> &Collector;
+    /// One learner per robot.
+    fn learners(&self) -> &[Learner];
+    /// Each robot's selector group.
+    fn groups(&self) -> &[u32];
+    /// The closed cycles, when the cycle log was kept.
+    fn cycle_log(&self) -> Option<&[Cycle]>;
+}
+
+impl RunOutput for Simulation {
+    fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    fn metrics(&self) -> &Collector {
+        &self.metrics
+    }
+    fn learners(&self) -> &[Learner] {
+        &self.learners
+    }
+    fn groups(&self) -> &[u32] {
+        &self.groups
+    }
+    fn cycle_log(&self) -> Option<&[Cycle]> {
+        self.keep_cycles.then_some(self.cycle_log.as_slice())
+    }
+}
+
+impl RunOutput for Arena {
+    fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    fn metrics(&self) -> &Collector {
+        &self.metrics
+    }
+    fn learners(&self) -> &[Learner] {
+        &self.learners
+    }
+    fn groups(&self) -> &[u32] {
+        &self.groups
+    }
+    fn cycle_log(&self) -> Option<&[Cycle]> {
+        self.keep_cycles.then_some(self.cycle_log.as_slice())
+    }
+}
+
+/// A run in progress, in the environment its scenario chose.
+pub enum Environment {
+    Warehouse(Box<Simulation>),
+    Foraging(Box<Arena>),
+}
+
+/// Calls `$body` with `$x` bound to the run, whichever environment it is.
+macro_rules! each {
+    ($self:expr, $x:ident => $body:expr) => {
+        match $self {
+            Environment::Warehouse($x) => $body,
+            Environment::Foraging($x) => $body,
+        }
+    };
+}
+
+impl Environment {
+    /// Builds the initial state: the arena when the scenario has a
+    /// `[foraging]` table, the warehouse otherwise.
+    pub fn new(s: &Scenario) -> Result<Environment, String> {
+        Ok(match s.foraging {
+            Some(_) => Environment::Foraging(Box::new(Arena::new(s)?)),
+            None => Environment::Warehouse(Box::new(Simulation::new(s)?)),
+        })
+    }
+
+    /// Keeps the cycle log (for the `cycles` table).
+    pub fn keep_cycles(&mut self, keep: bool) {
+        each!(self, x => x.keep_cycles = keep)
+    }
+
+    /// Checks invariants after every step (on by default in debug builds).
+    pub fn check_invariants(&mut self, check: bool) {
+        each!(self, x => x.check_invariants = check)
+    }
+
+    /// Keeps a time series in bins of `width` s (for the `series` table).
+    pub fn keep_series(&mut self, width: f64) {
+        each!(self, x => x.metrics.keep_series(width))
+    }
+
+    /// Steps in the whole run.
+    pub fn total_steps(&self) -> u64 {
+        each!(self, x => x.total_steps)
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        each!(self, x => x.steps)
+    }
+
+    /// Simulated time, s.
+    pub fn t(&self) -> f64 {
+        each!(self, x => x.t)
+    }
+
+    /// One time step.
+    pub fn step(&mut self) {
+        each!(self, x => x.step())
+    }
+
+    /// Runs to the end, calling `progress(steps_done)` now and then.
+    pub fn run(&mut self, progress: impl FnMut(u64)) {
+        each!(self, x => x.run(progress))
+    }
+}
+
+impl RunOutput for Environment {
+    fn scenario(&self) -> &Scenario {
+        each!(self, x => x.scenario())
+    }
+    fn metrics(&self) -> &Collector {
+        each!(self, x => x.metrics())
+    }
+    fn learners(&self) -> &[Learner] {
+        each!(self, x => RunOutput::learners(x.as_ref()))
+    }
+    fn groups(&self) -> &[u32] {
+        each!(self, x => RunOutput::groups(x.as_ref()))
+    }
+    fn cycle_log(&self) -> Option<&[Cycle]> {
+        each!(self, x => RunOutput::cycle_log(x.as_ref()))
+    }
+}

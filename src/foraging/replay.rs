@@ -1,0 +1,115 @@
+//! The replay of an arena run (`broth replay` on a foraging scenario): frames
+//! sampled every `every` s, packed little-endian and base64-encoded into one
+//! self-contained HTML page (`viewer.html`) whose script draws the table,
+//! walls, home light, stations and robots in the LED colours of the still
+//! (`picture`).
+//!
+//! A frame is `t: f32, items: u32`, then per robot `x: f32, y: f32,
+//! theta: f32, flags: u8` (bit 0 going home, bit 1 resolving a conflict,
+//! bit 2 carrying).
+
+use super::picture::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
+use super::{Arena, State};
+use crate::render::replay::base64;
+use crate::render::style;
+
+const VIEWER: &str = include_str!("viewer.html");
+
+/// Bytes of one frame of `robots` robots.
+pub fn frame_bytes(robots: usize) -> usize {
+    8 + 13 * robots
+}
+
+/// Frames of an arena run being recorded.
+pub struct Recorder {
+    every: f64,
+    from: f64,
+    to: f64,
+    next: f64,
+    frames: usize,
+    data: Vec<u8>,
+    scene: serde_json::Value,
+}
+
+impl Recorder {
+    /// Records every `every` s over `[from, to]`.
+    pub fn new(a: &Arena, every: f64, from: f64, to: f64) -> Recorder {
+        let f = &a.params;
+        let h = |c: style::Rgb| serde_json::Value::String(c.hex());
+        let scene = serde_json::json!({
+            "name": a.scenario.name,
+            "seed": a.scenario.seed,
+            "width": f.width,
+            "height": f.height,
+            "robotRadius": f.robot_radius,
+            "stationRadius": f.station_radius,
+            "homeRadius": f.home_radius,
+            "stations": a.stations.iter().map(|s| [s.x, s.y]).collect::<Vec<_>>(),
+            "robots": a.bots.len(),
+            "actions": a.scenario.avoidance.actions,
+            "colors": {
+                "wander": h(WANDER), "goHome": h(GO_HOME), "resolve": h(RESOLVE),
+                "table": h(TABLE), "station": h(STATION), "light": h(LIGHT),
+                "item": h(ITEM), "wall": h(style::WALL), "ink": h(style::INK),
+                "edge": h(style::ROBOT_EDGE),
+            },
+        });
+        Recorder {
+            every,
+            from,
+            to,
+            next: from,
+            frames: 0,
+            data: Vec::new(),
+            scene,
+        }
+    }
+
+    /// Sampling interval, s.
+    pub fn every(&self) -> f64 {
+        self.every
+    }
+
+    /// Frames recorded.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Records a frame when the run has reached the next sampling time.
+    pub fn observe(&mut self, a: &Arena) {
+        if a.t + 1e-9 < self.next || a.t > self.to + 1e-9 {
+            return;
+        }
+        self.next = self.from + (self.frames + 1) as f64 * self.every;
+        self.frames += 1;
+        self.data.extend((a.t as f32).to_le_bytes());
+        self.data.extend((a.items_delivered as u32).to_le_bytes());
+        for b in &a.bots {
+            self.data.extend((b.pos.x as f32).to_le_bytes());
+            self.data.extend((b.pos.y as f32).to_le_bytes());
+            self.data.extend((b.theta as f32).to_le_bytes());
+            let flags = u8::from(b.state == State::GoHome)
+                | (u8::from(b.avoiding.is_some()) << 1)
+                | (u8::from(b.carrying) << 2);
+            self.data.push(flags);
+        }
+    }
+
+    /// The page.
+    pub fn html(&self) -> String {
+        VIEWER
+            .replace(
+                "__SCENE__",
+                &self.scene.to_string().replace('<', "\\u003c"),
+            )
+            .replace("__FRAMES__", &base64(&self.data))
+            .replace(
+                "__TITLE__",
+                &format!(
+                    "broth foraging replay · {} · seed {}",
+                    self.scene["name"].as_str().unwrap_or("").replace('<', "&lt;"),
+                    self.scene["seed"]
+                ),
+            )
+    }
+}

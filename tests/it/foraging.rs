@@ -1,0 +1,300 @@
+//! The foraging arena: invariants over whole runs, determinism, the shipped
+//! arena scenarios, the CLI on them (run, sweep, snapshot, replay), refused
+//! input, and a fixed-seed statistical contrast the paper reports.
+
+use super::{TempDir, broth, root};
+use broth::env::{Environment, RunOutput};
+use broth::foraging::{Arena, State};
+use broth::output::run_tables;
+use broth::scenario::{Scenario, load, load_str};
+
+/// The shipped krembot scenario with overrides.
+fn krembot(overrides: &[&str]) -> Scenario {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    load(&root().join("scenarios/foraging/krembot.toml"), &o).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs an arena to the end with invariant checks after every step.
+fn run_checked(s: &Scenario) -> Arena {
+    let mut a = Arena::new(s).unwrap_or_else(|e| panic!("Arena::new: {e}"));
+    a.check_invariants = true;
+    a.run(|_| {});
+    a
+}
+
+#[test]
+fn the_arena_keeps_its_invariants_and_robots_forage() {
+    for robots in ["4", "8"] {
+        let s = krembot(&[
+            &format!("foraging.robots={robots}"),
+            "duration=600",
+            "warmup=0",
+        ]);
+        let mut a = Arena::new(&s).unwrap();
+        a.check_invariants = true;
+        a.keep_cycles = true;
+        let (mut taken, mut delivered, mut conflicts) = (0u64, 0u64, 0u64);
+        while !a.finished() {
+            a.step();
+            // The step drained its events into the metrics; count them from the state instead.
+            taken = a.items_taken;
+            delivered = a.items_delivered;
+        }
+        conflicts += a.metrics.conflicts;
+        let carried = a.bots.iter().filter(|b| b.carrying).count() as u64;
+        assert_eq!(taken, delivered + carried, "{robots} robots");
+        assert!(delivered >= 5, "{robots} robots delivered only {delivered} items in 600 s");
+        assert_eq!(a.metrics.items_collected, Some(delivered));
+        assert!(conflicts > 0, "{robots} robots never met");
+        assert!(!a.cycle_log.is_empty());
+        for b in &a.bots {
+            assert_eq!(b.carrying, b.state == State::GoHome);
+        }
+    }
+}
+
+#[test]
+fn check_catches_an_overlap_and_a_lost_item() {
+    let s = krembot(&["duration=10", "warmup=0"]);
+    let mut a = Arena::new(&s).unwrap();
+    assert!(a.check().is_ok());
+    let p = a.bots[0].pos;
+    a.bots[1].pos = p;
+    a.bots[1].pos.x += 1.0;
+    let e = a.check().unwrap_err();
+    assert!(e.contains("overlap") || e.contains("stale"), "{e}");
+    let mut b = Arena::new(&s).unwrap();
+    b.items_taken = 1;
+    assert!(b.check().unwrap_err().contains("items not conserved"));
+}
+
+#[test]
+fn same_seed_same_tables_other_seed_other_run() {
+    let tables = |seed: &str| {
+        let s = krembot(&["duration=300", "warmup=100", &format!("seed={seed}")]);
+        let a = run_checked(&s);
+        run_tables(&a, 1.0).unwrap()
+    };
+    let (a, b, c) = (tables("3"), tables("3"), tables("4"));
+    assert_eq!(a.runs, b.runs);
+    assert_eq!(a.robots, b.robots);
+    assert_ne!(a.runs, c.runs, "seeds 3 and 4 gave the same run");
+    assert_eq!(a.robots.n_rows(), 4);
+}
+
+#[test]
+fn the_environment_runs_the_arena_with_the_shared_metrics() {
+    let s = krembot(&["duration=200", "warmup=0"]);
+    let mut env = Environment::new(&s).unwrap();
+    assert!(matches!(env, Environment::Foraging(_)));
+    env.keep_cycles(true);
+    env.run(|_| {});
+    let t = run_tables(&env, 1.0).unwrap();
+    let names: Vec<&str> = t.runs.columns.iter().map(|(n, _)| n.as_str()).collect();
+    for col in [
+        "items_collected",
+        "items_per_minute",
+        "coordination_overhead",
+        "action0_fraction_time",
+        "foraging.robots",
+        "avoidance.selector",
+    ] {
+        assert!(names.contains(&col), "runs lacks {col}: {names:?}");
+    }
+    for col in ["letters_placed", "world.robots", "planning.crowding_cost"] {
+        assert!(!names.contains(&col), "runs has the warehouse's {col}");
+    }
+    assert!(t.cycles.is_some_and(|c| c.n_rows() > 0));
+    assert_eq!(env.metrics().robots.len(), 4);
+    // The same rows as the arena run on its own.
+    let a = run_checked(&s);
+    assert_eq!(run_tables(&a, 1.0).unwrap().runs, t.runs);
+}
+
+#[test]
+fn a_warehouse_scenario_stays_a_warehouse() {
+    let s = Scenario::default();
+    assert!(s.foraging.is_none());
+    assert!(matches!(
+        Environment::new(&s).unwrap(),
+        Environment::Warehouse(_)
+    ));
+}
+
+#[test]
+fn an_empty_foraging_table_selects_the_arena_with_defaults() {
+    let s = load_str("[foraging]\n", "t.toml", &[]).unwrap();
+    assert_eq!(s.foraging, Some(broth::scenario::ForagingParams::default()));
+    assert_eq!(s.robots(), 4);
+}
+
+#[test]
+fn warehouse_keys_in_an_arena_scenario_are_refused() {
+    let e = load_str(
+        "[world]\nrobots = 8\n\n[foraging]\nrobots = 4\n",
+        "arena.toml",
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("arena.toml:2") && e.contains("world.robots") && e.contains("[foraging]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_arena_that_does_not_fit_is_refused_with_the_key() {
+    let e = load_str("[foraging]\nrobots = 200\nwidth = 40\nheight = 30\nstations = 2\n", "small.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("small.toml") && e.contains("foraging") && e.contains("do not fit"), "{e}");
+    let e = load_str("[foraging]\nstation_radius = 20\n", "big.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("big.toml") && e.contains("station"), "{e}");
+    let e = load_str("[foraging]\nturn_time = -1\n", "neg.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("neg.toml:2") && e.contains("foraging.turn_time"), "{e}");
+    let e = load_str("[foraging]\nrobotz = 3\n", "typo.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("typo.toml:2") && e.contains("robots"), "{e}");
+}
+
+#[test]
+fn cli_run_json_prints_items_collected() {
+    let out = broth(&[
+        "run",
+        "scenarios/foraging/krembot.toml",
+        "--json",
+        "--set",
+        "duration=120",
+        "--set",
+        "warmup=0",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["items_collected"].as_i64().is_some(), "{v}");
+    assert!(v.get("letters_placed").is_none());
+    let text = broth(&["run", "scenarios/foraging/krembot.toml", "--set", "duration=60"]);
+    assert!(text.status.success());
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(text.contains("items collected") && text.contains("4 robots"), "{text}");
+}
+
+#[test]
+fn cli_validate_and_defaults_know_the_arena() {
+    let out = broth(&["validate", "scenarios/foraging/krembot.toml"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("foraging arena"));
+    let d = broth(&["defaults"]);
+    let d = String::from_utf8_lossy(&d.stdout);
+    assert!(d.contains("# [foraging]") && d.contains("# turn_time = 0.48"), "{d}");
+}
+
+#[test]
+fn every_figure_8_and_10_sweep_runs_short() {
+    let dir = root().join("scenarios/paper");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().to_string();
+            n.starts_with("fig8-") || n.starts_with("fig10-")
+        })
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 3, "{files:?}");
+    for f in files {
+        let s = load(&f, &[]).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        assert!(s.foraging.is_some(), "{}", f.display());
+        assert_eq!((s.duration, s.warmup), (3600.0, 2700.0), "{}", f.display());
+        let tmp = TempDir::new("fig-foraging");
+        let out = tmp.path().join("sweep");
+        let path = f.to_string_lossy().to_string();
+        let o = broth(&[
+            "sweep",
+            &path,
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "seeds=1",
+            "--set",
+            "duration=30",
+            "--set",
+            "warmup=10",
+        ]);
+        assert!(o.status.success(), "{}: {}", f.display(), String::from_utf8_lossy(&o.stderr));
+        let sum = broth(&["summarize", out.to_str().unwrap(), "--metric", "items_collected"]);
+        assert!(sum.status.success(), "{}", String::from_utf8_lossy(&sum.stderr));
+        let text = String::from_utf8_lossy(&sum.stdout);
+        assert!(text.contains("items_collected"), "{text}");
+    }
+}
+
+#[test]
+fn snapshot_and_replay_draw_the_arena() {
+    let tmp = TempDir::new("arena-pictures");
+    let svg = tmp.path().join("a.svg");
+    let o = broth(&[
+        "snapshot",
+        "scenarios/foraging/krembot.toml",
+        "--at",
+        "30",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    // The LED colours, the stations and the home light.
+    let magenta = broth::foraging::picture::WANDER.hex();
+    let station = broth::foraging::picture::STATION.hex();
+    assert!(text.contains(&station) && text.contains("items collected"));
+    assert_eq!(text.matches(&station).count(), 11 + 1, "11 stations and the legend");
+    assert!(text.contains(&magenta) || text.contains(&broth::foraging::picture::GO_HOME.hex()));
+    let png = tmp.path().join("a.png");
+    let o = broth(&[
+        "snapshot",
+        "scenarios/foraging/krembot.toml",
+        "--at",
+        "5",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let html = tmp.path().join("r.html");
+    let o = broth(&[
+        "replay",
+        "scenarios/foraging/krembot.toml",
+        "--to",
+        "20",
+        "--out",
+        html.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("homeRadius") && page.contains(&magenta));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("201 frames"));
+}
+
+#[test]
+fn items_are_counted_in_the_window_only() {
+    let s = krembot(&["duration=400", "warmup=200"]);
+    let mut a = Arena::new(&s).unwrap();
+    let mut before = 0;
+    while !a.finished() {
+        let start = a.t;
+        a.step();
+        if start < 200.0 - 1e-9 {
+            before = a.items_delivered;
+        }
+    }
+    let counted = a.metrics.items_collected.unwrap();
+    assert!(a.items_delivered > before, "nothing delivered in the window");
+    assert_eq!(counted, a.items_delivered - before);
+    let per_robot: u64 = a.metrics.robots.iter().map(|r| r.items_collected).sum();
+    assert_eq!(per_robot, counted);
+}
