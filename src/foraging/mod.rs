@@ -46,6 +46,8 @@ pub const RING: usize = 8;
 pub const TOUCH: f64 = 0.5;
 /// Heading error under which a turn-away is done, rad.
 const ALIGNED: f64 = 0.05;
+/// Heading error above which the robot turns in place before driving, rad.
+const DRIVE_ERROR: f64 = std::f64::consts::FRAC_PI_4;
 
 /// A robot's task state (what a conflict returns to).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -446,9 +448,9 @@ impl Arena {
     }
 
     /// Differential drive toward `heading` at up to `speed`: turn at most
-    /// the full angular speed, drive only while facing within 90° of the
-    /// goal (slower the more there is to turn), speed changing at most
-    /// `max_acceleration · dt`.
+    /// the full angular speed, drive only while facing within 45° of the
+    /// goal (slower the more there is to turn; otherwise turn in place),
+    /// speed changing at most `max_acceleration · dt`.
     fn drive(&mut self, i: usize, heading: f64, speed: f64) {
         let dt = self.scenario.dt;
         let f = &self.params;
@@ -456,7 +458,12 @@ impl Arena {
         let err = wrap(heading - b.theta);
         let turn = err.clamp(-self.omega * dt, self.omega * dt);
         b.theta = wrap(b.theta + turn);
-        let want = speed.min(f.max_velocity) * wrap(heading - b.theta).cos().max(0.0);
+        let left = wrap(heading - b.theta);
+        let want = if left.abs() < DRIVE_ERROR {
+            speed.min(f.max_velocity) * left.cos()
+        } else {
+            0.0
+        };
         let dv = f.max_acceleration * dt;
         b.speed = want.clamp(b.speed - dv, b.speed + dv).max(0.0);
     }
