@@ -1,9 +1,9 @@
 //! `broth run` and `broth validate`.
 
 use super::{Failure, RunArgs};
+use crate::env::{Environment, RunOutput};
 use crate::output::{self, Manifest, write_manifest_at, write_parquet};
 use crate::scenario::{self, Scenario, scenario_hash};
-use crate::env::{Environment, RunOutput};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;

@@ -161,19 +161,39 @@ mod tests {
     #[test]
     fn rays_meet_walls_and_stations_where_they_are() {
         let s = Statics::new(150.0, 80.0, &[DVec2::new(50.0, 40.0)], 4.0);
-        let h = s.cast(DVec2::new(10.0, 40.0), DVec2::X, 100.0, false).unwrap();
+        let h = s
+            .cast(DVec2::new(10.0, 40.0), DVec2::X, 100.0, false)
+            .unwrap();
         assert!((h.distance - 140.0).abs() < 1e-9);
-        let h = s.cast(DVec2::new(10.0, 40.0), DVec2::X, 100.0, true).unwrap();
+        let h = s
+            .cast(DVec2::new(10.0, 40.0), DVec2::X, 100.0, true)
+            .unwrap();
         assert!((h.distance - 36.0).abs() < 1e-9);
-        assert!(s.cast(DVec2::new(10.0, 40.0), DVec2::X, 30.0, true).is_none());
-        let h = s.cast(DVec2::new(10.0, 40.0), -DVec2::Y, 100.0, true).unwrap();
+        assert!(
+            s.cast(DVec2::new(10.0, 40.0), DVec2::X, 30.0, true)
+                .is_none()
+        );
+        let h = s
+            .cast(DVec2::new(10.0, 40.0), -DVec2::Y, 100.0, true)
+            .unwrap();
         assert!((h.distance - 40.0).abs() < 1e-9);
         assert!((s.distance(DVec2::new(50.0, 50.0)) - 6.0).abs() < 1e-9);
         assert_eq!(s.distance(DVec2::new(51.0, 40.0)), 0.0);
         assert!((s.distance(DVec2::new(2.0, 30.0)) - 2.0).abs() < 1e-9);
         // A ray passing beside the station misses it.
-        assert!(ray_circle(DVec2::new(10.0, 45.0), DVec2::X, DVec2::new(50.0, 40.0), 4.0, 100.0).is_none());
-        let ring = s.ring(DVec2::new(3.0, 40.0), 0.0, 8, 3.0, 6.0, false).unwrap();
+        assert!(
+            ray_circle(
+                DVec2::new(10.0, 45.0),
+                DVec2::X,
+                DVec2::new(50.0, 40.0),
+                4.0,
+                100.0
+            )
+            .is_none()
+        );
+        let ring = s
+            .ring(DVec2::new(3.0, 40.0), 0.0, 8, 3.0, 6.0, false)
+            .unwrap();
         assert!((ring.distance - 3.0).abs() < 1e-9 && ring.dir.x < -0.99);
     }
 }

@@ -77,7 +77,12 @@ pub fn starts(f: &ForagingParams, stations: &[DVec2], rng: &mut ChaCha8Rng) -> V
     spots
         .into_iter()
         .take(f.robots as usize)
-        .map(|p| (p, rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)))
+        .map(|p| {
+            (
+                p,
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            )
+        })
         .collect()
 }
 

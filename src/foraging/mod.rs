@@ -161,9 +161,7 @@ fn wrap(a: f64) -> f64 {
 impl Arena {
     /// Builds the initial state of a foraging run from a validated scenario.
     pub fn new(s: &Scenario) -> Result<Arena, String> {
-        let f = s
-            .foraging
-            .ok_or("the scenario has no [foraging] table")?;
+        let f = s.foraging.ok_or("the scenario has no [foraging] table")?;
         layout::check_fits(&f)?;
         let seed = s.seed;
         let stations = layout::stations(&f);
@@ -380,9 +378,9 @@ impl Arena {
             if !matches!(self.bots[i].escape, Escape::Turn(_)) && self.wall_ahead(i) {
                 let posts = self.bots[i].state == State::GoHome;
                 let theta = self.bots[i].theta;
-                let hit = self
-                    .statics
-                    .ring(pos, theta, RING, f.robot_radius, f.sensor_range, posts);
+                let hit =
+                    self.statics
+                        .ring(pos, theta, RING, f.robot_radius, f.sensor_range, posts);
                 let away = match hit {
                     Some(h) => (-h.dir).to_angle(),
                     None => theta + PI,
@@ -408,7 +406,9 @@ impl Arena {
         let v = f.max_velocity;
         let target = match self.bots[i].state {
             State::Wander => {
-                if let Some(s) = self.statics.station_in_sight(pos, f.robot_radius, f.sensor_range)
+                if let Some(s) = self
+                    .statics
+                    .station_in_sight(pos, f.robot_radius, f.sensor_range)
                 {
                     (s - pos).to_angle()
                 } else {
@@ -743,9 +743,8 @@ impl Arena {
                     b.state = State::Wander;
                     b.carrying = false;
                     let away = (pos - layout::home()).to_angle();
-                    b.wander_heading = wrap(
-                        away + self.rng_behaviour[i].random_range(-FRAC_PI_3..FRAC_PI_3),
-                    );
+                    b.wander_heading =
+                        wrap(away + self.rng_behaviour[i].random_range(-FRAC_PI_3..FRAC_PI_3));
                     self.items_delivered += 1;
                     self.events.push(Event::ItemDelivered {
                         robot: RobotId(i as u32),
@@ -775,7 +774,10 @@ impl Arena {
                 return Err(format!("robot {i} at {:?} is off the table", b.pos));
             }
             if self.statics.distance(b.pos) < r - eps {
-                return Err(format!("robot {i} at {:?} overlaps a wall or station", b.pos));
+                return Err(format!(
+                    "robot {i} at {:?} overlaps a wall or station",
+                    b.pos
+                ));
             }
             for (j, c) in self.bots.iter().enumerate().skip(i + 1) {
                 if b.pos.distance(c.pos) < 2.0 * r - eps {
@@ -786,7 +788,10 @@ impl Arena {
                 }
             }
             if b.carrying != (b.state == State::GoHome) {
-                return Err(format!("robot {i} carries {} in state {:?}", b.carrying, b.state));
+                return Err(format!(
+                    "robot {i} carries {} in state {:?}",
+                    b.carrying, b.state
+                ));
             }
             if self.cur_pos[i] != b.pos {
                 return Err(format!("robot {i}'s position copy is stale"));

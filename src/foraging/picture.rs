@@ -61,7 +61,12 @@ pub fn size(width: f64, height: f64, scale: f64) -> (u32, u32) {
 pub fn picture(a: &Arena, scale: f64) -> Picture {
     let f = &a.params;
     let (width, height) = size(f.width, f.height, scale);
-    let p = |v: DVec2| (MARGIN + v.x * scale, HEADER + MARGIN + (f.height - v.y) * scale);
+    let p = |v: DVec2| {
+        (
+            MARGIN + v.x * scale,
+            HEADER + MARGIN + (f.height - v.y) * scale,
+        )
+    };
     let mut sh = Vec::new();
     let text = |x: f64, y: f64, text: String| Shape::Text {
         x,
@@ -118,7 +123,9 @@ pub fn picture(a: &Arena, scale: f64) -> Picture {
         });
     }
     let mut arc: Vec<(f64, f64)> = (0..=24)
-        .map(|s| p(DVec2::from_angle(std::f64::consts::FRAC_PI_2 * s as f64 / 24.0) * f.home_radius))
+        .map(|s| {
+            p(DVec2::from_angle(std::f64::consts::FRAC_PI_2 * s as f64 / 24.0) * f.home_radius)
+        })
         .collect();
     arc.dedup();
     sh.push(Shape::Line {

@@ -98,16 +98,16 @@ impl Recorder {
     /// The page.
     pub fn html(&self) -> String {
         VIEWER
-            .replace(
-                "__SCENE__",
-                &self.scene.to_string().replace('<', "\\u003c"),
-            )
+            .replace("__SCENE__", &self.scene.to_string().replace('<', "\\u003c"))
             .replace("__FRAMES__", &base64(&self.data))
             .replace(
                 "__TITLE__",
                 &format!(
                     "broth foraging replay · {} · seed {}",
-                    self.scene["name"].as_str().unwrap_or("").replace('<', "&lt;"),
+                    self.scene["name"]
+                        .as_str()
+                        .unwrap_or("")
+                        .replace('<', "&lt;"),
                     self.scene["seed"]
                 ),
             )

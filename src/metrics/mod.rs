@@ -401,7 +401,10 @@ impl Collector {
             m.insert(0, ("items_collected".into(), Metric::Int(items as i64)));
             m.insert(
                 1,
-                ("items_per_minute".into(), Metric::Real(60.0 * items as f64 / window)),
+                (
+                    "items_per_minute".into(),
+                    Metric::Real(60.0 * items as f64 / window),
+                ),
             );
         }
         m

@@ -1,9 +1,9 @@
 //! Builds the `runs`, `robots`, `cycles` and `series` tables of one finished run.
 
+use crate::env::RunOutput;
 use crate::metrics::Metric;
 use crate::output::{ColumnData, OutputError, Table, Value};
 use crate::scenario::{Scenario, flat_params, run_id, scenario_hash};
-use crate::env::RunOutput;
 use crate::sim::Cycle;
 
 /// broth's version, as written into every table and manifest.

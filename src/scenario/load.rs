@@ -1031,7 +1031,10 @@ fn build(
             message,
         });
     }
-    if !bad.iter().any(|k| k.starts_with("foraging.") || k.starts_with("avoidance.")) {
+    if !bad
+        .iter()
+        .any(|k| k.starts_with("foraging.") || k.starts_with("avoidance."))
+    {
         let written: Vec<&str> = leaves.keys().copied().collect();
         errors.extend(super::foraging::check(&s, &written, None, &at));
     }

@@ -13,10 +13,10 @@
 //! of runs: the plan is resolved run by run and a worker keeps one run.
 
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
+use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::{self, Manifest, OPTIONAL_TABLES, TABLES, write_manifest, write_parquet};
 use crate::scenario::Seeds;
-use crate::env::Environment;
 use anyhow::{Context, Result, anyhow};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};

@@ -43,7 +43,10 @@ fn the_arena_keeps_its_invariants_and_robots_forage() {
         conflicts += a.metrics.conflicts;
         let carried = a.bots.iter().filter(|b| b.carrying).count() as u64;
         assert_eq!(taken, delivered + carried, "{robots} robots");
-        assert!(delivered >= 5, "{robots} robots delivered only {delivered} items in 600 s");
+        assert!(
+            delivered >= 5,
+            "{robots} robots delivered only {delivered} items in 600 s"
+        );
         assert_eq!(a.metrics.items_collected, Some(delivered));
         assert!(conflicts > 0, "{robots} robots never met");
         assert!(!a.cycle_log.is_empty());
@@ -145,10 +148,17 @@ fn warehouse_keys_in_an_arena_scenario_are_refused() {
 
 #[test]
 fn an_arena_that_does_not_fit_is_refused_with_the_key() {
-    let e = load_str("[foraging]\nrobots = 200\nwidth = 40\nheight = 30\nstations = 2\n", "small.toml", &[])
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("small.toml") && e.contains("foraging") && e.contains("do not fit"), "{e}");
+    let e = load_str(
+        "[foraging]\nrobots = 200\nwidth = 40\nheight = 30\nstations = 2\n",
+        "small.toml",
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("small.toml") && e.contains("foraging") && e.contains("do not fit"),
+        "{e}"
+    );
     let e = load_str("[foraging]\nstation_radius = 20\n", "big.toml", &[])
         .unwrap_err()
         .to_string();
@@ -156,7 +166,10 @@ fn an_arena_that_does_not_fit_is_refused_with_the_key() {
     let e = load_str("[foraging]\nturn_time = -1\n", "neg.toml", &[])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("neg.toml:2") && e.contains("foraging.turn_time"), "{e}");
+    assert!(
+        e.contains("neg.toml:2") && e.contains("foraging.turn_time"),
+        "{e}"
+    );
     let e = load_str("[foraging]\nrobotz = 3\n", "typo.toml", &[])
         .unwrap_err()
         .to_string();
@@ -174,14 +187,26 @@ fn cli_run_json_prints_items_collected() {
         "--set",
         "warmup=0",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["items_collected"].as_i64().is_some(), "{v}");
     assert!(v.get("letters_placed").is_none());
-    let text = broth(&["run", "scenarios/foraging/krembot.toml", "--set", "duration=60"]);
+    let text = broth(&[
+        "run",
+        "scenarios/foraging/krembot.toml",
+        "--set",
+        "duration=60",
+    ]);
     assert!(text.status.success());
     let text = String::from_utf8_lossy(&text.stdout);
-    assert!(text.contains("items collected") && text.contains("4 robots"), "{text}");
+    assert!(
+        text.contains("items collected") && text.contains("4 robots"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -191,7 +216,10 @@ fn cli_validate_and_defaults_know_the_arena() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("foraging arena"));
     let d = broth(&["defaults"]);
     let d = String::from_utf8_lossy(&d.stdout);
-    assert!(d.contains("# [foraging]") && d.contains("# turn_time = 0.48"), "{d}");
+    assert!(
+        d.contains("# [foraging]") && d.contains("# turn_time = 0.48"),
+        "{d}"
+    );
 }
 
 #[test]
@@ -226,9 +254,23 @@ fn every_figure_8_and_10_sweep_runs_short() {
             "--set",
             "warmup=10",
         ]);
-        assert!(o.status.success(), "{}: {}", f.display(), String::from_utf8_lossy(&o.stderr));
-        let sum = broth(&["summarize", out.to_str().unwrap(), "--metric", "items_collected"]);
-        assert!(sum.status.success(), "{}", String::from_utf8_lossy(&sum.stderr));
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let sum = broth(&[
+            "summarize",
+            out.to_str().unwrap(),
+            "--metric",
+            "items_collected",
+        ]);
+        assert!(
+            sum.status.success(),
+            "{}",
+            String::from_utf8_lossy(&sum.stderr)
+        );
         let text = String::from_utf8_lossy(&sum.stdout);
         assert!(text.contains("items_collected"), "{text}");
     }
@@ -252,7 +294,11 @@ fn snapshot_and_replay_draw_the_arena() {
     let magenta = broth::foraging::picture::WANDER.hex();
     let station = broth::foraging::picture::STATION.hex();
     assert!(text.contains(&station) && text.contains("items collected"));
-    assert_eq!(text.matches(&station).count(), 11 + 1, "11 stations and the legend");
+    assert_eq!(
+        text.matches(&station).count(),
+        11 + 1,
+        "11 stations and the legend"
+    );
     assert!(text.contains(&magenta) || text.contains(&broth::foraging::picture::GO_HOME.hex()));
     let png = tmp.path().join("a.png");
     let o = broth(&[
@@ -293,7 +339,10 @@ fn items_are_counted_in_the_window_only() {
         }
     }
     let counted = a.metrics.items_collected.unwrap();
-    assert!(a.items_delivered > before, "nothing delivered in the window");
+    assert!(
+        a.items_delivered > before,
+        "nothing delivered in the window"
+    );
     assert_eq!(counted, a.items_delivered - before);
     let per_robot: u64 = a.metrics.robots.iter().map(|r| r.items_collected).sum();
     assert_eq!(per_robot, counted);
