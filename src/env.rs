@@ -85,7 +85,7 @@ impl Environment {
     pub fn new(s: &Scenario) -> Result<Environment, String> {
         Ok(match s.foraging {
             Some(_) => Environment::Foraging(Box::new(Arena::new(s)?)),
-            None => Environment::Warehouse(Box::new(Simulation::new(s)?)),
+            None => Environment::Warehouse(Box::new(Simulation::new(s))),
         })
     }
 

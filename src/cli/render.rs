@@ -247,7 +247,7 @@ pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
     if s.foraging.is_some() {
         return replay_arena(args, &s);
     }
-    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow!("{e}")))?;
+    let mut sim = Simulation::new(&s);
     let duration = sim.scenario.duration;
     let to = args.to.unwrap_or(duration);
     if !(args.from >= 0.0 && args.from <= to && to <= duration) {
@@ -321,7 +321,7 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
     if s.foraging.is_some() {
         return snapshot_arena(args, &s, format);
     }
-    let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow!("{e}")))?;
+    let mut sim = Simulation::new(&s);
     let duration = sim.scenario.duration;
     if !(args.at >= 0.0 && args.at <= duration) {
         return Err(Failure::input(anyhow!(

@@ -29,11 +29,8 @@ pub fn load_scenario(
 
 /// `broth validate`: report every problem, or say the file is fine.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
+    // Validation covers everything a run could fail on, the world fit included.
     let s = load_scenario(Some(path), set, None)?;
-    if s.foraging.is_none() {
-        crate::world::Layout::generate(&s.world)
-            .map_err(|e| Failure::input(anyhow::anyhow!("{}: world: {e}", path.display())))?;
-    }
     println!(
         "{}: ok (scenario \"{}\", {} robots{}, {} s, actions [{}], selector {})",
         path.display(),
@@ -45,7 +42,12 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
             ""
         },
         s.duration,
-        s.avoidance.actions.join(", "),
+        s.avoidance
+            .actions
+            .iter()
+            .map(|m| m.canonical())
+            .collect::<Vec<_>>()
+            .join(", "),
         s.avoidance.selector
     );
     Ok(())
@@ -218,7 +220,12 @@ fn print_summary(sim: &Environment, wall: f64) {
         s.name,
         s.seed,
         s.robots(),
-        s.avoidance.actions.join(", "),
+        s.avoidance
+            .actions
+            .iter()
+            .map(|m| m.canonical())
+            .collect::<Vec<_>>()
+            .join(", "),
         s.avoidance.selector
     );
     println!(

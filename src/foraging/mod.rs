@@ -167,17 +167,9 @@ impl Arena {
         let stations = layout::stations(&f);
         let statics = Statics::new(f.width, f.height, &stations, f.station_radius);
         let starts = layout::starts(&f, &stations, &mut rng::stream(seed, "layout", 0));
-        let methods = s
-            .avoidance
-            .actions
-            .iter()
-            .map(|m| Method::parse(m))
-            .collect::<Result<Vec<_>, _>>()?;
-        if methods.is_empty() {
-            return Err("avoidance.actions is empty; at least one method is needed".into());
-        }
+        let methods = s.avoidance.actions.clone();
         let n = starts.len();
-        let (learners, groups) = crate::sim::build_learners(s, n, methods.len())?;
+        let (learners, groups) = crate::sim::build_learners(s, n);
         let mut rng_behaviour: Vec<ChaCha8Rng> = (0..n as u64)
             .map(|i| rng::stream(seed, "robot.behaviour", i))
             .collect();

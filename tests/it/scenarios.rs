@@ -45,8 +45,7 @@ fn every_scenario_file_loads_and_runs() {
             assert_eq!(a.steps, (30.0 / s.dt).round() as u64, "{}", p.display());
             continue;
         }
-        let mut sim =
-            Simulation::new(&s).unwrap_or_else(|e| panic!("{}: Simulation::new: {e}", p.display()));
+        let mut sim = Simulation::new(&s);
         sim.check_invariants = true;
         sim.run(|_| {});
         assert_eq!(sim.steps, (30.0 / s.dt).round() as u64, "{}", p.display());
