@@ -3,8 +3,8 @@
 //!
 //! A scenario whose file has a `[foraging]` table (even an empty one) runs in
 //! the arena instead of the warehouse; it then reads `[avoidance]` and
-//! `[learning]` as the warehouse does, and may not hold `[world]` or
-//! `[planning]` keys. Lengths are in cm.
+//! `[learning]` as the warehouse does and ignores `[world]` and
+//! `[planning]`. Lengths are in cm.
 
 use super::error::{Location, ScenarioError};
 use super::params::Scenario;
@@ -214,7 +214,7 @@ pub fn defaults_section() -> String {
     let mut out = String::from(
         "\n# The Krembot foraging arena: a [foraging] table (even an empty one) runs the\n\
          # scenario there instead of the warehouse, with the [avoidance] and [learning]\n\
-         # keys above; [world] and [planning] do not apply. Lengths in cm.\n# [foraging]\n",
+         # keys above; [world] and [planning] are ignored. Lengths in cm.\n# [foraging]\n",
     );
     for spec in FORAGING_PARAMS {
         let value = d
@@ -233,8 +233,10 @@ pub fn defaults_section() -> String {
     out
 }
 
-/// The checks between keys of a foraging scenario: no warehouse keys, the
-/// groups within the swarm, and an arena the stations and robots fit in.
+/// The checks between keys of a foraging scenario: the groups within the
+/// swarm, and an arena the stations and robots fit in. `[world]` and
+/// `[planning]` keys are accepted and ignored (a manifest's scenario text
+/// holds them all).
 /// `at(key)` locates a key (or its table) in the file.
 pub(crate) fn check(
     s: &Scenario,
@@ -246,18 +248,6 @@ pub(crate) fn check(
         return Vec::new();
     };
     let mut errors = Vec::new();
-    for key in written
-        .iter()
-        .filter(|k| k.starts_with("world.") || k.starts_with("planning."))
-    {
-        errors.push(ScenarioError::Invalid {
-            at: at(key),
-            key: key.to_string(),
-            message: "the foraging arena does not read [world] or [planning]; its keys are in \
-                      [foraging] (see `broth defaults`)"
-                .into(),
-        });
-    }
     let grouped: u64 = s.avoidance.groups.iter().map(|g| u64::from(g.robots)).sum();
     if grouped > u64::from(f.robots) {
         errors.push(ScenarioError::Invalid {

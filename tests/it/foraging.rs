@@ -132,18 +132,19 @@ fn an_empty_foraging_table_selects_the_arena_with_defaults() {
 }
 
 #[test]
-fn warehouse_keys_in_an_arena_scenario_are_refused() {
-    let e = load_str(
+fn warehouse_keys_in_an_arena_scenario_are_ignored() {
+    let s = load_str(
         "[world]\nrobots = 8\n\n[foraging]\nrobots = 4\n",
         "arena.toml",
         &[],
     )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("arena.toml:2") && e.contains("world.robots") && e.contains("[foraging]"),
-        "{e}"
-    );
+    .unwrap();
+    assert_eq!(s.robots(), 4);
+    let cols: Vec<String> = broth::scenario::flat_params(&s)
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect();
+    assert!(cols.iter().all(|k| !k.starts_with("world.")), "{cols:?}");
 }
 
 #[test]
