@@ -348,3 +348,41 @@ fn items_are_counted_in_the_window_only() {
     let per_robot: u64 = a.metrics.robots.iter().map(|r| r.items_collected).sum();
     assert_eq!(per_robot, counted);
 }
+
+/// The paper's Figure 8 (bottom): with 8 robots a heterogeneous swarm beats
+/// the homogeneous all-BE500 one. In broth's arena a quarter of the robots on
+/// BE500 (population_mix:0.25) collects far more in the last 15 min of an
+/// hour than all on BE500: 235.4 against 136.9 items over 30 seeds
+/// (`broth sweep scenarios/paper/fig8-population-mix.toml`). Here 8 fixed
+/// seeds of the full protocol, with Welch's t.
+#[test]
+fn eight_robots_a_mixed_swarm_beats_all_be500() {
+    let items = |selector: &str| -> Vec<f64> {
+        (0..8)
+            .map(|seed| {
+                let s = krembot(&[
+                    "foraging.robots=8",
+                    &format!("avoidance.selector=\"{selector}\""),
+                    &format!("seed={seed}"),
+                ]);
+                let mut a = Arena::new(&s).unwrap();
+                a.check_invariants = false;
+                a.run(|_| {});
+                a.metrics.items_collected.unwrap() as f64
+            })
+            .collect()
+    };
+    let (mixed, be500) = (items("population_mix:0.25"), items("population_mix:1.0"));
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let var = |v: &[f64]| {
+        let m = mean(v);
+        v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64
+    };
+    let t = (mean(&mixed) - mean(&be500)) / (var(&mixed) / 8.0 + var(&be500) / 8.0).sqrt();
+    assert!(
+        t > 3.0,
+        "mixed {mixed:?} (mean {}) vs all BE500 {be500:?} (mean {}): Welch t = {t:.2}",
+        mean(&mixed),
+        mean(&be500)
+    );
+}
