@@ -149,13 +149,9 @@ fn warehouse_keys_in_an_arena_scenario_are_ignored() {
 
 #[test]
 fn an_arena_that_does_not_fit_is_refused_with_the_key() {
-    let e = load_str(
-        "[foraging]\nrobots = 200\nwidth = 40\nheight = 30\nstations = 2\n",
-        "small.toml",
-        &[],
-    )
-    .unwrap_err()
-    .to_string();
+    let e = load_str("[foraging]\nrobots = 200\n", "small.toml", &[])
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("small.toml") && e.contains("foraging") && e.contains("do not fit"),
         "{e}"
@@ -201,6 +197,8 @@ fn cli_run_json_prints_items_collected() {
         "scenarios/foraging/krembot.toml",
         "--set",
         "duration=60",
+        "--set",
+        "warmup=0",
     ]);
     assert!(text.status.success());
     let text = String::from_utf8_lossy(&text.stdout);
