@@ -162,7 +162,7 @@ mod tests {
     fn rays_meet_walls_and_stations_where_they_are() {
         let s = Statics::new(150.0, 80.0, &[DVec2::new(50.0, 40.0)], 4.0);
         let h = s
-            .cast(DVec2::new(10.0, 40.0), DVec2::X, 100.0, false)
+            .cast(DVec2::new(10.0, 40.0), DVec2::X, 200.0, false)
             .unwrap();
         assert!((h.distance - 140.0).abs() < 1e-9);
         let h = s
