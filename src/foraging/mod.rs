@@ -26,7 +26,7 @@ pub mod layout;
 pub mod picture;
 pub mod replay;
 
-use crate::avoidance::conflict::{Cause, ConflictParams, count_within, in_cone};
+use crate::avoidance::conflict::{Cause, ConflictParams, in_cone};
 use crate::avoidance::{Active, Command, Method, Sense};
 use crate::learning::Learner;
 use crate::metrics::Collector;
@@ -531,13 +531,15 @@ impl Arena {
         self.close_cycle(i, t);
         let action = self.learners[i].choose(&mut self.rng_learners[i]);
         let pos = self.snapshot[i];
-        let n_a = count_within(
-            i,
-            pos,
-            self.conflict.vicinity_radius,
-            &self.grid,
-            &self.snapshot,
-        );
+        // n_a: robots other than i within the vicinity radius.
+        let radius = self.conflict.vicinity_radius;
+        let mut n_a = 0;
+        self.grid.for_each_near(pos, radius, |j| {
+            if j as usize != i && self.snapshot[j as usize].distance_squared(pos) <= radius * radius
+            {
+                n_a += 1;
+            }
+        });
         let b = &mut self.bots[i];
         b.stuck = 0;
         b.escape = Escape::None;

@@ -10,7 +10,7 @@
 
 use super::picture::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
 use super::{Arena, State};
-use crate::render::replay::base64;
+use crate::render::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, base64};
 use crate::render::style;
 
 const VIEWER: &str = include_str!("viewer.html");
@@ -18,6 +18,46 @@ const VIEWER: &str = include_str!("viewer.html");
 /// Bytes of one frame of `robots` robots.
 pub fn frame_bytes(robots: usize) -> usize {
     8 + 13 * robots
+}
+
+/// The page of `frames` frames of `robots` robots, bytes (an estimate: the
+/// scene's few kilobytes are counted with a margin).
+fn page_estimate(frames: f64, robots: usize) -> f64 {
+    frames * frame_bytes(robots) as f64 * 4.0 / 3.0 + VIEWER.len() as f64 + 16_384.0
+}
+
+/// The sampling interval of a replay of `span` s with `robots` robots: the
+/// asked one (rounded to whole steps) when its page stays under
+/// [`MAX_PAGE_BYTES`], refused otherwise; by default 0.1 s, or the smallest
+/// multiple of it that keeps the page under [`PLAN_BYTES`].
+pub fn plan_every(span: f64, dt: f64, robots: usize, asked: Option<f64>) -> Result<f64, String> {
+    let whole = |e: f64| (e / dt).round().max(1.0) * dt;
+    let frames = |e: f64| (span / e + 1e-9).floor() + 1.0;
+    if let Some(e) = asked {
+        let e = whole(e);
+        let page = page_estimate(frames(e), robots);
+        if page > MAX_PAGE_BYTES as f64 {
+            let per = frame_bytes(robots) as f64 * 4.0 / 3.0;
+            let room = (MAX_PAGE_BYTES as f64 - page_estimate(0.0, robots)) / per;
+            let least = span / (room - 1.0).max(1.0);
+            return Err(format!(
+                "--every {e}: {:.0} frames over {span} s would make a page of about {:.0} MB; at most {:.0} MB are allowed: sample every {:.2} s or more, or shorten --from/--to",
+                frames(e),
+                page / 1e6,
+                MAX_PAGE_BYTES as f64 / 1e6,
+                (least * 100.0).ceil() / 100.0
+            ));
+        }
+        return Ok(e);
+    }
+    let mut k = 1.0;
+    loop {
+        let e = whole(DEFAULT_EVERY * k);
+        if page_estimate(frames(e), robots) <= PLAN_BYTES || e >= span {
+            return Ok(e);
+        }
+        k += 1.0;
+    }
 }
 
 /// Frames of an arena run being recorded.

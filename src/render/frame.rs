@@ -9,6 +9,9 @@ use glam::DVec2;
 /// A lane of the waypoint graph.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lane {
+    /// Waypoint indices of the two ends.
+    pub a: u32,
+    pub b: u32,
     pub from: DVec2,
     pub to: DVec2,
     /// Travel is allowed only from `from` to `to`.
@@ -75,6 +78,8 @@ impl Scene {
                     continue; // the two-way lane is listed from its lower end
                 }
                 lanes.push(Lane {
+                    a: a as u32,
+                    b: b as u32,
                     from: l.pos[a],
                     to: l.pos[b],
                     one_way: !back,
@@ -207,7 +212,7 @@ impl Frame {
                     action,
                     carrying: r.carrying.is_some(),
                     task: r.task.kind(),
-                    stage: r.stage,
+                    stage: r.stage(),
                 }
             })
             .collect();
@@ -227,7 +232,7 @@ impl Frame {
             .map(|s| {
                 let serving = s
                     .service_holder
-                    .is_some_and(|r| w.robots[r.idx()].in_service);
+                    .is_some_and(|r| w.robots[r.idx()].in_service());
                 let items = match s.kind {
                     StationKind::Word => s.words.iter().map(|wd| wd.remaining).sum(),
                     StationKind::Letter => s.bundles.len() as u32,
@@ -250,8 +255,8 @@ impl Frame {
             let in_queue = |n: Option<crate::world::NodeId>| {
                 n.is_some_and(|n| [site.approach, site.service, site.exit].contains(&n))
             };
-            let queued = r.stage == Stage::Serving
-                || (r.stage == Stage::ToStation && (in_queue(Some(r.last)) || in_queue(r.next)));
+            let queued = r.stage() == Stage::Serving
+                || (r.stage() == Stage::ToStation && (in_queue(Some(r.last)) || in_queue(r.next)));
             if queued && let Some(v) = stations.get_mut(s) {
                 v.queue += 1;
             }

@@ -1,8 +1,9 @@
-//! The command line: argument parsing, subcommands, progress and exit codes.
+//! The `broth` binary: clap arguments, subcommands, progress and exit codes.
 //!
 //! Exit status: 0 on success, 2 for bad input (a scenario error, a bad
 //! `--set`, an output folder that already holds results), 1 for any other
-//! failure.
+//! failure. The library below returns typed errors; this binary wraps them
+//! with `anyhow` context and prints the chain.
 
 mod render;
 mod run;
@@ -63,7 +64,7 @@ pub struct RunScenario {
 
 impl RunScenario {
     /// The validated scenario (bad input is a status-2 failure).
-    pub fn load(&self) -> Result<crate::scenario::Scenario, Failure> {
+    pub fn load(&self) -> Result<broth::scenario::Scenario, Failure> {
         run::load_scenario(self.scenario.as_deref(), &self.set, self.seed)
     }
 }
@@ -117,8 +118,8 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     }
 }
 
-/// Entry point of the binary.
-pub fn main() -> ExitCode {
+/// Parses the command line, runs the subcommand and maps its failure to an exit status.
+fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::run(&args),
@@ -130,7 +131,7 @@ pub fn main() -> ExitCode {
         Command::Snapshot(args) => render::snapshot(&args),
         Command::Plot(args) => render::plot(&args),
         Command::Defaults => {
-            print!("{}", crate::scenario::defaults_toml());
+            print!("{}", broth::scenario::defaults_toml());
             Ok(())
         }
     };

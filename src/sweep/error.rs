@@ -1,0 +1,86 @@
+//! The error type of sweeps: refusals of a folder (bad input) apart from failures while running.
+
+use std::path::PathBuf;
+
+use crate::output::OutputError;
+use crate::scenario::ScenarioErrors;
+
+/// Everything that can stop a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The folder cannot take this sweep (it holds another plan, a single
+    /// run, parts with other options, ...): bad input, exit status 2.
+    #[error("{0}")]
+    Refused(String),
+
+    /// A run of the plan does not resolve into a valid scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioErrors),
+
+    /// A run's arena cannot be built from its scenario (its robots do not
+    /// fit): bad input, exit status 2.
+    #[error("run {run_id} (seed {seed}): {message}")]
+    Environment {
+        run_id: String,
+        seed: u64,
+        message: String,
+    },
+
+    /// The `series` table was asked for without its bin width.
+    #[error("the series table needs its bin width (--series SECONDS)")]
+    SeriesWidth,
+
+    /// Writing a run's tables failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+
+    /// The folder's manifest could not be written at the end of the sweep.
+    #[error("writing manifest.json: {0}")]
+    Manifest(OutputError),
+
+    /// A file-system operation on the folder failed.
+    #[error("{action} {path}: {cause}")]
+    Io {
+        /// What was being done ("creating", "removing").
+        action: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error (in the message, not a `source`).
+        cause: std::io::Error,
+    },
+}
+
+impl SweepError {
+    /// Whether the sweep was refused for bad input (exit status 2) rather than failing.
+    pub fn is_refused(&self) -> bool {
+        matches!(
+            self,
+            SweepError::Refused(_) | SweepError::Environment { .. }
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_what_failed_and_refusals_are_told_apart() {
+        let io = SweepError::Io {
+            action: "removing",
+            path: "/sweep/runs".into(),
+            cause: std::io::Error::from_raw_os_error(13),
+        };
+        assert!(
+            io.to_string()
+                .starts_with("removing /sweep/runs: Permission denied"),
+            "{io}"
+        );
+        assert_eq!(
+            SweepError::SeriesWidth.to_string(),
+            "the series table needs its bin width (--series SECONDS)"
+        );
+        assert!(SweepError::Refused("another plan".into()).is_refused());
+        assert!(!io.is_refused() && !SweepError::SeriesWidth.is_refused());
+    }
+}
