@@ -82,7 +82,7 @@ fn same_seed_same_tables_other_seed_other_run() {
     assert_eq!(a.runs, b.runs);
     assert_eq!(a.robots, b.robots);
     assert_ne!(a.runs, c.runs, "seeds 3 and 4 gave the same run");
-    assert_eq!(a.robots.n_rows(), 4);
+    assert_eq!(a.robots.height(), 4);
 }
 
 #[test]
@@ -93,7 +93,12 @@ fn the_environment_runs_the_arena_with_the_shared_metrics() {
     env.keep_cycles(true);
     env.run(|_| {});
     let t = run_tables(&env, 1.0).unwrap();
-    let names: Vec<&str> = t.runs.columns.iter().map(|(n, _)| n.as_str()).collect();
+    let names: Vec<&str> = t
+        .runs
+        .get_column_names()
+        .into_iter()
+        .map(|n| n.as_str())
+        .collect();
     for col in [
         "items_collected",
         "items_per_minute",
@@ -107,7 +112,7 @@ fn the_environment_runs_the_arena_with_the_shared_metrics() {
     for col in ["letters_placed", "world.robots", "planning.crowding_cost"] {
         assert!(!names.contains(&col), "runs has the warehouse's {col}");
     }
-    assert!(t.cycles.is_some_and(|c| c.n_rows() > 0));
+    assert!(t.cycles.is_some_and(|c| c.height() > 0));
     assert_eq!(env.metrics().robots.len(), 4);
     // The same rows as the arena run on its own.
     let a = run_checked(&s);
