@@ -7,6 +7,7 @@
 //! sweep value checked as an override). `load` drives it; `hash` names the
 //! result (`scenario_hash`, `run_id`, the flat parameter columns).
 mod error;
+pub mod foraging;
 mod hash;
 mod load;
 mod overrides;
@@ -20,6 +21,7 @@ mod tests;
 mod validate;
 
 pub use error::{Location, ScenarioError, ScenarioErrors};
+pub use foraging::ForagingParams;
 #[cfg(test)]
 use hash::canonical_text;
 pub(crate) use hash::flat_all;
