@@ -22,7 +22,7 @@ pub mod tiles;
 pub use stock::{Stock, tile_key};
 pub use tiles::TileSet;
 
-use crate::scenario::WorldParams;
+use crate::world::WorldParams;
 use crate::world::{
     BucketId, Duty, NodeId, ReqState, RequestId, RobotId, ServiceStage, StationId, StationKind,
     Task, World,

@@ -2,7 +2,7 @@
 //! stations, and the allocator's indexes over buckets and spots.
 
 use super::tiles::TileSet;
-use crate::scenario::WorldParams;
+use crate::world::WorldParams;
 use crate::world::{
     BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind,
     Word, World,

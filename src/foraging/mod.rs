@@ -21,20 +21,18 @@
 //! 5. **record** — time accounting and events into the metrics collector;
 //!    invariants checked when enabled (always in debug builds).
 
-pub mod geometry;
-pub mod layout;
-pub mod picture;
-pub mod replay;
+pub use crate::arena::ForagingParams;
 
+use crate::arena::{Statics, layout};
 use crate::avoidance::conflict::{Cause, ConflictParams, in_cone};
 use crate::avoidance::{Active, Command, Method, Sense};
+use crate::events::{Cycle, Event};
 use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::motion::Grid;
-use crate::scenario::{ForagingParams, Scenario};
-use crate::sim::{Cycle, Event, rng};
+use crate::scenario::Scenario;
+use crate::sim::rng;
 use crate::world::RobotId;
-use geometry::Statics;
 use glam::DVec2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

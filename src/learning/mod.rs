@@ -6,13 +6,16 @@
 //! * [`q_update`] (stateless Q-learning) and [`ctql_update`] (continuous-time
 //!   Q-learning) are the two update rules.
 //! * [`Learner`] is one robot's decision maker; it sees only its own cycles.
+//! * [`LearningParams`] is the scenario's `[learning]` table.
 
 mod learner;
+mod params;
 pub mod reward;
 mod selector;
 mod update;
 
 pub use learner::Learner;
+pub use params::LearningParams;
 pub use reward::{A0Estimator, CycleHistory, RewardKind, RewardSpec};
 pub use selector::{LearningDefaults, Selector, SelectorSpec, allowed};
 pub use update::{ctql_update, q_update};

@@ -162,7 +162,7 @@ impl Selector {
 
     /// Parses with the default learning parameters.
     pub fn parse(s: &str, n_actions: usize) -> Result<Selector, String> {
-        let l = crate::scenario::LearningParams::default().selector_params();
+        let l = super::LearningParams::default().selector_params();
         Selector::parse_with(s, n_actions, l)
     }
 

@@ -21,13 +21,16 @@ pub const TABLES: &[&str] = &["robots", "cycles", "series", "runs"];
 /// The tables written only on request (`--cycles`, `--series`); the others are always written.
 pub const OPTIONAL_TABLES: &[&str] = &["cycles", "series"];
 
+/// The run manifest's file name in an output folder.
+pub const MANIFEST_FILE: &str = "manifest.json";
+
 /// The names in an output folder that mark it as holding the results of one run.
 pub const RESULT_FILES: &[&str] = &[
     "runs.parquet",
     "robots.parquet",
     "cycles.parquet",
     "series.parquet",
-    "manifest.json",
+    MANIFEST_FILE,
 ];
 
 /// The sub-folders in an output folder that mark it as holding a sweep (hive datasets).
@@ -60,6 +63,31 @@ pub fn check_out_path(dir: &Path) -> Result<(), OutputError> {
 pub fn ensure_dir(dir: &Path) -> Result<(), OutputError> {
     check_out_path(dir)?;
     fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, "create output folder", e))
+}
+
+/// Removes every result file and folder in `dir` (what [`existing_results`]
+/// lists), for a sweep started again with `--force`.
+pub fn remove_results(dir: &Path) -> Result<(), OutputError> {
+    for name in existing_results(dir) {
+        let p = dir.join(name.trim_end_matches('/'));
+        let gone = if p.is_dir() {
+            fs::remove_dir_all(&p)
+        } else {
+            fs::remove_file(&p)
+        };
+        gone.map_err(|e| OutputError::io(&p, "remove", e))?;
+    }
+    Ok(())
+}
+
+/// Creates the folder that will hold `file` (with its parents) when missing.
+pub fn create_parent(file: &Path) -> Result<(), OutputError> {
+    match file.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => {
+            fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, "create folder", e))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Makes sure `dir` exists and may receive results.
@@ -233,7 +261,7 @@ impl Staging {
     /// set it describes; each step is a rename within one file system, which
     /// cannot run out of space.
     pub fn commit(mut self, files: &[String], replace: &[String]) -> Result<(), OutputError> {
-        let manifest = self.dir.join(super::MANIFEST_FILE);
+        let manifest = self.dir.join(MANIFEST_FILE);
         if manifest.exists() {
             fs::remove_file(&manifest).map_err(|e| OutputError::io(&manifest, "remove", e))?;
         }
@@ -255,7 +283,7 @@ impl Staging {
             }
         }
         let (last, first): (Vec<&String>, Vec<&String>) =
-            files.iter().partition(|f| *f == super::MANIFEST_FILE);
+            files.iter().partition(|f| *f == MANIFEST_FILE);
         for name in first.into_iter().chain(last) {
             let target = self.dir.join(name);
             fs::rename(self.stage.join(name), &target)

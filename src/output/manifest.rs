@@ -11,7 +11,7 @@ use super::dir::atomic_write;
 use super::error::OutputError;
 
 /// The file name of the manifest inside an output folder.
-pub const MANIFEST_FILE: &str = "manifest.json";
+pub use super::dir::MANIFEST_FILE;
 
 /// What produced an output folder: program version, scenario, seeds and timing.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]

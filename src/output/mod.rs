@@ -17,7 +17,8 @@ pub mod tables;
 pub use crate::metrics::Value;
 pub use dir::{
     OPTIONAL_TABLES, RESULT_DIRS, RESULT_FILES, Staging, TABLES, atomic_write, atomic_write_with,
-    check_out_path, clean_leftovers, ensure_dir, existing_results, is_leftover, prepare_out_dir,
+    check_out_path, clean_leftovers, create_parent, ensure_dir, existing_results, is_leftover,
+    prepare_out_dir, remove_results,
 };
 pub use error::OutputError;
 pub use frame::{first_difference, identical};

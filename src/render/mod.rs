@@ -16,8 +16,11 @@
 //! Layers, each knowing only those below it: `font` → `raster` (plotters'
 //! bitmap backend with its text) → `canvas` (display list → SVG or PNG);
 //! `style` (palette) and `frame`, `congestion` (read a `Simulation`) beside
-//! them; `still`, `replay` and `plot` on top.
+//! them; `still`, `replay` and `plot` on top, with `arena` and
+//! `arena_replay` drawing the foraging arena the same way.
 
+pub mod arena;
+pub mod arena_replay;
 pub mod canvas;
 pub mod congestion;
 pub mod font;

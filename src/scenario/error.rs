@@ -1,7 +1,7 @@
 //! Scenario errors: where a problem is (file, line, column, key) and what is allowed.
 
-use super::raw::to_value;
 use super::spec;
+use super::value::to_value;
 use std::fmt;
 use toml::Value;
 use toml::de::DeValue;
@@ -169,6 +169,11 @@ impl From<ScenarioError> for ScenarioErrors {
     fn from(e: ScenarioError) -> Self {
         ScenarioErrors(vec![e])
     }
+}
+
+/// The key naming group `i` (0-based) in errors: groups are numbered from 1, e.g. `avoidance.groups[1]`.
+pub(super) fn group_key(key: &str, i: usize) -> String {
+    format!("{key}[{}]", i + 1)
 }
 
 /// The key naming a sweep axis in errors, e.g. `sweep."world.robots"`.

@@ -11,19 +11,14 @@
 
 use super::error::{Location, ScenarioError, ScenarioErrors, unknown_key_error};
 use super::params::Scenario;
-use super::raw::{Doc, Leaf, Source};
+use super::raw::{BUILTIN, Doc, Leaf, Source};
 use super::spec;
-use super::sweep::{check_axis, check_plan};
+use super::sweep::{check_axis, check_plan, leaves_of};
 use super::validate::build;
 use std::collections::BTreeMap;
 use std::path::Path;
 use toml::Value;
 use toml::de::DeTable;
-
-/// The file label of the built-in default world.
-pub const BUILTIN: &str = "<built-in>";
-/// The file label of `--set` overrides.
-pub const OVERRIDE: &str = "--set";
 
 /// Loads a scenario file and applies `--set KEY=VALUE` overrides.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioErrors> {
@@ -135,12 +130,4 @@ fn finish(mut errors: Vec<ScenarioError>, file_label: &str) -> ScenarioErrors {
         )
     });
     ScenarioErrors(errors)
-}
-
-/// The leaves of a checked scenario (without the sweep), all placed at `at`.
-pub(super) fn leaves_of(s: &Scenario, at: &Location) -> BTreeMap<&'static str, Leaf> {
-    super::flat_all(s)
-        .into_iter()
-        .filter_map(|(k, v)| spec::find(&k).map(|spec| (spec.key, Leaf::new(v, at.clone()))))
-        .collect()
 }

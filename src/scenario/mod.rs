@@ -6,6 +6,7 @@
 //! keys, selectors against the action set, the world fit) → `sweep` (every
 //! sweep value checked as an override). `load` drives it; `hash` names the
 //! result (`scenario_hash`, `run_id`, the flat parameter columns).
+mod defaults;
 mod error;
 pub mod foraging;
 mod hash;
@@ -19,16 +20,20 @@ mod sweep;
 #[cfg(test)]
 mod tests;
 mod validate;
+mod value;
 
+pub use crate::arena::ForagingParams;
+pub use defaults::defaults_toml;
 pub use error::{Location, ScenarioError, ScenarioErrors};
-pub use foraging::ForagingParams;
 #[cfg(test)]
 use hash::canonical_text;
-pub(crate) use hash::flat_all;
+#[cfg(test)]
+use hash::flat_all;
 pub use hash::{flat_params, run_id, scenario_hash};
-pub use load::{BUILTIN, OVERRIDE, builtin, load, load_str, with_value};
+pub use load::{builtin, load, load_str, with_value};
 pub use params::*;
+pub use raw::{BUILTIN, OVERRIDE};
 pub use spec::{
-    Bound, Kind, MAX_AXIS_VALUES, MAX_DURATION, MAX_MAP_SIDE, MAX_PLAN_RUNS, MAX_RADIUS,
-    MAX_STOCK_LETTERS, MAX_WAYPOINTS, PARAMS, ParamSpec, defaults_toml,
+    Bound, FORAGING_PARAMS, Kind, MAX_ARENA_ROBOTS, MAX_AXIS_VALUES, MAX_DURATION, MAX_MAP_SIDE,
+    MAX_PLAN_RUNS, MAX_RADIUS, MAX_STOCK_LETTERS, MAX_WAYPOINTS, PARAMS, ParamSpec,
 };

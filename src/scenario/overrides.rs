@@ -1,7 +1,7 @@
 //! `--set KEY=VALUE` overrides: each replaces a leaf (or a sweep axis) of the raw file.
 
 use super::error::{Location, ScenarioError, describe_type, sweep_key, unknown_key_error};
-use super::load::OVERRIDE;
+use super::raw::OVERRIDE;
 use super::raw::{Axis, Doc, Leaf};
 use super::spec::{self, Kind, ParamSpec};
 use toml::Value;

@@ -13,7 +13,9 @@
 //! through `scenario::with_value`, which validates it again.
 
 use crate::avoidance::Method;
-use crate::learning::{A0Estimator, LearningDefaults, RewardKind, SelectorSpec};
+pub use crate::learning::LearningParams;
+use crate::learning::SelectorSpec;
+pub use crate::world::WorldParams;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -43,7 +45,7 @@ pub struct Scenario {
     /// The `[foraging]` table (default none: the warehouse). Present when
     /// the file has one; then `world` and `planning` are unused.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub foraging: Option<super::foraging::ForagingParams>,
+    pub foraging: Option<crate::arena::ForagingParams>,
     /// The `[sweep]` table: dotted scalar key -> its checked values to cross (default empty).
     pub sweep: BTreeMap<String, Vec<toml::Value>>,
 }
@@ -64,64 +66,6 @@ impl Seeds {
             Seeds::List(v) => v.clone(),
         }
     }
-}
-
-/// The warehouse (see `world::layout` for how it is laid out).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct WorldParams {
-    /// `world.width` in `PARAMS`.
-    pub width: f64,
-    /// `world.length` in `PARAMS`.
-    pub length: f64,
-    /// `world.scale` in `PARAMS`.
-    pub scale: f64,
-    /// `world.robots` in `PARAMS`.
-    pub robots: u32,
-    /// `world.robot_radius` in `PARAMS`.
-    pub robot_radius: f64,
-    /// `world.bucket_radius` in `PARAMS`.
-    pub bucket_radius: f64,
-    /// `world.station_radius` in `PARAMS`.
-    pub station_radius: f64,
-    /// `world.tolerance` in `PARAMS`.
-    pub tolerance: f64,
-    /// `world.max_velocity` in `PARAMS`.
-    pub max_velocity: f64,
-    /// `world.max_acceleration` in `PARAMS`.
-    pub max_acceleration: f64,
-    /// `world.buckets` in `PARAMS`.
-    pub buckets: u32,
-    /// `world.bucket_capacity` in `PARAMS`.
-    pub bucket_capacity: u32,
-    /// `world.word_stations` in `PARAMS`.
-    pub word_stations: u32,
-    /// `world.word_station_capacity` in `PARAMS`.
-    pub word_station_capacity: u32,
-    /// `world.letter_stations` in `PARAMS`.
-    pub letter_stations: u32,
-    /// `world.letter_station_capacity` in `PARAMS`.
-    pub letter_station_capacity: u32,
-    /// `world.station_robots` in `PARAMS`.
-    pub station_robots: u32,
-    /// `world.letters_per_delivery` in `PARAMS`.
-    pub letters_per_delivery: u32,
-    /// `world.bundle_size` in `PARAMS`.
-    pub bundle_size: u32,
-    /// `world.pickup_time` in `PARAMS`.
-    pub pickup_time: f64,
-    /// `world.letter_time` in `PARAMS`.
-    pub letter_time: f64,
-    /// `world.word_completion_time` in `PARAMS`.
-    pub word_completion_time: f64,
-    /// `world.bundle_time` in `PARAMS`.
-    pub bundle_time: f64,
-    /// `world.collision_penalty` in `PARAMS`.
-    pub collision_penalty: f64,
-    /// `world.initial_inventory` in `PARAMS`.
-    pub initial_inventory: f64,
-    /// `world.colors` in `PARAMS`.
-    pub colors: u32,
 }
 
 /// Path planning (docs/model.md).
@@ -160,43 +104,12 @@ pub struct GroupParams {
     pub selector: SelectorSpec,
 }
 
-/// Learners and rewards (docs/model.md).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LearningParams {
-    /// `learning.reward` in `PARAMS`.
-    pub reward: RewardKind,
-    /// `learning.a0` in `PARAMS`.
-    pub a0: A0Estimator,
-    /// `learning.alpha` in `PARAMS`.
-    pub alpha: f64,
-    /// `learning.epsilon` in `PARAMS`.
-    pub epsilon: f64,
-    /// `learning.tau` in `PARAMS`.
-    pub tau: f64,
-    /// `learning.gamma` in `PARAMS`.
-    pub gamma: f64,
-    /// `learning.window` in `PARAMS`.
-    pub window: u32,
-}
-
 impl Scenario {
     /// Number of robots of the run, in whichever environment it runs.
     pub fn robots(&self) -> u32 {
         match &self.foraging {
             Some(f) => f.robots,
             None => self.world.robots,
-        }
-    }
-}
-
-impl LearningParams {
-    /// The parameters the `q_learning` and `ctql` selectors take from `[learning]`.
-    pub fn selector_params(&self) -> LearningDefaults {
-        LearningDefaults {
-            alpha: self.alpha,
-            epsilon: self.epsilon,
-            tau: self.tau,
-            gamma: self.gamma,
         }
     }
 }
@@ -220,39 +133,6 @@ impl Default for Scenario {
     }
 }
 
-impl Default for WorldParams {
-    fn default() -> Self {
-        WorldParams {
-            width: 200.0,
-            length: 300.0,
-            scale: 1.0,
-            robots: 20,
-            robot_radius: 4.0,
-            bucket_radius: 4.0,
-            station_radius: 5.0,
-            tolerance: 2.5,
-            max_velocity: 50.0,
-            max_acceleration: 100.0,
-            buckets: 68,
-            bucket_capacity: 52,
-            word_stations: 7,
-            word_station_capacity: 7,
-            letter_stations: 3,
-            letter_station_capacity: 7,
-            station_robots: 0,
-            letters_per_delivery: 1,
-            bundle_size: 4,
-            pickup_time: 0.5,
-            letter_time: 2.0,
-            word_completion_time: 5.0,
-            bundle_time: 3.0,
-            collision_penalty: 0.5,
-            initial_inventory: 0.8,
-            colors: 16,
-        }
-    }
-}
-
 impl Default for PlanningParams {
     fn default() -> Self {
         PlanningParams {
@@ -271,20 +151,6 @@ impl Default for AvoidanceParams {
             actions: vec![Method::Original],
             selector: SelectorSpec::default(),
             groups: Vec::new(),
-        }
-    }
-}
-
-impl Default for LearningParams {
-    fn default() -> Self {
-        LearningParams {
-            reward: RewardKind::Ei,
-            a0: A0Estimator::Zero,
-            alpha: 0.05,
-            epsilon: 0.02,
-            tau: 10.0,
-            gamma: 0.0,
-            window: 0,
         }
     }
 }

@@ -4,11 +4,16 @@
 //! tables, values that fit in 64 bits); `validate` checks the values.
 
 use super::error::{Location, ScenarioError, describe_de, sweep_key, unknown_key_or_table};
-use super::load::{BUILTIN, OVERRIDE};
 use super::spec;
+use super::value::to_value;
 use std::collections::BTreeMap;
 use toml::Value;
 use toml::de::{DeTable, DeValue};
+
+/// The file label of the built-in default world.
+pub const BUILTIN: &str = "<built-in>";
+/// The file label of `--set` overrides.
+pub const OVERRIDE: &str = "--set";
 
 /// The text being loaded, for turning byte offsets into lines and columns.
 pub(super) struct Source<'a> {
@@ -257,33 +262,4 @@ fn field_locs(v: &DeValue<'_>, src: &Source<'_>) -> BTreeMap<String, Location> {
             .collect(),
         _ => BTreeMap::new(),
     }
-}
-
-/// Converts a spanned parser value into a plain `toml::Value`; the error describes an integer that does not fit.
-pub(super) fn to_value(v: &DeValue<'_>) -> Result<Value, String> {
-    Ok(match v {
-        DeValue::String(s) => Value::String(s.to_string()),
-        DeValue::Integer(i) => match i64::from_str_radix(i.as_str(), i.radix()) {
-            Ok(n) => Value::Integer(n),
-            Err(_) => return Err(format!("{i}, which does not fit in a 64-bit integer")),
-        },
-        DeValue::Float(f) => match f.as_str().parse::<f64>() {
-            Ok(x) => Value::Float(x),
-            Err(_) => return Err(format!("{f}, which is not a representable number")),
-        },
-        DeValue::Boolean(b) => Value::Boolean(*b),
-        DeValue::Datetime(d) => Value::Datetime(*d),
-        DeValue::Array(a) => Value::Array(
-            a.iter()
-                .map(|e| to_value(e.get_ref()))
-                .collect::<Result<_, _>>()?,
-        ),
-        DeValue::Table(t) => {
-            let mut out = toml::Table::new();
-            for (k, e) in t.iter() {
-                out.insert(k.get_ref().to_string(), to_value(e.get_ref())?);
-            }
-            Value::Table(out)
-        }
-    })
 }

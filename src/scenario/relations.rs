@@ -2,14 +2,21 @@
 //! rule runs only when none of its keys is already wrong, so one mistake
 //! gives one error. The selectors are resolved here, against the action set.
 
-use super::error::{Location, ScenarioError};
+use super::error::{Location, ScenarioError, group_key};
 use super::params::{GroupParams, Scenario, WorldParams};
 use super::raw::Leaf;
 use super::spec;
-use super::validate::{Pending, group_key};
 use crate::learning::SelectorSpec;
 use std::collections::{BTreeMap, BTreeSet};
 use toml::Value;
+
+/// Selector texts waiting for the action set: `relations` resolves them.
+pub(super) struct Pending {
+    /// The text of `avoidance.selector`, trimmed.
+    pub selector: String,
+    /// Each group's robots and selector text, as written.
+    pub groups: Vec<(u32, String)>,
+}
 
 /// What the rules need to know of the file.
 pub(super) struct Context<'a> {

@@ -1,8 +1,6 @@
 //! The parameter table: one spec per leaf key (unit, doc, allowed values) and the commented defaults file.
 
-use super::params::Scenario;
 use crate::learning::{A0Estimator, RewardKind};
-use std::fmt::Write as _;
 
 /// One end of an allowed float interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -496,6 +494,128 @@ pub const PARAMS: &[ParamSpec] = &[
     ),
 ];
 
+/// The largest swarm the foraging arena accepts.
+pub const MAX_ARENA_ROBOTS: i64 = 200;
+
+const fn within(lo: f64, hi: f64) -> Kind {
+    Kind::Float {
+        lo: Bound::Excl(lo),
+        hi: Bound::Incl(hi),
+    }
+}
+
+/// Every key of the `[foraging]` table.
+pub const FORAGING_PARAMS: &[ParamSpec] = &[
+    p(
+        "foraging.robots",
+        "count",
+        "Number of robots.",
+        Kind::Int {
+            min: 1,
+            max: MAX_ARENA_ROBOTS,
+        },
+    ),
+    p(
+        "foraging.width",
+        "cm",
+        "Table width (x); walls run round the table.",
+        within(0.0, 10_000.0),
+    ),
+    p(
+        "foraging.height",
+        "cm",
+        "Table depth (y).",
+        within(0.0, 10_000.0),
+    ),
+    p(
+        "foraging.stations",
+        "count",
+        "Item stations, fixed cylinders on a lattice over the table with the home corner's cell left free.",
+        Kind::Int { min: 1, max: 200 },
+    ),
+    p(
+        "foraging.station_radius",
+        "cm",
+        "Station radius.",
+        within(0.0, 100.0),
+    ),
+    p(
+        "foraging.robot_radius",
+        "cm",
+        "Robot radius (a Krembot is 6.5 cm across).",
+        within(0.0, 100.0),
+    ),
+    p(
+        "foraging.max_velocity",
+        "cm/s",
+        "Top linear speed.",
+        within(0.0, 1000.0),
+    ),
+    p(
+        "foraging.max_acceleration",
+        "cm/s^2",
+        "Linear acceleration and braking.",
+        within(0.0, 100_000.0),
+    ),
+    p(
+        "foraging.turn_time",
+        "s",
+        "Time of a 180 degree turn in place at full angular speed.",
+        within(0.0, 60.0),
+    ),
+    p(
+        "foraging.home_radius",
+        "cm",
+        "Radius of the lit home area round the bottom-left corner; a robot carrying an item delivers it when its centre is inside.",
+        within(0.0, 10_000.0),
+    ),
+    p(
+        "foraging.lamp_height",
+        "cm",
+        "Height of the lamp over the home corner; light falls off as 1 / (distance^2 + height^2).",
+        within(0.0, 10_000.0),
+    ),
+    p(
+        "foraging.sensor_range",
+        "cm",
+        "Range of the proximity ring beyond the body: a wall or station closer than this straight ahead sets off the fixed turn-away behaviour.",
+        within(0.0, 1000.0),
+    ),
+    p(
+        "foraging.wander_interval",
+        "s",
+        "Mean time between random heading changes while wandering (drawn uniformly in [0.5, 1.5] times this).",
+        within(0.0, 3600.0),
+    ),
+    p(
+        "foraging.wander_angle",
+        "rad",
+        "Largest random heading change while wandering.",
+        Kind::Float {
+            lo: Bound::Incl(0.0),
+            hi: Bound::Incl(std::f64::consts::PI),
+        },
+    ),
+    p(
+        "foraging.escape_time",
+        "s",
+        "Time driven straight after turning away from a wall or station.",
+        Kind::Float {
+            lo: Bound::Incl(0.0),
+            hi: Bound::Incl(60.0),
+        },
+    ),
+    p(
+        "foraging.collision_penalty",
+        "s",
+        "Time a robot stands still after its bumper hits another robot.",
+        Kind::Float {
+            lo: Bound::Incl(0.0),
+            hi: Bound::Incl(60.0),
+        },
+    ),
+];
+
 /// The spec of a dotted key, if it is one.
 pub fn find(key: &str) -> Option<&'static ParamSpec> {
     all().find(|s| s.key == key)
@@ -503,7 +623,7 @@ pub fn find(key: &str) -> Option<&'static ParamSpec> {
 
 /// The warehouse's keys, then the foraging arena's.
 pub fn all() -> impl Iterator<Item = &'static ParamSpec> {
-    PARAMS.iter().chain(super::foraging::FORAGING_PARAMS)
+    PARAMS.iter().chain(FORAGING_PARAMS)
 }
 
 /// The keys allowed directly in a table ("" for the top level, which also holds the tables).
@@ -517,67 +637,4 @@ pub fn keys_in(table: &str) -> Vec<&'static str> {
         keys.push("sweep");
     }
     keys
-}
-
-/// The commented example `defaults_toml()` writes in place of `groups = []`.
-const GROUPS_EXAMPLE: &str = "\
-# Write each group as its own table after the other [avoidance] keys, e.g.
-# [[avoidance.groups]]
-# robots = 6
-# selector = \"fixed:0\"
-# [[avoidance.groups]]
-# robots = 4
-# selector = \"random\"
-# or on one line: groups = [{ robots = 6, selector = \"fixed:0\" }, { robots = 4, selector = \"random\" }]
-";
-
-/// The full default scenario as commented TOML: every key with its doc, unit,
-/// default and allowed values. It parses back to exactly `Scenario::default()`.
-pub fn defaults_toml() -> String {
-    let defaults: std::collections::BTreeMap<String, toml::Value> =
-        super::flat_all(&Scenario::default()).into_iter().collect();
-    let mut out = String::new();
-    out.push_str("# broth scenario: every parameter with its default value.\n");
-    out.push_str(
-        "# Generated by `broth::scenario::defaults_toml()`; units: s = seconds, u = map units.\n",
-    );
-    out.push_str(
-        "# Copy this file and change what you need; keys left out keep these defaults.\n\n",
-    );
-    for table in TABLES.iter().filter(|t| **t != "foraging") {
-        if !table.is_empty() {
-            let _ = write!(out, "\n[{table}]\n");
-        }
-        for spec in PARAMS.iter().filter(|s| s.table() == *table) {
-            let value = match defaults.get(spec.key) {
-                Some(v) => v.to_string(),
-                None => String::from("\"\""),
-            };
-            let unit = if spec.unit.is_empty() {
-                "none"
-            } else {
-                spec.unit
-            };
-            let _ = writeln!(
-                out,
-                "# {} Unit: {unit}. Default: {value}. Allowed: {}.",
-                spec.doc,
-                spec.allowed()
-            );
-            if spec.kind == Kind::Groups {
-                // The default is no groups; an example is more use than `groups = []`.
-                out.push_str(GROUPS_EXAMPLE);
-            } else {
-                let _ = writeln!(out, "{} = {value}", spec.leaf());
-            }
-        }
-    }
-    out.push_str(
-        "\n# Sweep axes (default none): a dotted scalar key and the values to cross with each\n\
-         # other and with the seeds, e.g.\n\
-         # [sweep]\n\
-         # \"avoidance.selector\" = [\"population_mix:0.0\", \"population_mix:0.5\", \"population_mix:1.0\"]\n",
-    );
-    out.push_str(&super::foraging::defaults_section());
-    out
 }

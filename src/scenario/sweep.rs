@@ -1,7 +1,6 @@
 //! Sweep axes: each a scalar key whose every value must give a valid scenario, and the size of the plan.
 
-use super::error::{ScenarioError, describe_value, sweep_key};
-use super::load::leaves_of;
+use super::error::{Location, ScenarioError, describe_value, sweep_key};
 use super::params::{Scenario, Seeds};
 use super::raw::{Axis, Leaf};
 use super::spec::{self, quoted_list};
@@ -14,7 +13,7 @@ use toml::Value;
 pub(super) fn check_plan(
     s: &Scenario,
     sweep: &BTreeMap<String, Vec<Value>>,
-    at: super::error::Location,
+    at: Location,
 ) -> Option<ScenarioError> {
     let seeds = match &s.seeds {
         Seeds::Count(n) => u128::from(*n),
@@ -186,4 +185,12 @@ fn rekey(e: ScenarioError, swept: &str, axis: &str) -> ScenarioError {
         },
         other => other,
     }
+}
+
+/// The leaves of a checked scenario (without the sweep), all placed at `at`.
+pub(super) fn leaves_of(s: &Scenario, at: &Location) -> BTreeMap<&'static str, Leaf> {
+    super::hash::flat_all(s)
+        .into_iter()
+        .filter_map(|(k, v)| spec::find(&k).map(|spec| (spec.key, Leaf::new(v, at.clone()))))
+        .collect()
 }

@@ -5,9 +5,10 @@
 //! The rules between keys (and the selectors, which need the action set)
 //! follow in `relations`.
 
-use super::error::{Location, ScenarioError, describe_type, describe_value, suggest};
+use super::error::{Location, ScenarioError, describe_type, describe_value, group_key, suggest};
 use super::params::{PlanningParams, Scenario, Seeds, WorldParams};
 use super::raw::Leaf;
+use super::relations::Pending;
 use super::spec::{self, Kind, MAX_SEED, MAX_SEED_COUNT, ParamSpec};
 use crate::avoidance::Method;
 use crate::learning::{A0Estimator, RewardKind};
@@ -183,11 +184,6 @@ fn check_methods(spec: &ParamSpec, leaf: &Leaf) -> Result<Vec<Method>, Vec<Scena
     }
 }
 
-/// The key naming group `i` (0-based) in errors: groups are numbered from 1, e.g. `avoidance.groups[1]`.
-pub(super) fn group_key(key: &str, i: usize) -> String {
-    format!("{key}[{}]", i + 1)
-}
-
 /// Checks one group table (element `i` of the `avoidance.groups` leaf) on its
 /// own; its selector is checked against the action set in `build`.
 fn check_group(key: &str, leaf: &Leaf, i: usize, item: &Value) -> Vec<ScenarioError> {
@@ -261,14 +257,6 @@ fn check_group(key: &str, leaf: &Leaf, i: usize, item: &Value) -> Vec<ScenarioEr
         }
     }
     errors
-}
-
-/// Selector texts waiting for the action set: `relations` resolves them.
-pub(super) struct Pending {
-    /// The text of `avoidance.selector`, trimmed.
-    pub selector: String,
-    /// Each group's robots and selector text, as written.
-    pub groups: Vec<(u32, String)>,
 }
 
 /// Checks every leaf and the rules between keys and builds the scenario.

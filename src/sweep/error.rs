@@ -1,7 +1,5 @@
 //! The error type of sweeps: refusals of a folder (bad input) apart from failures while running.
 
-use std::path::PathBuf;
-
 use crate::output::OutputError;
 use crate::scenario::ScenarioErrors;
 
@@ -30,24 +28,13 @@ pub enum SweepError {
     #[error("the series table needs its bin width (--series SECONDS)")]
     SeriesWidth,
 
-    /// Writing a run's tables failed.
+    /// Writing a run's tables, or making or clearing the sweep's folders, failed.
     #[error(transparent)]
     Output(#[from] OutputError),
 
     /// The folder's manifest could not be written at the end of the sweep.
     #[error("writing manifest.json: {0}")]
     Manifest(OutputError),
-
-    /// A file-system operation on the folder failed.
-    #[error("{action} {path}: {cause}")]
-    Io {
-        /// What was being done ("creating", "removing").
-        action: &'static str,
-        /// The file or folder.
-        path: PathBuf,
-        /// The underlying error (in the message, not a `source`).
-        cause: std::io::Error,
-    },
 }
 
 impl SweepError {
@@ -66,14 +53,14 @@ mod tests {
 
     #[test]
     fn messages_name_what_failed_and_refusals_are_told_apart() {
-        let io = SweepError::Io {
-            action: "removing",
-            path: "/sweep/runs".into(),
-            cause: std::io::Error::from_raw_os_error(13),
-        };
+        let io = SweepError::from(OutputError::io(
+            "/sweep/runs",
+            "remove",
+            std::io::Error::from_raw_os_error(13),
+        ));
         assert!(
             io.to_string()
-                .starts_with("removing /sweep/runs: Permission denied"),
+                .contains("remove /sweep/runs: Permission denied"),
             "{io}"
         );
         assert_eq!(

@@ -146,13 +146,7 @@ fn run_one(
             continue;
         }
         let path = part_path(out, name, &r.partition, &r.run_id);
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).map_err(|cause| SweepError::Io {
-                action: "creating",
-                path: dir.to_path_buf(),
-                cause,
-            })?;
-        }
+        output::create_parent(&path)?;
         let t = if name == "runs" {
             without_columns(t, &keys)
         } else {
@@ -308,19 +302,7 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
     let mut optional = opts.optional.clone();
     let mut union = plan.base.clone();
     if opts.force {
-        for name in output::existing_results(out) {
-            let p = out.join(name.trim_end_matches('/'));
-            let gone = if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-            } else {
-                std::fs::remove_file(&p)
-            };
-            gone.map_err(|cause| SweepError::Io {
-                action: "removing",
-                path: p.clone(),
-                cause,
-            })?;
-        }
+        output::remove_results(out)?;
     } else {
         let found = output::existing_results(out);
         let run_files: Vec<&String> = found.iter().filter(|f| f.ends_with(".parquet")).collect();

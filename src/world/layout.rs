@@ -45,7 +45,7 @@
 //! strips into the neighbouring tiles, clear of the station queues; so
 //! circulation stays one-way and strongly connected across tile boundaries.
 
-use crate::scenario::WorldParams;
+use super::WorldParams;
 use crate::world::ids::{NodeId, StationId};
 use glam::DVec2;
 use petgraph::graph::{DiGraph, NodeIndex};

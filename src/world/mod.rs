@@ -6,6 +6,7 @@ pub mod bucket;
 pub mod ids;
 pub mod layout;
 pub mod letters;
+pub mod params;
 pub mod robot;
 pub mod station;
 
@@ -13,12 +14,12 @@ pub use bucket::Bucket;
 pub use ids::{BucketId, NodeId, RequestId, RobotId, StationId};
 pub use layout::{Layout, NodeKind, QueueRole, StationKind};
 pub use letters::{Alphabet, LetterType};
+pub use params::WorldParams;
 pub use robot::{
     Active, Duty, Mode, ParkStage, Phase, Robot, ServiceStage, Stage, StoreStage, Task, TaskKind,
 };
 pub use station::{ReqState, Request, Station, Word};
 
-use crate::scenario::WorldParams;
 use rand::Rng;
 use rand::seq::SliceRandom;
 

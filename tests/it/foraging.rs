@@ -295,15 +295,15 @@ fn snapshot_and_replay_draw_the_arena() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&svg).unwrap();
     // The LED colours, the stations and the home light.
-    let magenta = broth::foraging::picture::WANDER.hex();
-    let station = broth::foraging::picture::STATION.hex();
+    let magenta = broth::render::arena::WANDER.hex();
+    let station = broth::render::arena::STATION.hex();
     assert!(text.contains(&station) && text.contains("items collected"));
     assert_eq!(
         text.matches(&station).count(),
         11 + 1,
         "11 stations and the legend"
     );
-    assert!(text.contains(&magenta) || text.contains(&broth::foraging::picture::GO_HOME.hex()));
+    assert!(text.contains(&magenta) || text.contains(&broth::render::arena::GO_HOME.hex()));
     let png = tmp.path().join("a.png");
     let o = broth(&[
         "snapshot",

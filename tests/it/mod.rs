@@ -4,6 +4,7 @@
 //! * `determinism` — same scenario and seed → identical tables; other seeds differ.
 //! * `invariants` — whole runs keep the step invariants; `check()` catches breaks.
 //! * `planning` — A* on the default layout: one-way edges, loaded rule, queues.
+//! * `layers` — no import loops between the library's files or modules.
 //! * `layout` — scaled layouts: tiles, connectivity across tile boundaries, counts.
 //! * `allocation` — the greedy allocator's tasks and claims.
 //! * `stations` — station service: one robot at a time, timings, capacities.
@@ -29,6 +30,7 @@ mod folders;
 mod foraging;
 mod fuzz;
 mod invariants;
+mod layers;
 mod layout;
 mod planning;
 mod regression;

@@ -168,7 +168,8 @@ fn replay_span(args: &ReplayArgs, duration: f64) -> Result<f64, Failure> {
 
 /// `broth replay` of a foraging run.
 fn replay_arena(args: &ReplayArgs, s: &broth::scenario::Scenario) -> Result<(), Failure> {
-    use broth::foraging::{Arena, replay as arena_replay};
+    use broth::foraging::Arena;
+    use broth::render::arena_replay;
     let mut a = Arena::new(s).map_err(|e| Failure::input(anyhow!("{e}")))?;
     let to = replay_span(args, s.duration)?;
     let every = arena_replay::plan_every(to - args.from, s.dt, a.bots.len(), args.every)
@@ -201,7 +202,8 @@ fn snapshot_arena(
     s: &broth::scenario::Scenario,
     format: Format,
 ) -> Result<(), Failure> {
-    use broth::foraging::{Arena, picture};
+    use broth::foraging::Arena;
+    use broth::render::arena as picture;
     let mut a = Arena::new(s).map_err(|e| Failure::input(anyhow!("{e}")))?;
     if !(args.at >= 0.0 && args.at <= s.duration) {
         return Err(Failure::input(anyhow!(

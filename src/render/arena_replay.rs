@@ -8,12 +8,12 @@
 //! theta: f32, flags: u8` (bit 0 going home, bit 1 resolving a conflict,
 //! bit 2 carrying).
 
-use super::picture::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
-use super::{Arena, State};
-use crate::render::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, base64};
-use crate::render::style;
+use super::arena::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
+use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, base64};
+use super::style;
+use crate::foraging::{Arena, State};
 
-const VIEWER: &str = include_str!("viewer.html");
+const VIEWER: &str = include_str!("arena_viewer.html");
 
 /// Bytes of one frame of `robots` robots.
 pub fn frame_bytes(robots: usize) -> usize {

@@ -2,13 +2,16 @@
 //! cylinders — and the queries the robots' sensors and the move check make
 //! against them: ray casts for the proximity ring, distances for moves.
 //!
-//! The walls are the table's four edges and the stations are circles, so
-//! every query is closed-form: a ray meets an edge at one division and a
-//! circle at the root of one quadratic. With 11 stations a scan of them all
-//! is cheaper than a tree. Robots are equal discs that move every step; they
-//! stay on the uniform grid of `motion::Grid`.
+//! The shapes are parry2d's: the walls are a closed `Polyline` along the
+//! table's edges and the stations a `Compound` of `Ball`s (parry keeps a
+//! bounding-volume tree over its parts). The robots are equal discs that all
+//! move every step, so they stay on the uniform grid of `motion::Grid`: a
+//! grid rebuilt each step is cheaper for them than a tree kept up to date.
 
 use glam::DVec2;
+use parry2d_f64::math::Pose;
+use parry2d_f64::query::{PointQuery, Ray, RayCast};
+use parry2d_f64::shape::{Ball, Compound, Polyline, SharedShape};
 
 /// What a sensor ray hit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,8 +25,10 @@ pub struct Hit {
 /// Walls and stations: a wandering robot seeks the stations its colour
 /// sensors see but turns away from walls.
 pub struct Statics {
-    width: f64,
-    height: f64,
+    /// The table's edges, corner to corner and closed.
+    walls: Polyline,
+    /// The station cylinders; `None` on a table without stations.
+    posts: Option<Compound>,
     stations: Vec<DVec2>,
     station_radius: f64,
 }
@@ -31,75 +36,63 @@ pub struct Statics {
 /// Where a ray from `o` along unit `d` first meets the circle (`c`, `r`),
 /// within `range`; 0 when `o` is inside it.
 pub fn ray_circle(o: DVec2, d: DVec2, c: DVec2, r: f64, range: f64) -> Option<f64> {
-    let m = o - c;
-    let cc = m.length_squared() - r * r;
-    if cc <= 0.0 {
-        return Some(0.0);
-    }
-    let b = m.dot(d);
-    if b > 0.0 {
-        return None; // pointing away from a circle it is outside
-    }
-    let disc = b * b - cc;
-    if disc < 0.0 {
-        return None;
-    }
-    let t = -b - disc.sqrt();
-    (t <= range).then_some(t.max(0.0))
+    Ball::new(r).cast_ray(&Pose::from_translation(c), &Ray::new(o, d), range, true)
 }
 
 impl Statics {
     /// The walls of a `width × height` table and the station cylinders.
     pub fn new(width: f64, height: f64, stations: &[DVec2], station_radius: f64) -> Statics {
+        let corners = vec![
+            DVec2::ZERO,
+            DVec2::new(width, 0.0),
+            DVec2::new(width, height),
+            DVec2::new(0.0, height),
+        ];
+        let walls = Polyline::new(corners, Some(vec![[0, 1], [1, 2], [2, 3], [3, 0]]));
+        let posts = (!stations.is_empty()).then(|| {
+            let ball = SharedShape::ball(station_radius);
+            Compound::new(
+                stations
+                    .iter()
+                    .map(|&c| (Pose::from_translation(c), ball.clone()))
+                    .collect(),
+            )
+        });
         Statics {
-            width,
-            height,
+            walls,
+            posts,
             stations: stations.to_vec(),
             station_radius,
         }
     }
 
-    /// Distance from `p` to the nearest wall, cm (0 outside the table).
-    fn wall_distance(&self, p: DVec2) -> f64 {
-        p.x.min(p.y)
-            .min(self.width - p.x)
-            .min(self.height - p.y)
-            .max(0.0)
-    }
-
-    /// Distance from `p` to the nearest wall or station surface (0 inside one), cm.
+    /// Distance from `p` (on the table) to the nearest wall or station
+    /// surface (0 inside a station), cm.
     pub fn distance(&self, p: DVec2) -> f64 {
-        let post = self
-            .stations
-            .iter()
-            .map(|s| (s.distance(p) - self.station_radius).max(0.0))
-            .fold(f64::INFINITY, f64::min);
-        self.wall_distance(p).min(post)
+        let wall = self.walls.distance_to_local_point(p, false);
+        match &self.posts {
+            Some(posts) => wall.min(posts.distance_to_local_point(p, true)),
+            None => wall,
+        }
     }
 
     /// The first wall (or station, with `posts`) along unit `dir` from
     /// `origin` (inside the table) within `range`, if any.
     pub fn cast(&self, origin: DVec2, dir: DVec2, range: f64, posts: bool) -> Option<Hit> {
-        let mut best = f64::INFINITY;
-        let mut edge = |pos: f64, d: f64, lo: f64, hi: f64| {
-            // The ray's coordinate `pos` moving at `d` reaches the edges `lo` and `hi`.
-            if d < 0.0 {
-                best = best.min((lo - pos) / d);
-            } else if d > 0.0 {
-                best = best.min((hi - pos) / d);
-            }
+        let ray = Ray::new(origin, dir);
+        let wall = self.walls.cast_local_ray(&ray, range, false);
+        let post = match (&self.posts, posts) {
+            (Some(p), true) => p.cast_local_ray(&ray, range, true),
+            _ => None,
         };
-        edge(origin.x, dir.x, 0.0, self.width);
-        edge(origin.y, dir.y, 0.0, self.height);
-        if posts {
-            for s in &self.stations {
-                if let Some(t) = ray_circle(origin, dir, *s, self.station_radius, range) {
-                    best = best.min(t);
-                }
-            }
-        }
-        let distance = best.max(0.0);
-        (distance <= range).then_some(Hit { distance, dir })
+        let distance = match (wall, post) {
+            (Some(a), Some(b)) => a.min(b),
+            (a, b) => a.or(b)?,
+        };
+        Some(Hit {
+            distance: distance.max(0.0),
+            dir,
+        })
     }
 
     /// The nearest reading of a ring of `n` rays from `centre`, starting at

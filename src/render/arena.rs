@@ -5,9 +5,9 @@
 //! yellow dot while carrying an item. Drawn on the shared canvas
 //! (`render::canvas`), so it comes out as SVG or PNG like the warehouse's.
 
-use super::{Arena, State};
-use crate::render::canvas::{Anchor, Picture, Shape};
-use crate::render::style::{self, Rgb};
+use super::canvas::{Anchor, Picture, Shape};
+use super::style::{self, Rgb};
+use crate::foraging::{Arena, State};
 use glam::DVec2;
 
 /// Margin round the table, px.

@@ -7,7 +7,7 @@
 //! 11 stations on a 150 × 80 cm table that is a 4 × 3 lattice: 11 stations
 //! spread evenly and the lit home in the twelfth cell.
 
-use crate::scenario::ForagingParams;
+use super::ForagingParams;
 use glam::DVec2;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
