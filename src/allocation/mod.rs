@@ -18,9 +18,11 @@
 
 mod stock;
 pub mod tiles;
+pub mod types;
 
 pub use stock::{Stock, tile_key};
 pub use tiles::TileSet;
+pub use types::TypeRows;
 
 use crate::scenario::WorldParams;
 use crate::world::{
@@ -112,6 +114,119 @@ impl<K: Ord> Best<K> {
     fn take(self) -> Option<Candidate> {
         self.cand.map(|(c, _)| c)
     }
+}
+
+impl<K: Ord> Best<K> {
+    /// Could a candidate of this cost whose key begins with `head` be
+    /// taken? (Saves looking up the rest of a key that cannot win.)
+    fn could_take<H: Ord>(&self, cost: f64, head: H) -> bool
+    where
+        K: KeyHead<H>,
+    {
+        self.cand.as_ref().is_none_or(|(b, bk)| {
+            cost < b.cost || (cost == b.cost && head <= bk.head())
+        })
+    }
+}
+
+/// The leading part of a ranking key.
+trait KeyHead<H> {
+    fn head(&self) -> H;
+}
+
+impl KeyHead<(u16, BucketId)> for (u16, BucketId, RequestId) {
+    fn head(&self) -> (u16, BucketId) {
+        (self.0, self.1)
+    }
+}
+
+fn cost_candidate(
+    cost: f64,
+    bucket: BucketId,
+    station: StationId,
+    request: Option<RequestId>,
+) -> Candidate {
+    Candidate {
+        cost,
+        bucket,
+        station,
+        request,
+    }
+}
+
+/// A station a search may send the robot to.
+struct Site {
+    /// The least cost any task there can have, s: its wait, or the
+    /// straight line robot → station (less the rounding margin).
+    bound: f64,
+    s: StationId,
+    pos: DVec2,
+    tile: (usize, usize),
+    /// Expected wait there, s.
+    wait: f64,
+}
+
+impl Site {
+    fn new(layout: &crate::world::Layout, from: DVec2, s: StationId, wait: f64, v: f64) -> Self {
+        let pos = layout.stations[s.idx()].pos;
+        Site {
+            bound: ((from.distance(pos) - tiles::BOUND_SLACK) / v).max(wait),
+            s,
+            pos,
+            tile: layout.tile_xy(pos),
+            wait,
+        }
+    }
+}
+
+/// An available bucket a search may use.
+struct Near {
+    /// Straight-line distance from the robot, u.
+    dist: f64,
+    b: BucketId,
+    pos: DVec2,
+    tile: (usize, usize),
+}
+
+impl Near {
+    fn new(layout: &crate::world::Layout, from: DVec2, b: BucketId, pos: DVec2) -> Self {
+        Near {
+            dist: from.distance(pos),
+            b,
+            pos,
+            tile: layout.tile_xy(pos),
+        }
+    }
+}
+
+/// Stations by least possible cost, buckets by distance (ties by id): the
+/// order in which the searches can stop early. The result never depends on
+/// it; ties between candidates are decided by their keys.
+fn sort_candidates(sites: &mut [Site], near: &mut [Near]) {
+    sites.sort_unstable_by(|a, b| a.bound.total_cmp(&b.bound).then(a.s.cmp(&b.s)));
+    near.sort_unstable_by(|a, b| a.dist.total_cmp(&b.dist).then(a.b.cmp(&b.b)));
+}
+
+/// Reused lists of one search.
+#[derive(Default)]
+struct Scratch {
+    near_robot: Vec<std::ops::RangeInclusive<u32>>,
+    reach: Vec<std::ops::RangeInclusive<u32>>,
+    sites: Vec<Site>,
+    near: Vec<Near>,
+}
+
+/// The word stations of the given tile ranges: those of a tile have
+/// consecutive ids, the tiles in order.
+fn word_stations<'a>(
+    layout: &'a crate::world::Layout,
+    ranges: &'a [std::ops::RangeInclusive<u32>],
+) -> impl Iterator<Item = StationId> + 'a {
+    let per = (layout.size.word_stations / layout.size.tiles()) as u32;
+    ranges
+        .iter()
+        .flat_map(move |t| *t.start() * per..(*t.end() + 1) * per)
+        .map(StationId)
 }
 
 /// What the allocator reads of the robots besides the world: for each
@@ -238,8 +353,7 @@ impl Allocator {
     /// unclaimed request needs?
     fn stored_holds_requested(&self) -> bool {
         self.stock.demand_types.iter().any(|&t| {
-            !self.stock.avail_by_type[t as usize].is_empty()
-                || self.stock.reserved_holding[t as usize] > 0
+            self.stock.avail_count[t as usize] > 0 || self.stock.reserved_holding[t as usize] > 0
         })
     }
 
@@ -253,6 +367,13 @@ impl Allocator {
     /// window is not yet the whole layout (which is searched whole). At
     /// scale 1 the first window is the whole layout, so this is the
     /// original's scan of everything.
+    ///
+    /// The requests of one type at one station differ only in id, so a
+    /// station offers its oldest request of the lowest type a bucket can
+    /// serve there (`first_common` of their type sets); the pairs (bucket,
+    /// station) are then ranked with the stations in order of their least
+    /// possible cost and the buckets nearest the robot first, each loop
+    /// ending where no candidate left can match the best.
     fn best_deliver(
         &self,
         world: &World,
@@ -262,88 +383,124 @@ impl Allocator {
         carried: Option<BucketId>,
     ) -> Option<Candidate> {
         let layout = &world.layout;
-        let v = self.est.v_max;
         let home = layout.tile_xy(pos);
-        let (mut near_robot, mut reach) = (Vec::new(), Vec::new());
-        // Open requests of one type in reach: (request, station, its position, its tile).
-        let mut requests: Vec<(RequestId, StationId, DVec2, (usize, usize))> = Vec::new();
+        let mut scratch = Scratch::default();
         let mut k = 1;
         loop {
-            let mut best: Best<(u16, BucketId, RequestId)> = Best::new();
-            let covers_all = tiles::window(layout, home, k, &mut near_robot);
-            if let Some(b) = carried {
-                for &(t, _) in &world.buckets[b.idx()].letters {
-                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &near_robot) {
-                        let s = world.requests[q.idx()].station;
-                        let spos = layout.stations[s.idx()].pos;
-                        if !best.reachable(pos.distance(spos), v) {
-                            continue;
-                        }
-                        if let Some(wait) = self.wait(world, load, s, r) {
-                            let travel = self.est.travel(&[pos, spos]);
-                            let c = Candidate {
-                                cost: travel.max(wait),
-                                bucket: b,
-                                station: s,
-                                request: Some(q),
-                            };
-                            best.offer(c, (t.0, b, q));
-                        }
-                    }
+            let covers_all = tiles::window(layout, home, k, &mut scratch.near_robot);
+            let best = match carried {
+                Some(b) => self.deliver_carried(world, load, r, pos, b, &mut scratch),
+                None => {
+                    tiles::window(layout, home, 2 * k, &mut scratch.reach);
+                    self.deliver_stored(world, load, r, pos, k, covers_all, &mut scratch)
                 }
-            } else {
-                // Requests within k of a bucket within k of the robot.
-                tiles::window(layout, home, 2 * k, &mut reach);
-                for &t in &self.stock.demand_types {
-                    let mut buckets =
-                        tiles::in_ranges(&self.stock.avail_by_type[t as usize], &near_robot)
-                            .peekable();
-                    if buckets.peek().is_none() {
-                        continue;
-                    }
-                    requests.clear();
-                    requests.extend(
-                        tiles::in_ranges(&self.stock.open_by_type[t as usize], &reach).map(|q| {
-                            let s = world.requests[q.idx()].station;
-                            let site = &layout.stations[s.idx()];
-                            (q, s, site.pos, layout.tile_xy(site.pos))
-                        }),
-                    );
-                    if requests.is_empty() {
-                        continue;
-                    }
-                    for b in buckets {
-                        let bpos = world.buckets[b.idx()].pos;
-                        let to_bucket = pos.distance(bpos);
-                        if !best.reachable(to_bucket, v) {
-                            continue;
-                        }
-                        let at = layout.tile_xy(bpos);
-                        for &(q, s, spos, st) in &requests {
-                            if (!covers_all && tiles::tile_distance(at, st) > k)
-                                || !best.reachable(to_bucket + bpos.distance(spos), v)
-                            {
-                                continue;
-                            }
-                            if let Some(wait) = self.wait(world, load, s, r) {
-                                let travel = self.est.travel(&[pos, bpos, spos]);
-                                let c = Candidate {
-                                    cost: travel.max(wait),
-                                    bucket: b,
-                                    station: s,
-                                    request: Some(q),
-                                };
-                                best.offer(c, (t, b, q));
-                            }
-                        }
-                    }
-                }
-            }
+            };
             if best.cand.is_some() || covers_all {
                 return best.take();
             }
             k *= 2;
         }
+    }
+
+    /// A delivery from carried bucket `b` to a station in `scratch.near_robot`.
+    fn deliver_carried(
+        &self,
+        world: &World,
+        load: NodeLoad<'_>,
+        r: RobotId,
+        pos: DVec2,
+        b: BucketId,
+        scratch: &mut Scratch,
+    ) -> Best<(u16, BucketId, RequestId)> {
+        let layout = &world.layout;
+        let v = self.est.v_max;
+        let mut held = TypeRows::new(1, self.stock.avail_count.len());
+        held.set_row(0, world.buckets[b.idx()].letters.iter().map(|&(t, _)| t.0));
+        let mut best = Best::new();
+        for s in word_stations(layout, &scratch.near_robot) {
+            let Some(t) = types::first_common(held.row(0), self.stock.station_types.row(s.idx()))
+            else {
+                continue;
+            };
+            let spos = layout.stations[s.idx()].pos;
+            if !best.reachable(pos.distance(spos), v) {
+                continue;
+            }
+            if let Some(wait) = self.wait(world, load, s, r) {
+                let cost = self.est.travel(&[pos, spos]).max(wait);
+                if best.could_take(cost, (t, b)) {
+                    let q = self.stock.first_open(s, t).expect("a type of the station");
+                    best.offer(cost_candidate(cost, b, s, Some(q)), (t, b, q));
+                }
+            }
+        }
+        best
+    }
+
+    /// A delivery from an available bucket within `k` tiles of the robot to
+    /// a station within `k` tiles of the bucket (anything, if `covers_all`).
+    #[allow(clippy::too_many_arguments)]
+    fn deliver_stored(
+        &self,
+        world: &World,
+        load: NodeLoad<'_>,
+        r: RobotId,
+        pos: DVec2,
+        k: usize,
+        covers_all: bool,
+        scratch: &mut Scratch,
+    ) -> Best<(u16, BucketId, RequestId)> {
+        let layout = &world.layout;
+        let v = self.est.v_max;
+        let stock = &self.stock;
+        let mut best = Best::new();
+        let demand = stock.demand_row.row(0);
+        scratch.sites.clear();
+        for s in word_stations(layout, &scratch.reach) {
+            if stock.station_types.is_empty(s.idx()) {
+                continue;
+            }
+            if let Some(wait) = self.wait(world, load, s, r) {
+                scratch.sites.push(Site::new(layout, pos, s, wait, v));
+            }
+        }
+        if scratch.sites.is_empty() {
+            return best;
+        }
+        scratch.near.clear();
+        for b in stock.avail.in_ranges(&scratch.near_robot) {
+            if types::meet(stock.bucket_types.row(b.idx()), demand) {
+                scratch.near.push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
+            }
+        }
+        sort_candidates(&mut scratch.sites, &mut scratch.near);
+        for site in &scratch.sites {
+            if site.bound > best.bound() {
+                break;
+            }
+            let wanted = stock.station_types.row(site.s.idx());
+            for c in &scratch.near {
+                if !best.reachable(c.dist, v) {
+                    break;
+                }
+                if !covers_all && tiles::tile_distance(c.tile, site.tile) > k {
+                    continue;
+                }
+                let Some(t) = types::first_common(stock.bucket_types.row(c.b.idx()), wanted)
+                else {
+                    continue;
+                };
+                if !best.reachable(c.dist + c.pos.distance(site.pos), v) {
+                    continue;
+                }
+                let cost = self.est.travel(&[pos, c.pos, site.pos]).max(site.wait);
+                if best.could_take(cost, (t, c.b)) {
+                    let q = stock.first_open(site.s, t).expect("a type of the station");
+                    best.offer(cost_candidate(cost, c.b, site.s, Some(q)), (t, c.b, q));
+                }
+            }
+        }
+        best
     }
 
     /// The cheapest refill: a letter station with unclaimed bundles and a
@@ -374,58 +531,53 @@ impl Allocator {
         let per = (layout.size.letter_stations / layout.size.tiles()) as u32;
         let first_letter = layout.size.word_stations as u32;
         let home = layout.tile_xy(pos);
-        let (mut near_robot, mut reach) = (Vec::new(), Vec::new());
-        let mut stations: Vec<(StationId, DVec2, (usize, usize), f64)> = Vec::new();
+        let mut scratch = Scratch::default();
         let mut k = 1;
         loop {
             let mut best: Best<(StationId, BucketId)> = Best::new();
-            let covers_all = tiles::window(layout, home, k, &mut near_robot);
+            let covers_all = tiles::window(layout, home, k, &mut scratch.near_robot);
             let station_window = if carried.is_some() { k } else { 2 * k };
-            tiles::window(layout, home, station_window, &mut reach);
-            stations.clear();
-            for tiles in &reach {
+            tiles::window(layout, home, station_window, &mut scratch.reach);
+            scratch.sites.clear();
+            for tiles in &scratch.reach {
                 let ids = StationId(first_letter + *tiles.start() * per)
                     ..StationId(first_letter + (*tiles.end() + 1) * per);
                 for &s in self.stock.bundle_stations.range(ids) {
                     if let Some(wait) = self.wait(world, load, s, r) {
-                        let spos = layout.stations[s.idx()].pos;
-                        stations.push((s, spos, layout.tile_xy(spos), wait));
+                        scratch.sites.push(Site::new(layout, pos, s, wait, v));
                     }
                 }
             }
             match carried {
                 Some(b) => {
-                    for &(s, spos, _, wait) in &stations {
-                        let c = Candidate {
-                            cost: self.est.travel(&[pos, spos]).max(wait),
-                            bucket: b,
-                            station: s,
-                            request: None,
-                        };
-                        best.offer(c, (s, b));
+                    for site in &scratch.sites {
+                        let cost = self.est.travel(&[pos, site.pos]).max(site.wait);
+                        best.offer(cost_candidate(cost, b, site.s, None), (site.s, b));
                     }
                 }
-                None if !stations.is_empty() => {
-                    for b in self.stock.avail_room.in_ranges(&near_robot) {
-                        let bpos = world.buckets[b.idx()].pos;
-                        let to_bucket = pos.distance(bpos);
-                        if !best.reachable(to_bucket, v) {
-                            continue;
+                None if !scratch.sites.is_empty() => {
+                    scratch.near.clear();
+                    for b in self.stock.avail_room.in_ranges(&scratch.near_robot) {
+                        scratch
+                            .near
+                            .push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
+                    }
+                    sort_candidates(&mut scratch.sites, &mut scratch.near);
+                    for site in &scratch.sites {
+                        if site.bound > best.bound() {
+                            break;
                         }
-                        let at = layout.tile_xy(bpos);
-                        for &(s, spos, st, wait) in &stations {
-                            if (!covers_all && tiles::tile_distance(at, st) > k)
-                                || !best.reachable(to_bucket + bpos.distance(spos), v)
+                        for c in &scratch.near {
+                            if !best.reachable(c.dist, v) {
+                                break;
+                            }
+                            if (!covers_all && tiles::tile_distance(c.tile, site.tile) > k)
+                                || !best.reachable(c.dist + c.pos.distance(site.pos), v)
                             {
                                 continue;
                             }
-                            let c = Candidate {
-                                cost: self.est.travel(&[pos, bpos, spos]).max(wait),
-                                bucket: b,
-                                station: s,
-                                request: None,
-                            };
-                            best.offer(c, (s, b));
+                            let cost = self.est.travel(&[pos, c.pos, site.pos]).max(site.wait);
+                            best.offer(cost_candidate(cost, c.b, site.s, None), (site.s, c.b));
                         }
                     }
                 }
@@ -481,3 +633,6 @@ impl Allocator {
         world.requests[q.idx()].state == ReqState::Claimed(r)
     }
 }
+
+#[cfg(test)]
+mod tests;

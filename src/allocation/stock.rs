@@ -2,6 +2,7 @@
 //! stations, and the allocator's indexes over buckets and spots.
 
 use super::tiles::TileSet;
+use super::types::TypeRows;
 use crate::scenario::WorldParams;
 use crate::world::{
     BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind,
@@ -26,17 +27,28 @@ pub fn tile_key(world: &World, p: glam::DVec2) -> u32 {
 /// Stock bookkeeping and indexes.
 #[derive(Debug, Clone)]
 pub struct Stock {
-    /// Available (stored, unreserved) buckets holding each letter type, by (tile, id).
-    pub avail_by_type: Vec<BTreeSet<(u32, BucketId)>>,
+    /// Available (stored, unreserved) buckets, by tile.
+    pub avail: TileSet<BucketId>,
+    /// The letter types each bucket held when it last became available (so
+    /// exact for available buckets: letters change only while carried).
+    pub bucket_types: TypeRows,
+    /// Per letter type, the available buckets holding it.
+    pub avail_count: Vec<u32>,
     /// Available buckets with room for a bundle, by tile.
     pub avail_room: TileSet<BucketId>,
-    /// Open, unclaimed requests per letter type, by (tile of their station, id).
-    pub open_by_type: Vec<BTreeSet<(u32, RequestId)>>,
+    /// Open, unclaimed requests of each station, by (letter type, id).
+    pub open_at: Vec<BTreeSet<(u16, RequestId)>>,
+    /// The letter types of each station's open, unclaimed requests.
+    pub station_types: TypeRows,
+    /// Open, unclaimed requests per letter type.
+    pub open_count: Vec<u32>,
     /// Per letter type, the buckets reserved for a robot and not yet picked
     /// up that hold it.
     pub reserved_holding: Vec<u32>,
-    /// Letter types with at least one open, unclaimed request.
+    /// Letter types with at least one open, unclaimed request, as a set
+    /// and as a bit row (row 0).
     pub demand_types: BTreeSet<u16>,
+    pub demand_row: TypeRows,
     /// Unplaced letters of each type that exist (buckets, stations, backlog).
     pub supply: Vec<i64>,
     /// Unplaced requests of each type.
@@ -70,12 +82,18 @@ impl Stock {
     /// Indexes the initial world (no words yet; see `open_initial_words`).
     pub fn new(world: &World, w: &WorldParams) -> Self {
         let n = world.alphabet.n_types();
+        let n_stations = world.stations.len();
         let mut s = Stock {
-            avail_by_type: vec![BTreeSet::new(); n],
+            avail: TileSet::new(world.buckets.len()),
+            bucket_types: TypeRows::new(world.buckets.len(), n),
+            avail_count: vec![0; n],
             avail_room: TileSet::new(world.buckets.len()),
-            open_by_type: vec![BTreeSet::new(); n],
+            open_at: vec![BTreeSet::new(); n_stations],
+            station_types: TypeRows::new(n_stations, n),
+            open_count: vec![0; n],
             reserved_holding: vec![0; n],
             demand_types: BTreeSet::new(),
+            demand_row: TypeRows::new(1, n),
             supply: vec![0; n],
             demand: vec![0; n],
             free_spots: TileSet::new(world.layout.n_nodes()),
@@ -160,8 +178,11 @@ impl Stock {
                 self.order_bundle(world, t);
                 self.spare[ti] += self.bundle_size as i64 - 1;
             }
-            self.open_by_type[ti].insert((world.layout.stations[s.idx()].tile as u32, q));
+            self.open_at[s.idx()].insert((t.0, q));
+            self.station_types.insert(s.idx(), t.0);
+            self.open_count[ti] += 1;
             self.demand_types.insert(t.0);
+            self.demand_row.insert(0, t.0);
         }
         let word = &mut world.stations[s.idx()].words[slot as usize];
         word.remaining = ids.len() as u32;
@@ -210,36 +231,46 @@ impl Stock {
     /// Is request `q` open and unclaimed in the index?
     pub fn is_open(&self, world: &World, q: RequestId) -> bool {
         let req = &world.requests[q.idx()];
-        let key = world.layout.stations[req.station.idx()].tile as u32;
-        self.open_by_type[req.ty.0 as usize].contains(&(key, q))
+        self.open_at[req.station.idx()].contains(&(req.ty.0, q))
     }
 
-    /// Is bucket `b` listed as available for letter type `t`?
+    /// Is bucket `b` listed as available, holding letter type `t`?
     pub fn is_available(&self, world: &World, t: LetterType, b: BucketId) -> bool {
-        self.avail_by_type[t.0 as usize].contains(&(tile_key(world, world.buckets[b.idx()].pos), b))
+        self.avail.contains(&b) && world.buckets[b.idx()].holds(t) > 0
+    }
+
+    /// The oldest open, unclaimed request of type `t` at station `s`.
+    pub fn first_open(&self, s: StationId, t: u16) -> Option<RequestId> {
+        self.open_at[s.idx()]
+            .range((t, RequestId(0))..=(t, RequestId(u32::MAX)))
+            .next()
+            .map(|&(_, q)| q)
     }
 
     /// Puts bucket `b` (stored, unreserved) into the availability indexes.
     pub fn make_available(&mut self, world: &World, b: BucketId) {
         let bucket = &world.buckets[b.idx()];
-        let key = tile_key(world, bucket.pos);
+        let key = tile_key(world, bucket.pos) as usize;
+        self.avail.insert(b, key);
+        self.bucket_types
+            .set_row(b.idx(), bucket.letters.iter().map(|&(t, _)| t.0));
         for &(t, _) in &bucket.letters {
-            self.avail_by_type[t.0 as usize].insert((key, b));
+            self.avail_count[t.0 as usize] += 1;
         }
         if bucket.room(self.capacity) >= self.bundle_size {
-            self.avail_room.insert(b, key as usize);
+            self.avail_room.insert(b, key);
         }
     }
 
     /// Reserves bucket `b` for robot `r`: it leaves the availability indexes.
     pub fn reserve_bucket(&mut self, world: &mut World, b: BucketId, r: RobotId) {
-        let key = tile_key(world, world.buckets[b.idx()].pos);
         let bucket = &mut world.buckets[b.idx()];
         bucket.reserved_by = Some(r);
         for &(t, _) in &bucket.letters {
-            self.avail_by_type[t.0 as usize].remove(&(key, b));
+            self.avail_count[t.0 as usize] -= 1;
             self.reserved_holding[t.0 as usize] += 1;
         }
+        self.avail.remove(&b);
         self.avail_room.remove(&b);
     }
 
@@ -299,10 +330,15 @@ impl Stock {
             if let Some(e) = left.iter_mut().find(|e| e.0 == req.ty && e.1 > 0) {
                 e.1 -= 1;
                 req.state = ReqState::Claimed(r);
-                let ti = req.ty.0 as usize;
-                self.open_by_type[ti].remove(&(world.layout.stations[s.idx()].tile as u32, q));
-                if self.open_by_type[ti].is_empty() {
-                    self.demand_types.remove(&req.ty.0);
+                let t = req.ty.0;
+                self.open_at[s.idx()].remove(&(t, q));
+                if self.first_open(s, t).is_none() {
+                    self.station_types.remove(s.idx(), t);
+                }
+                self.open_count[t as usize] -= 1;
+                if self.open_count[t as usize] == 0 {
+                    self.demand_types.remove(&t);
+                    self.demand_row.remove(0, t);
                 }
                 claimed.push(q);
             }

@@ -195,7 +195,7 @@ fn no_deliver_when_no_bucket_holds_a_requested_letter() {
         !alloc.stock.demand_types.is_empty(),
         "words opened but nothing is requested"
     );
-    assert!(alloc.stock.avail_by_type.iter().all(|s| s.is_empty()));
+    assert!(alloc.stock.avail_count.iter().all(|&n| n == 0));
     for i in 0..world.robots.len() {
         let load = vec![0; world.layout.n_nodes()];
         let task = alloc.assign(&mut world, &load, RobotId(i as u32));
