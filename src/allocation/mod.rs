@@ -2,19 +2,27 @@
 //! open words, letter requests, bundles and the indexes that keep allocation
 //! cheap.
 //!
-//! Indexes: letter type → available buckets holding it, letter type → open
-//! (unclaimed) requests, the set of types with open requests, available
-//! buckets with room for a bundle, free storage spots, letter stations with
-//! bundles. An allocation looks only at types that are both requested and in
-//! stock, so its cost does not grow with buckets × requests × bucket
-//! contents; and the buckets, requests, spots and stations are filed by
-//! layout tile (`tiles`). A search looks at the tiles near the robot first
-//! and widens only when nothing there fits (at scale 1 the first window is
-//! the whole world), and skips candidates whose straight-line travel alone
-//! is dearer than the best so far; its cost does not grow with the
-//! warehouse. Free and parked spots are found by an exact nearest search
-//! over rings of tiles. All sets are ordered (`BTreeSet`), and ties go to the
-//! first candidate in id order.
+//! Indexes: available (stored, unreserved) buckets and those with room for
+//! a bundle, free and parked storage spots, all filed by layout tile
+//! (`tiles`); the letter types of each available bucket and of each
+//! station's open requests as bit rows (`types`), and each station's open
+//! requests by (type, id); per type, counts of open requests and of
+//! available and reserved buckets holding it; letter stations with bundles.
+//!
+//! A delivery pairs a bucket with a station rather than with each request:
+//! the requests of one type at one station differ only in id, so the pair
+//! stands for the lowest type both sets share and that type's oldest
+//! request. A search takes the buckets and stations in a window of tiles
+//! around the robot (at scale 1 the first window is the whole world; it
+//! widens only when nothing there fits), the buckets nearest the robot first
+//! and the stations by the least cost a task there can have, and ends each
+//! loop where no candidate left can match the best so far. Its cost depends
+//! on what lies near the robot, not on the size of the warehouse or the
+//! number of letter types. Free and parked spots are found by an exact
+//! nearest search over rings of tiles. All sets are ordered, and ties go to
+//! the least (type, bucket, request) or (station, bucket), whatever order
+//! the candidates are seen in (`tests` checks both searches against brute
+//! force).
 
 mod stock;
 pub mod tiles;

@@ -105,11 +105,6 @@ impl Bounded for NodeId {
     const MAX: Self = NodeId(u32::MAX);
 }
 
-impl Bounded for crate::world::RequestId {
-    const MIN: Self = crate::world::RequestId(0);
-    const MAX: Self = crate::world::RequestId(u32::MAX);
-}
-
 /// A set of dense ids (buckets or waypoints), each filed under a tile.
 #[derive(Debug, Clone)]
 pub struct TileSet<T> {
