@@ -16,7 +16,9 @@
 
 pub mod allocation;
 pub mod avoidance;
+pub mod env;
 pub mod events;
+pub mod foraging;
 pub mod learning;
 pub mod metrics;
 pub mod motion;

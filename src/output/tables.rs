@@ -3,9 +3,10 @@
 use polars::prelude::{Column, DataFrame};
 
 use super::frame::{frame, from_rows};
+use crate::env::RunOutput;
 use crate::output::{OutputError, Value};
 use crate::scenario::{Scenario, flat_params, run_id, scenario_hash};
-use crate::sim::{Cycle, Simulation};
+use crate::sim::Cycle;
 
 /// broth's version, as written into every table and manifest.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -70,8 +71,8 @@ pub const WALL_CLOCK_METRICS: [&str; 2] = ["sim_seconds_per_wall_second", "wall_
 
 /// The `runs` row as (column, value) pairs: ids, version, parameters,
 /// metrics (with the wall-clock ones).
-pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
-    let s = &sim.scenario;
+pub fn run_row(sim: &impl RunOutput, wall_seconds: f64) -> Vec<(String, Value)> {
+    let s = sim.scenario();
     let mut row = id_columns(s);
     row.push(("broth_version".to_string(), Value::Str(VERSION.to_string())));
     row.extend(
@@ -80,29 +81,29 @@ pub fn run_row(sim: &Simulation, wall_seconds: f64) -> Vec<(String, Value)> {
             .filter(|(k, _)| k != "seed")
             .map(|(k, v)| (k.clone(), param(v))),
     );
-    row.extend(sim.metrics.run_metrics(wall_seconds));
+    row.extend(sim.metrics().run_metrics(wall_seconds));
     row
 }
 
 /// All tables of a finished run.
-pub fn run_tables(sim: &Simulation, wall_seconds: f64) -> Result<RunTables, OutputError> {
+pub fn run_tables(sim: &impl RunOutput, wall_seconds: f64) -> Result<RunTables, OutputError> {
     let mut row = run_row(sim, wall_seconds);
     row.retain(|(k, _)| !WALL_CLOCK_METRICS.contains(&k.as_str()));
     let runs = from_rows(&[row])?;
-    let ids = id_columns(&sim.scenario);
+    let ids = id_columns(sim.scenario());
     let robot_rows: Vec<Vec<(String, Value)>> = sim
-        .metrics
-        .robot_metrics(&sim.learners, &sim.groups)
+        .metrics()
+        .robot_metrics(sim.learners(), sim.groups())
         .into_iter()
         .map(|m| ids.iter().cloned().chain(m).collect())
         .collect();
     let robots = from_rows(&robot_rows)?;
     let cycles = sim
-        .keep_cycles
-        .then(|| cycle_table(&sim.scenario, &sim.cycle_log))
+        .cycle_log()
+        .map(|log| cycle_table(sim.scenario(), log))
         .transpose()?;
     let series = sim
-        .metrics
+        .metrics()
         .series_interval
         .is_some()
         .then(|| series_table(sim))
@@ -151,9 +152,9 @@ pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Result<DataFrame, OutputError
 }
 
 /// The time series as a table: one row per bin of the whole run.
-pub fn series_table(sim: &Simulation) -> Result<DataFrame, OutputError> {
-    let s = &sim.scenario;
-    let bins = sim.metrics.series_bins();
+pub fn series_table(sim: &impl RunOutput) -> Result<DataFrame, OutputError> {
+    let s = sim.scenario();
+    let bins = sim.metrics().series_bins();
     let n = bins.len();
     let count = |name: &str, f: fn(&crate::metrics::SeriesBin) -> u64| {
         col(
@@ -161,13 +162,18 @@ pub fn series_table(sim: &Simulation) -> Result<DataFrame, OutputError> {
             bins.iter().map(|b| f(&b.2) as i64).collect::<Vec<_>>(),
         )
     };
+    // The arena counts its deliveries in the bin's letter count.
+    let delivered = match sim.metrics().items_collected {
+        Some(_) => "items_collected",
+        None => "letters_placed",
+    };
     frame(vec![
         col("run_id", vec![run_id(s); n]),
         col("scenario_hash", vec![scenario_hash(s); n]),
         col("seed", vec![s.seed; n]),
         col("t_start", bins.iter().map(|b| b.0).collect::<Vec<_>>()),
         col("t_end", bins.iter().map(|b| b.1).collect::<Vec<_>>()),
-        count("letters_placed", |b| b.letters_placed),
+        count(delivered, |b| b.letters_placed),
         count("words_completed", |b| b.words_completed),
         count("collisions", |b| b.collisions),
         count("conflicts", |b| b.conflicts),

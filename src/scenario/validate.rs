@@ -287,6 +287,7 @@ pub(super) fn build(
     };
     let mut world = toml::Table::new();
     let mut planning = toml::Table::new();
+    let mut foraging = toml::Table::new();
     for (key, leaf) in leaves {
         let Some(spec) = spec::find(key) else {
             continue;
@@ -297,6 +298,9 @@ pub(super) fn build(
             }),
             "planning" => check_leaf(spec, leaf).map(|v| {
                 planning.insert(spec.leaf().to_string(), v);
+            }),
+            "foraging" => check_leaf(spec, leaf).map(|v| {
+                foraging.insert(spec.leaf().to_string(), v);
             }),
             _ => assign(&mut s, &mut pending, spec, leaf),
         };
@@ -323,6 +327,22 @@ pub(super) fn build(
             return (None, errors);
         }
     }
+    if leaves.keys().any(|k| k.starts_with("foraging.")) {
+        match Value::Table(foraging).try_into() {
+            Ok(f) => s.foraging = Some(f),
+            Err(e) => {
+                errors.push(ScenarioError::Invalid {
+                    at: fallback.clone(),
+                    key: "foraging".into(),
+                    message: format!(
+                        "internal error: checked values do not deserialise: {}",
+                        e.message()
+                    ),
+                });
+                return (None, errors);
+            }
+        }
+    }
     if !leaves.contains_key("seeds") {
         s.seeds = Seeds::List(vec![s.seed]);
     }
@@ -333,6 +353,18 @@ pub(super) fn build(
         fallback,
     };
     super::relations::check(&mut s, pending, &context, &mut errors);
+    if !bad
+        .iter()
+        .any(|k| k.starts_with("foraging.") || k.starts_with("avoidance."))
+    {
+        let at = |key: &str| {
+            leaves
+                .get(key)
+                .map_or_else(|| fallback.clone(), |l| l.at.clone())
+        };
+        let written: Vec<&str> = leaves.keys().copied().collect();
+        errors.extend(super::foraging::check(&s, &written, None, &at));
+    }
     if errors.is_empty() {
         (Some(s), errors)
     } else {

@@ -14,10 +14,10 @@
 
 use super::error::SweepError;
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
+use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::{self, Manifest, OPTIONAL_TABLES, TABLES, write_manifest, write_parquet};
 use crate::scenario::Seeds;
-use crate::sim::Simulation;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -101,7 +101,7 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
         }
         let rows = match t {
             "runs" => Some(1),
-            "robots" => Some(r.scenario.world.robots as usize),
+            "robots" => Some(r.scenario.robots() as usize),
             _ => None,
         };
         let expect = Expect {
@@ -123,15 +123,19 @@ fn run_one(
     tables: &[&str],
     options: &BTreeMap<String, serde_json::Value>,
 ) -> Result<(), SweepError> {
-    let mut sim = Simulation::new(&r.scenario);
-    sim.check_invariants = false;
-    sim.keep_cycles = tables.contains(&"cycles");
+    let mut sim = Environment::new(&r.scenario).map_err(|message| SweepError::Environment {
+        run_id: r.run_id.clone(),
+        seed: r.seed,
+        message,
+    })?;
+    sim.check_invariants(false);
+    sim.keep_cycles(tables.contains(&"cycles"));
     if tables.contains(&"series") {
         let width = options
             .get("series")
             .and_then(serde_json::Value::as_f64)
             .ok_or(SweepError::SeriesWidth)?;
-        sim.metrics.keep_series(width);
+        sim.keep_series(width);
     }
     let clock = Instant::now();
     sim.run(|_| {});

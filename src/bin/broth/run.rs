@@ -2,9 +2,9 @@
 
 use super::{Failure, RunArgs};
 use anyhow::Context;
+use broth::env::{Environment, RunOutput};
 use broth::output::{self, Manifest, write_manifest_at, write_parquet};
 use broth::scenario::{self, Scenario, scenario_hash};
-use broth::sim::Simulation;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -32,10 +32,15 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     // Validation covers everything a run could fail on, the world fit included.
     let s = load_scenario(Some(path), set, None)?;
     println!(
-        "{}: ok (scenario \"{}\", {} robots, {} s, actions [{}], selector {})",
+        "{}: ok (scenario \"{}\", {} robots{}, {} s, actions [{}], selector {})",
         path.display(),
         s.name,
-        s.world.robots,
+        s.robots(),
+        if s.foraging.is_some() {
+            " in the foraging arena"
+        } else {
+            ""
+        },
         s.duration,
         actions_text(&s),
         s.avoidance.selector
@@ -99,12 +104,12 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         None => None,
     };
     let started = output::now_rfc3339();
-    let mut sim = Simulation::new(&s);
-    sim.keep_cycles = args.cycles;
+    let mut sim = Environment::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    sim.keep_cycles(args.cycles);
     if let Some(w) = series {
-        sim.metrics.keep_series(w);
+        sim.keep_series(w);
     }
-    let bar = progress_bar(sim.total_steps);
+    let bar = progress_bar(sim.total_steps());
     let clock = Instant::now();
     sim.run(|done| {
         if let Some(b) = &bar {
@@ -200,9 +205,9 @@ fn actions_text(s: &Scenario) -> String {
     names.join(", ")
 }
 
-fn print_summary(sim: &Simulation, wall: f64) {
-    let s = &sim.scenario;
-    let m = &sim.metrics;
+fn print_summary(sim: &Environment, wall: f64) {
+    let s = sim.scenario();
+    let m = sim.metrics();
     let metrics = m.run_metrics(wall);
     let get = |k: &str| metrics.iter().find(|(n, _)| n == k).map(|(_, v)| v.clone());
     let real = |k: &str| match get(k) {
@@ -214,7 +219,7 @@ fn print_summary(sim: &Simulation, wall: f64) {
         output::VERSION,
         s.name,
         s.seed,
-        s.world.robots,
+        s.robots(),
         actions_text(s),
         s.avoidance.selector
     );
@@ -222,8 +227,12 @@ fn print_summary(sim: &Simulation, wall: f64) {
         "  simulated {:.0} s, measured over [{:.0}, {:.0}] s",
         s.duration, s.warmup, s.duration
     );
-    println!("  letters placed          {:>10}", m.letters_placed);
-    println!("  words completed         {:>10}", m.words_completed);
+    if let Some(items) = m.items_collected {
+        println!("  items collected         {items:>10}");
+    } else {
+        println!("  letters placed          {:>10}", m.letters_placed);
+        println!("  words completed         {:>10}", m.words_completed);
+    }
     println!("  physical collisions     {:>10}", m.collisions);
     println!("  conflicts               {:>10}", m.conflicts);
     println!(
