@@ -131,9 +131,9 @@ impl<K: Ord> Best<K> {
     where
         K: KeyHead<H>,
     {
-        self.cand.as_ref().is_none_or(|(b, bk)| {
-            cost < b.cost || (cost == b.cost && head <= bk.head())
-        })
+        self.cand
+            .as_ref()
+            .is_none_or(|(b, bk)| cost < b.cost || (cost == b.cost && head <= bk.head()))
     }
 }
 
@@ -478,7 +478,9 @@ impl Allocator {
         scratch.near.clear();
         for b in stock.avail.in_ranges(&scratch.near_robot) {
             if types::meet(stock.bucket_types.row(b.idx()), demand) {
-                scratch.near.push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
+                scratch
+                    .near
+                    .push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
             }
         }
         sort_candidates(&mut scratch.sites, &mut scratch.near);
@@ -494,8 +496,7 @@ impl Allocator {
                 if !covers_all && tiles::tile_distance(c.tile, site.tile) > k {
                     continue;
                 }
-                let Some(t) = types::first_common(stock.bucket_types.row(c.b.idx()), wanted)
-                else {
+                let Some(t) = types::first_common(stock.bucket_types.row(c.b.idx()), wanted) else {
                     continue;
                 };
                 if !best.reachable(c.dist + c.pos.distance(site.pos), v) {

@@ -83,7 +83,12 @@ fn deliver_oracle(
                         None => a.est.travel(&[pos, bpos, spos]),
                     };
                     let cost = travel.max(wait);
-                    consider(&mut best, cost, (t.0, b, q), cost_candidate(cost, b, s, Some(q)));
+                    consider(
+                        &mut best,
+                        cost,
+                        (t.0, b, q),
+                        cost_candidate(cost, b, s, Some(q)),
+                    );
                 }
             }
         }
@@ -177,10 +182,16 @@ fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
                 for carried in [None, carrying].into_iter().collect::<BTreeSet<_>>() {
                     let got = pick(a.best_deliver(world, load, r, pos, carried));
                     let want = deliver_oracle(a, world, load, r, carried);
-                    assert_eq!(got, want, "deliver, step {step}, robot {i}, carried {carried:?}");
+                    assert_eq!(
+                        got, want,
+                        "deliver, step {step}, robot {i}, carried {carried:?}"
+                    );
                     let got_r = pick(a.best_refill(world, load, r, pos, carried));
                     let want_r = refill_oracle(a, world, load, r, carried);
-                    assert_eq!(got_r, want_r, "refill, step {step}, robot {i}, carried {carried:?}");
+                    assert_eq!(
+                        got_r, want_r,
+                        "refill, step {step}, robot {i}, carried {carried:?}"
+                    );
                     for g in [got, got_r] {
                         if g.is_some() {
                             found += 1;
