@@ -2,7 +2,8 @@
 //! request) the rule of `docs/model.md` §4 allows is ranked from the world
 //! alone, without the indexes, and the two must agree on the task and on the
 //! bits of its cost, in tiled worlds (where the windows are local and widen)
-//! and at scale 1.
+//! and at scale 1. The indexes themselves are rebuilt from the world and
+//! compared at the same times.
 
 use super::*;
 use crate::scenario::builtin;
@@ -163,6 +164,52 @@ fn refill_oracle(
     }
 }
 
+/// The search indexes rebuilt from the world must equal the stock's.
+fn check_indexes(a: &Allocator, world: &World) {
+    let st = &a.stock;
+    let n = st.avail_count.len();
+    let mut avail_count = vec![0; n];
+    for (b, bucket) in world.buckets.iter().enumerate() {
+        let id = BucketId(b as u32);
+        assert_eq!(
+            st.avail.contains(&id),
+            available(world, b),
+            "bucket {b} availability"
+        );
+        if available(world, b) {
+            let mut want = TypeRows::new(1, n);
+            want.set_row(0, bucket.letters.iter().map(|&(t, _)| t.0));
+            assert_eq!(st.bucket_types.row(b), want.row(0), "bucket {b} types");
+            for &(t, _) in &bucket.letters {
+                avail_count[t.0 as usize] += 1;
+            }
+        }
+    }
+    assert_eq!(st.avail_count, avail_count, "available buckets per type");
+    let mut open_at = vec![BTreeSet::new(); world.stations.len()];
+    let mut open_count = vec![0; n];
+    for (q, req) in world.requests.iter().enumerate() {
+        if req.state == ReqState::Open {
+            open_at[req.station.idx()].insert((req.ty.0, RequestId(q as u32)));
+            open_count[req.ty.0 as usize] += 1;
+        }
+    }
+    assert_eq!(st.open_at, open_at, "open requests per station");
+    assert_eq!(st.open_count, open_count, "open requests per type");
+    for (s, open) in open_at.iter().enumerate() {
+        let mut want = TypeRows::new(1, n);
+        want.set_row(0, open.iter().map(|&(t, _)| t));
+        assert_eq!(st.station_types.row(s), want.row(0), "station {s} types");
+    }
+    let demand: BTreeSet<u16> = (0..n as u16)
+        .filter(|&t| open_count[t as usize] > 0)
+        .collect();
+    assert_eq!(st.demand_types, demand, "requested types");
+    let mut want = TypeRows::new(1, n);
+    want.set_row(0, demand.iter().copied());
+    assert_eq!(st.demand_row.row(0), want.row(0), "requested types as bits");
+}
+
 /// Runs `steps` steps of the scenario and, every `every` steps, compares
 /// both searches with brute force for every robot, empty and (when it
 /// carries one) with its bucket. Returns how many searches found a task and
@@ -175,6 +222,7 @@ fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
     for step in 0..=steps {
         if step % every == 0 {
             let (a, world, load) = (&sim.alloc, &sim.world, sim.node_load());
+            check_indexes(a, world);
             for i in 0..world.robots.len() {
                 let r = RobotId(i as u32);
                 let pos = world.robots[i].pos;
