@@ -89,6 +89,10 @@ pub struct RunArgs {
     /// Print the metrics as one flat JSON object on stdout, and nothing else there.
     #[arg(long)]
     pub json: bool,
+    /// Threads for the step (default: all cores); results are the same bits
+    /// for any number.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 /// A failure with its exit status.

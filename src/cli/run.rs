@@ -101,6 +101,16 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     };
     let started = output::now_rfc3339();
     let mut sim = Simulation::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--threads must be at least 1"
+        )));
+    }
+    sim.set_threads(threads)
+        .map_err(|e| Failure::from(anyhow::anyhow!("{e}")))?;
     sim.keep_cycles = args.cycles;
     if let Some(w) = series {
         sim.metrics.keep_series(w);

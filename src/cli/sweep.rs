@@ -26,6 +26,10 @@ pub struct SweepArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Threads each run's step uses (default 1: the runs themselves are
+    /// parallel); results are the same for any number.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub threads_per_run: usize,
     /// Run only slice K of N (K from 0), e.g. `--shard $SLURM_ARRAY_TASK_ID/16`.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
@@ -135,6 +139,11 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     if jobs == 0 {
         return Err(Failure::input(anyhow!("--jobs must be at least 1")));
     }
+    if args.threads_per_run == 0 {
+        return Err(Failure::input(anyhow!(
+            "--threads-per-run must be at least 1"
+        )));
+    }
     let mut optional = std::collections::BTreeMap::new();
     if args.cycles {
         optional.insert("cycles".to_string(), serde_json::Value::Null);
@@ -146,6 +155,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let opts = SweepOptions {
         out: args.out.clone(),
         jobs,
+        threads_per_run: args.threads_per_run,
         shard,
         force: args.force,
         optional,

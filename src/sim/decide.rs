@@ -1,11 +1,12 @@
 //! Phase 2 (decide) for one robot: waypoint driving, conflict detection, the
 //! avoidance methods and the cycle timeline.
 //!
-//! A decision changes only its own robot, learner and RNG streams; what it
-//! asks of shared state (events, the service point it reached) goes into its
-//! [`Intent`], which the step applies in robot-id order.
-
-use super::loads::NodeLoads;
+//! A decision reads only the state at the start of the step (the snapshot,
+//! the node loads, the stored buckets) and changes only its own robot,
+//! learner and RNG streams; what it asks of shared state (events, the
+//! service point it reached, its waypoints' share of the node loads) goes
+//! into its [`Intent`], which the step applies in robot-id order. So
+//! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, ConflictParams, Neighbourhood};
 use crate::avoidance::{Active, Command, Method, Sense, unit_or};
 use crate::events::{Cycle, Event};
@@ -53,7 +54,8 @@ pub(super) struct Ctx<'a> {
 }
 
 /// Scratch space of a decision: the planner's arrays and the sensed lists.
-/// Nothing in it outlives a decision's use of it.
+/// Nothing in it outlives a decision's use of it, so which workspace (which
+/// thread's) a decision uses cannot reach results.
 #[derive(Debug, Clone)]
 pub(super) struct Workspace {
     pub planner: Planner,
@@ -67,6 +69,9 @@ pub(super) struct Intent {
     pub events: Vec<Event>,
     /// The station whose service point the robot reached and now holds.
     pub holds: Option<StationId>,
+    /// The robot's last and next waypoints at the start of the step (its
+    /// entries in the node loads until the intent is applied).
+    pub before: Option<(NodeId, Option<NodeId>)>,
 }
 
 /// One robot's own state, which its decision changes.
@@ -82,7 +87,8 @@ pub(super) struct Agent<'a> {
 pub(super) struct Decision<'c, 'a> {
     pub c: &'c Ctx<'c>,
     pub a: Agent<'a>,
-    pub loads: &'a mut NodeLoads,
+    /// Node loads at the start of the step.
+    pub loads: &'a [u16],
     pub ws: &'a mut Workspace,
     pub out: &'a mut Intent,
 }
@@ -182,7 +188,10 @@ impl Decision<'_, '_> {
         if let Some(c) = &mut r.cycle {
             c.avoid_end = Some(self.c.t);
         }
-        rejoin(self.c.layout, self.c.stored_at, self.loads, self.a.robot);
+        let n = rejoin_node(self.c.layout, self.c.stored_at, self.a.robot);
+        let r = &mut *self.a.robot;
+        r.next = None;
+        r.last = n;
     }
 
     /// One decision of the running method.
@@ -244,7 +253,7 @@ impl Decision<'_, '_> {
                     };
                     match hop {
                         Some(n) => {
-                            self.loads.set_next(self.a.robot, Some(n));
+                            self.a.robot.next = Some(n);
                             n
                         }
                         None if at_last && last == goal => {
@@ -263,9 +272,9 @@ impl Decision<'_, '_> {
             let d = r.pos.distance(target);
             if d <= tol && r.speed <= stopped {
                 // Arrived at the waypoint: replan from it.
-                self.loads.set_last(self.a.robot, next);
-                self.loads.set_next(self.a.robot, None);
                 let r = &mut *self.a.robot;
+                r.last = next;
+                r.next = None;
                 r.frustration = 0.0;
                 r.speed = 0.0;
                 r.vel = DVec2::ZERO;
@@ -292,12 +301,15 @@ impl Decision<'_, '_> {
         false
     }
 
-    /// The next waypoint from `from` toward `goal` (None when there or unreachable).
+    /// The next waypoint from `from` toward `goal` (None when there or
+    /// unreachable), on the node loads of the step's start without the
+    /// robot's own entries there.
     fn plan(&mut self, from: NodeId, goal: NodeId) -> Option<NodeId> {
         let r = &*self.a.robot;
-        let own = [r.last, r.next.unwrap_or(r.last)];
+        let (last, next) = self.out.before.unwrap_or((r.last, r.next));
+        let own = [last, next.unwrap_or(last)];
         let loaded = r.carrying.is_some();
-        let (layout, load) = (self.c.layout, &self.loads.0);
+        let (layout, load) = (self.c.layout, self.loads);
         let planner = &mut self.ws.planner;
         planner
             .next_hop(layout, from, goal, loaded, load, own)
@@ -378,22 +390,52 @@ pub(super) fn close_cycle(r: &mut Robot, learner: &mut Learner, t: f64, events: 
 /// it was heading for: it takes the waypoint geometrically nearest to
 /// where it is now (ignoring edge directions), occupied or not, as the
 /// original does, and replans from there. A loaded robot passes over
-/// storage spots a bucket is stored on (it may not enter them).
-pub(super) fn rejoin(
-    layout: &Layout,
-    stored_at: &[Option<BucketId>],
-    loads: &mut NodeLoads,
-    r: &mut Robot,
-) {
+/// storage spots a bucket is stored on (it may not enter them). Returns
+/// the waypoint; the caller makes it the robot's last one, with no next.
+pub(super) fn rejoin_node(layout: &Layout, stored_at: &[Option<BucketId>], r: &Robot) -> NodeId {
     let candidates = layout.nodes_by_distance(r.pos);
     let loaded = r.carrying.is_some();
-    let n = candidates
+    candidates
         .iter()
         .copied()
         .find(|&n| !(loaded && stored_at[n.idx()].is_some()))
-        .unwrap_or(candidates[0]);
-    loads.set_next(r, None);
-    loads.set_last(r, n);
+        .unwrap_or(candidates[0])
+}
+
+/// Robot `i`'s decision for the step: its intent records where it stood,
+/// a blocked robot stays put, any other decides.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn decide_one(
+    c: &Ctx<'_>,
+    loads: &[u16],
+    i: usize,
+    robot: &mut Robot,
+    learner: &mut Learner,
+    rng_method: &mut ChaCha8Rng,
+    rng_learner: &mut ChaCha8Rng,
+    ws: &mut Workspace,
+    out: &mut Intent,
+) {
+    out.before = Some((robot.last, robot.next));
+    if c.t < robot.blocked_until {
+        robot.vel = DVec2::ZERO;
+        robot.speed = 0.0;
+        return;
+    }
+    Decision {
+        c,
+        a: Agent {
+            i,
+            robot,
+            learner,
+            rng_method,
+            rng_learner,
+        },
+        loads,
+        ws,
+        out,
+    }
+    .run();
 }
 
 /// What robot `i`'s method sees: its neighbourhood from the snapshot

@@ -1,8 +1,9 @@
 //! Invariants checked after every step in tests and debug builds: no two
-//! robots overlap, every robot is inside the map, nothing is NaN, and
-//! letters are conserved.
+//! robots overlap, every robot is inside the map, nothing is NaN, node
+//! loads agree with the robots' waypoints, and letters are conserved.
 
 use super::Simulation;
+use super::loads::NodeLoads;
 
 impl Simulation {
     /// Returns the first broken invariant, if any.
@@ -37,6 +38,13 @@ impl Simulation {
             return Err(format!(
                 "robot {i}'s position {:?} disagrees with the step's mirror {:?}",
                 self.world.robots[i].pos, self.cur_pos[i]
+            ));
+        }
+        let loads = NodeLoads::count(self.world.layout.n_nodes(), &self.world.robots);
+        if let Some(n) = (0..loads.0.len()).find(|&n| loads.0[n] != self.loads.0[n]) {
+            return Err(format!(
+                "node {n} has a load of {} but {} robots are on or heading to it",
+                self.loads.0[n], loads.0[n]
             ));
         }
         // All pairs through a grid of the robots' positions.

@@ -38,4 +38,22 @@ impl NodeLoads {
         self.0[last.idx()] += 1;
         r.last = last;
     }
+
+    /// Moves a robot's entries from its waypoints `before` to `after`
+    /// (each a last and an optional next waypoint).
+    pub fn moved(
+        &mut self,
+        before: (NodeId, Option<NodeId>),
+        after: (NodeId, Option<NodeId>),
+    ) {
+        if before == after {
+            return;
+        }
+        for n in [Some(before.0), before.1].into_iter().flatten() {
+            self.0[n.idx()] -= 1;
+        }
+        for n in [Some(after.0), after.1].into_iter().flatten() {
+            self.0[n.idx()] += 1;
+        }
+    }
 }

@@ -5,18 +5,25 @@
 //!
 //! 1. **sense** ([`sense`]) — snapshot robot positions into the spatial grid
 //!    (and stored buckets when they changed);
-//! 2. **decide** ([`decide`]), per robot in id order: first the timed parts
-//!    of its task ([`stations`]: pickup, set-down, service), then, reading
-//!    the snapshot, waypoint driving or its avoidance method and conflict
-//!    detection (which opens and closes cycles and asks the selector for an
-//!    action); writes the robot's velocity, and its [`decide::Intent`]
-//!    (events, a service point reached) is applied at once;
-//! 3. **move** ([`moves`]) — in robot-id order against the positions already
+//! 2. **stations** ([`stations`]), in robot-id order — the timed parts of
+//!    tasks: pickup and set-down ending, service of letters and bundles;
+//! 3. **decide** ([`decide`]), per robot, in parallel when the run has
+//!    threads — reading only the state as it stands after phase 2 (the
+//!    snapshot, node loads, stored buckets): waypoint driving or the running
+//!    avoidance method, conflict detection (which opens and closes cycles
+//!    and asks the selector for an action); each writes its own robot's
+//!    velocity, mode and waypoints and an [`decide::Intent`];
+//! 4. **apply** — the intents in robot-id order: node loads, service points
+//!    taken, events;
+//! 5. **move** ([`moves`]) — in robot-id order against the positions already
 //!    updated: refused moves are physical collisions;
-//! 4. **allocate** ([`allocate`]) — idle robots get tasks from the greedy
+//! 6. **allocate** ([`allocate`]) — idle robots get tasks from the greedy
 //!    allocator, in id order;
-//! 5. **record** — time accounting and events into the metrics collector;
+//! 7. **record** — time accounting and events into the metrics collector;
 //!    invariants checked when enabled (always in debug builds).
+//!
+//! Because no decision reads what another wrote in the same step, the
+//! result is the same bits for any number of threads.
 
 mod allocate;
 mod decide;
@@ -38,14 +45,19 @@ use crate::motion::Kinematics;
 use crate::planning::Planner;
 use crate::scenario::Scenario;
 use crate::world::World;
-use decide::{Agent, Ctx, Decision, Intent, StepParams, Workspace};
+use decide::{Ctx, Intent, StepParams, Workspace, decide_one};
 use glam::DVec2;
 use loads::NodeLoads;
 use moves::Moves;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use sense::Spatial;
 use stations::{ServiceTimes, Timers};
+use std::sync::Mutex;
+
+/// Robots per parallel task of the decide phase.
+const CHUNK: usize = 64;
 
 /// A run in progress.
 pub struct Simulation {
@@ -79,9 +91,13 @@ pub struct Simulation {
     /// Robot positions as moves are applied.
     cur_pos: Vec<DVec2>,
     loads: NodeLoads,
-    /// The decisions' scratch space (planner arrays, sensed lists).
-    workspace: Workspace,
-    intent: Intent,
+    /// The decisions' scratch space (planner arrays, sensed lists), one per
+    /// thread.
+    workspaces: Vec<Mutex<Workspace>>,
+    /// One intent per robot, reused from step to step.
+    intents: Vec<Intent>,
+    /// The threads of the decide phase (None: the calling thread only).
+    pool: Option<rayon::ThreadPool>,
     rng_words: ChaCha8Rng,
     rng_methods: Vec<ChaCha8Rng>,
     rng_learners: Vec<ChaCha8Rng>,
@@ -170,12 +186,13 @@ impl Simulation {
             spatial,
             cur_pos,
             loads,
-            workspace: Workspace {
+            workspaces: vec![Mutex::new(Workspace {
                 planner,
                 robots: Vec::new(),
                 buckets: Vec::new(),
-            },
-            intent: Intent::default(),
+            })],
+            intents: vec![Intent::default(); n],
+            pool: None,
             rng_words,
             rng_methods: (0..n as u64)
                 .map(|i| rng::stream(seed, "robot.methods", i))
@@ -194,6 +211,36 @@ impl Simulation {
     /// planner read of the crowd).
     pub fn node_load(&self) -> &[u16] {
         &self.loads.0
+    }
+
+    /// Runs the decide phase on `threads` threads (1: on the calling thread,
+    /// the default). The run's results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
+        if threads == 0 {
+            return Err("the number of threads must be at least 1".into());
+        }
+        self.pool = if threads == 1 {
+            None
+        } else {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| format!("cannot start {threads} threads: {e}"))?,
+            )
+        };
+        let first = self.workspaces[0]
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        self.workspaces
+            .resize_with(threads, || Mutex::new(first.clone()));
+        Ok(())
+    }
+
+    /// Threads of the decide phase.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
 
     /// Has the run reached its duration?
@@ -217,9 +264,37 @@ impl Simulation {
         let t = self.t;
         // 1. Sense.
         self.spatial.rebuild(&self.cur_pos, &self.world.buckets);
-        // 2. Decide.
+        // 2. Stations.
+        for i in 0..self.world.robots.len() {
+            if t < self.world.robots[i].blocked_until {
+                continue;
+            }
+            Timers {
+                world: &mut self.world,
+                stock: &mut self.alloc.stock,
+                rng_words: &mut self.rng_words,
+                events: &mut self.events,
+                buckets_dirty: &mut self.spatial.buckets_dirty,
+                times: self.times,
+            }
+            .run(i, t);
+        }
+        // 3. Decide.
         self.decide(t);
-        // 3. Move.
+        // 4. Apply.
+        let World {
+            robots, stations, ..
+        } = &mut self.world;
+        for (r, it) in robots.iter().zip(&mut self.intents) {
+            if let Some(before) = it.before.take() {
+                self.loads.moved(before, (r.last, r.next));
+            }
+            if let Some(s) = it.holds.take() {
+                stations[s.idx()].service_holder = Some(r.id);
+            }
+            self.events.append(&mut it.events);
+        }
+        // 5. Move.
         let w = &self.scenario.world;
         Moves {
             world: &mut self.world,
@@ -231,11 +306,11 @@ impl Simulation {
             events: &mut self.events,
         }
         .run(w, self.params.kin.dt, self.params.kin.v_max, t);
-        // 4. Allocate.
+        // 6. Allocate.
         for i in 0..self.world.robots.len() {
             allocate::robot(&mut self.world, &mut self.alloc, &self.loads, i, t);
         }
-        // 5. Record.
+        // 7. Record.
         self.metrics.on_step(&self.world, t, self.params.kin.dt);
         for e in self.events.drain(..) {
             self.metrics.on_event(&e);
@@ -255,57 +330,77 @@ impl Simulation {
         }
     }
 
-    /// Phase 2: each robot's timers, then its decision, in id order.
+    /// Phase 3: every robot's decision, on the run's threads in chunks of
+    /// [`CHUNK`] robots (each chunk with one thread's workspace), or in turn.
     fn decide(&mut self, t: f64) {
-        for i in 0..self.world.robots.len() {
-            let r = &mut self.world.robots[i];
-            if t < r.blocked_until {
-                r.vel = DVec2::ZERO;
-                r.speed = 0.0;
-                continue;
+        let World {
+            layout,
+            robots,
+            stored_at,
+            ..
+        } = &mut self.world;
+        let ctx = Ctx {
+            t,
+            p: &self.params,
+            layout,
+            stored_at,
+            near: self.spatial.view(),
+            methods: &self.methods,
+        };
+        let loads = &self.loads.0[..];
+        let workspaces = &self.workspaces;
+        let chunk = |k: usize,
+                     robots: &mut [crate::world::Robot],
+                     learners: &mut [Learner],
+                     rng_m: &mut [ChaCha8Rng],
+                     rng_l: &mut [ChaCha8Rng],
+                     intents: &mut [Intent]| {
+            let w = rayon::current_thread_index().unwrap_or(0) % workspaces.len();
+            let mut ws = workspaces[w].lock().unwrap_or_else(|e| e.into_inner());
+            for (j, robot) in robots.iter_mut().enumerate() {
+                decide_one(
+                    &ctx,
+                    loads,
+                    k * CHUNK + j,
+                    robot,
+                    &mut learners[j],
+                    &mut rng_m[j],
+                    &mut rng_l[j],
+                    &mut ws,
+                    &mut intents[j],
+                );
             }
-            Timers {
-                world: &mut self.world,
-                stock: &mut self.alloc.stock,
-                rng_words: &mut self.rng_words,
-                events: &mut self.events,
-                buckets_dirty: &mut self.spatial.buckets_dirty,
-                times: self.times,
+        };
+        let (learners, rng_m, rng_l, intents) = (
+            &mut self.learners,
+            &mut self.rng_methods,
+            &mut self.rng_learners,
+            &mut self.intents,
+        );
+        match &self.pool {
+            Some(pool) if robots.len() > CHUNK => pool.install(|| {
+                (
+                    robots.par_chunks_mut(CHUNK),
+                    learners.par_chunks_mut(CHUNK),
+                    rng_m.par_chunks_mut(CHUNK),
+                    rng_l.par_chunks_mut(CHUNK),
+                    intents.par_chunks_mut(CHUNK),
+                )
+                    .into_par_iter()
+                    .enumerate()
+                    .for_each(|(k, (r, l, m, q, it))| chunk(k, r, l, m, q, it))
+            }),
+            _ => {
+                for (k, (((r, l), m), (q, it))) in robots
+                    .chunks_mut(CHUNK)
+                    .zip(learners.chunks_mut(CHUNK))
+                    .zip(rng_m.chunks_mut(CHUNK))
+                    .zip(rng_l.chunks_mut(CHUNK).zip(intents.chunks_mut(CHUNK)))
+                    .enumerate()
+                {
+                    chunk(k, r, l, m, q, it);
+                }
             }
-            .run(i, t);
-            let World {
-                layout,
-                robots,
-                stored_at,
-                stations,
-                ..
-            } = &mut self.world;
-            let ctx = Ctx {
-                t,
-                p: &self.params,
-                layout,
-                stored_at,
-                near: self.spatial.view(),
-                methods: &self.methods,
-            };
-            Decision {
-                c: &ctx,
-                a: Agent {
-                    i,
-                    robot: &mut robots[i],
-                    learner: &mut self.learners[i],
-                    rng_method: &mut self.rng_methods[i],
-                    rng_learner: &mut self.rng_learners[i],
-                },
-                loads: &mut self.loads,
-                ws: &mut self.workspace,
-                out: &mut self.intent,
-            }
-            .run();
-            if let Some(s) = self.intent.holds.take() {
-                stations[s.idx()].service_holder = Some(robots[i].id);
-            }
-            self.events.append(&mut self.intent.events);
         }
     }
 

@@ -2,7 +2,7 @@
 //! updated; a refused move is a physical collision, which blocks the robot
 //! for the collision penalty and cuts a running avoidance method short.
 
-use super::decide::{close_cycle, rejoin};
+use super::decide::{close_cycle, rejoin_node};
 use super::loads::NodeLoads;
 use super::sense::Spatial;
 use crate::events::Event;
@@ -92,6 +92,8 @@ impl Moves<'_> {
         let r = &mut robots[i];
         close_cycle(r, &mut self.learners[i], t, self.events);
         r.mode = Mode::Program;
-        rejoin(layout, stored_at, self.loads, r);
+        let n = rejoin_node(layout, stored_at, r);
+        self.loads.set_next(r, None);
+        self.loads.set_last(r, n);
     }
 }

@@ -30,6 +30,8 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Worker threads (at least 1).
     pub jobs: usize,
+    /// Threads each run's step uses (at least 1; results do not depend on it).
+    pub threads_per_run: usize,
     pub shard: Shard,
     /// Start over: delete the folder's results first.
     pub force: bool,
@@ -127,9 +129,11 @@ fn run_one(
     out: &Path,
     tables: &[&str],
     options: &BTreeMap<String, serde_json::Value>,
+    threads: usize,
 ) -> Result<()> {
     let mut sim = Simulation::new(&r.scenario)
         .map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
+    sim.set_threads(threads).map_err(|e| anyhow!("{e}"))?;
     sim.check_invariants = false;
     sim.keep_cycles = tables.contains(&"cycles");
     if tables.contains(&"series") {
@@ -522,7 +526,7 @@ pub fn run_prepared(
                         RunState::Damaged(why) => damaged.lock().expect("damaged").push(why),
                         RunState::Missing => {}
                     }
-                    if let Err(e) = run_one(&r, &opts.out, &tables, &prepared.options) {
+                    if let Err(e) = run_one(&r, &opts.out, &tables, &prepared.options, opts.threads_per_run) {
                         return fail(e);
                     }
                     ran.fetch_add(1, Ordering::Relaxed);

@@ -148,3 +148,56 @@ fn cli_runs_with_the_same_seed_write_equal_parquet() {
         "CLI robots.parquet differs from the library's robots table"
     );
 }
+
+/// A world large enough that the decide phase runs on several threads: 2,000
+/// robots on a layout of scale 100, for a few simulated seconds (long enough
+/// for conflicts, collisions, pickups and replans). Warm-up 0, so every step
+/// counts in the tables.
+fn crowd() -> broth::scenario::Scenario {
+    scenario(&[
+        "world.scale=100",
+        "world.robots=2000",
+        "duration=3",
+        "warmup=0",
+        "seed=4",
+    ])
+}
+
+fn tables_on(threads: usize) -> (RunTables, Vec<broth::sim::Cycle>) {
+    let mut sim = broth::sim::Simulation::new(&crowd()).unwrap();
+    sim.check_invariants = false;
+    sim.keep_cycles = true;
+    sim.set_threads(threads).unwrap();
+    assert_eq!(sim.threads(), threads);
+    sim.run(|_| {});
+    let log = sim.cycle_log.clone();
+    (run_tables(&sim, 1.0).unwrap(), log)
+}
+
+/// The same tables, bit for bit, and the same cycle log, on 1, 2 and 4
+/// threads (in the manner of rapier's thread-count determinism test).
+#[test]
+fn thread_count_does_not_change_a_bit() {
+    let (one, log1) = tables_on(1);
+    let conflicts = one.runs.get("conflicts").and_then(|c| c.value(0));
+    assert!(
+        matches!(conflicts, Some(broth::output::Value::I64(n)) if n > 100),
+        "the crowd had too few conflicts to test anything: {conflicts:?}"
+    );
+    for threads in [2, 4] {
+        let (t, log) = tables_on(threads);
+        assert_eq!(one.runs, t.runs, "runs table differs on {threads} threads");
+        assert_eq!(
+            one.robots, t.robots,
+            "robots table differs on {threads} threads"
+        );
+        assert_eq!(log.len(), log1.len(), "cycles on {threads} threads");
+        for (a, b) in log1.iter().zip(&log) {
+            assert_eq!(
+                (a.robot, a.start.to_bits(), a.end.to_bits(), a.reward.to_bits()),
+                (b.robot, b.start.to_bits(), b.end.to_bits(), b.reward.to_bits()),
+                "a cycle differs on {threads} threads"
+            );
+        }
+    }
+}

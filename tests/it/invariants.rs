@@ -317,3 +317,24 @@ fn check_detects_overlap_through_public_positions() {
         .expect_err("robots 0 and 1 on the same spot not detected");
     assert!(e.contains("overlap") || e.contains("position"), "{e}");
 }
+
+/// 2,000 robots with the decide phase on two threads: the invariants
+/// (among them node loads in step with the robots' waypoints) hold after
+/// every step, checked by the step itself.
+#[test]
+fn parallel_crowd_keeps_invariants() {
+    let s = scenario(&[
+        "world.scale=100",
+        "world.robots=2000",
+        "duration=2",
+        "warmup=0",
+        "seed=9",
+    ]);
+    let mut sim = broth::sim::Simulation::new(&s).unwrap();
+    sim.check_invariants = true;
+    sim.set_threads(2).unwrap();
+    while !sim.finished() {
+        sim.step();
+    }
+    assert!(sim.metrics.conflicts > 0, "no conflict among 2,000 robots");
+}

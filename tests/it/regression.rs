@@ -51,6 +51,7 @@ fn sweep_runs(file: &str) -> Table {
         let opts = SweepOptions {
             out: dir.path().to_path_buf(),
             jobs: 2,
+            threads_per_run: 1,
             shard: Shard { k: 0, n: 1 },
             force: false,
             optional: Default::default(),

@@ -33,6 +33,7 @@ fn opts(out: &Path, jobs: usize, shard: Shard) -> SweepOptions {
     SweepOptions {
         out: out.to_path_buf(),
         jobs,
+        threads_per_run: 1,
         shard,
         force: false,
         optional: [
