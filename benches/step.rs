@@ -1,4 +1,5 @@
-//! The cost of one `Simulation::step()` at 20, 200 and 2,000 robots.
+//! The cost of one `Simulation::step()` at 20, 200 and 2,000 robots, the
+//! largest also with the decide phase on two threads (`step/2000/threads=2`).
 //!
 //! Each world is scaled with its robot count (`world.scale = robots / 20`) so
 //! the robot density stays that of the default world, and is warmed up for
@@ -65,6 +66,17 @@ fn step(c: &mut Criterion) {
                 black_box(sim.steps)
             })
         });
+        if n >= 2_000 {
+            let id = BenchmarkId::new(n.to_string(), "threads=2");
+            g.bench_with_input(id, &n, |b, &n| {
+                let sim = sim.get_or_insert_with(|| warmed(n));
+                sim.set_threads(2).expect("two threads");
+                b.iter(|| {
+                    sim.step();
+                    black_box(sim.steps)
+                })
+            });
+        }
     }
     g.finish();
 }

@@ -402,35 +402,24 @@ pub(super) fn rejoin_node(layout: &Layout, stored_at: &[Option<BucketId>], r: &R
         .unwrap_or(candidates[0])
 }
 
-/// Robot `i`'s decision for the step: its intent records where it stood,
-/// a blocked robot stays put, any other decides.
-#[allow(clippy::too_many_arguments)]
+/// A robot's decision for the step: its intent records where it stood, a
+/// blocked robot stays put, any other decides.
 pub(super) fn decide_one(
     c: &Ctx<'_>,
     loads: &[u16],
-    i: usize,
-    robot: &mut Robot,
-    learner: &mut Learner,
-    rng_method: &mut ChaCha8Rng,
-    rng_learner: &mut ChaCha8Rng,
+    a: Agent<'_>,
     ws: &mut Workspace,
     out: &mut Intent,
 ) {
-    out.before = Some((robot.last, robot.next));
-    if c.t < robot.blocked_until {
-        robot.vel = DVec2::ZERO;
-        robot.speed = 0.0;
+    out.before = Some((a.robot.last, a.robot.next));
+    if c.t < a.robot.blocked_until {
+        a.robot.vel = DVec2::ZERO;
+        a.robot.speed = 0.0;
         return;
     }
     Decision {
         c,
-        a: Agent {
-            i,
-            robot,
-            learner,
-            rng_method,
-            rng_learner,
-        },
+        a,
         loads,
         ws,
         out,

@@ -45,7 +45,7 @@ use crate::motion::Kinematics;
 use crate::planning::Planner;
 use crate::scenario::Scenario;
 use crate::world::World;
-use decide::{Ctx, Intent, StepParams, Workspace, decide_one};
+use decide::{Agent, Ctx, Intent, StepParams, Workspace, decide_one};
 use glam::DVec2;
 use loads::NodeLoads;
 use moves::Moves;
@@ -358,17 +358,14 @@ impl Simulation {
             let w = rayon::current_thread_index().unwrap_or(0) % workspaces.len();
             let mut ws = workspaces[w].lock().unwrap_or_else(|e| e.into_inner());
             for (j, robot) in robots.iter_mut().enumerate() {
-                decide_one(
-                    &ctx,
-                    loads,
-                    k * CHUNK + j,
+                let agent = Agent {
+                    i: k * CHUNK + j,
                     robot,
-                    &mut learners[j],
-                    &mut rng_m[j],
-                    &mut rng_l[j],
-                    &mut ws,
-                    &mut intents[j],
-                );
+                    learner: &mut learners[j],
+                    rng_method: &mut rng_m[j],
+                    rng_learner: &mut rng_l[j],
+                };
+                decide_one(&ctx, loads, agent, &mut ws, &mut intents[j]);
             }
         };
         let (learners, rng_m, rng_l, intents) = (
