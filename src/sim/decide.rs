@@ -15,8 +15,8 @@ use crate::motion::{Kinematics, drive_speed, steer};
 use crate::planning::Planner;
 use crate::world::robot::OpenCycle;
 use crate::world::{
-    BucketId, Layout, Mode, NodeId, ParkStage, Robot, RobotId, ServiceStage, StationId,
-    StoreStage, Task,
+    BucketId, Layout, Mode, NodeId, ParkStage, Robot, RobotId, ServiceStage, StationId, StoreStage,
+    Task,
 };
 use glam::DVec2;
 use rand_chacha::ChaCha8Rng;

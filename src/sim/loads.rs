@@ -41,11 +41,7 @@ impl NodeLoads {
 
     /// Moves a robot's entries from its waypoints `before` to `after`
     /// (each a last and an optional next waypoint).
-    pub fn moved(
-        &mut self,
-        before: (NodeId, Option<NodeId>),
-        after: (NodeId, Option<NodeId>),
-    ) {
+    pub fn moved(&mut self, before: (NodeId, Option<NodeId>), after: (NodeId, Option<NodeId>)) {
         if before == after {
             return;
         }

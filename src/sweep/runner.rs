@@ -131,8 +131,7 @@ fn run_one(
     options: &BTreeMap<String, serde_json::Value>,
     threads: usize,
 ) -> Result<()> {
-    let mut sim = Simulation::new(&r.scenario)
-        .map_err(|e| anyhow!("run {} (seed {}): {e}", r.run_id, r.seed))?;
+    let mut sim = Simulation::new(&r.scenario);
     sim.set_threads(threads).map_err(|e| anyhow!("{e}"))?;
     sim.check_invariants = false;
     sim.keep_cycles = tables.contains(&"cycles");
@@ -526,7 +525,13 @@ pub fn run_prepared(
                         RunState::Damaged(why) => damaged.lock().expect("damaged").push(why),
                         RunState::Missing => {}
                     }
-                    if let Err(e) = run_one(&r, &opts.out, &tables, &prepared.options, opts.threads_per_run) {
+                    if let Err(e) = run_one(
+                        &r,
+                        &opts.out,
+                        &tables,
+                        &prepared.options,
+                        opts.threads_per_run,
+                    ) {
                         return fail(e);
                     }
                     ran.fetch_add(1, Ordering::Relaxed);

@@ -49,7 +49,10 @@ pub enum ServiceStage {
     /// Holding the service point: `served` items (letters or bundles) are
     /// done; the current one ends at `item_until`, s (None between items,
     /// while the station is busy).
-    Serving { served: u32, item_until: Option<f64> },
+    Serving {
+        served: u32,
+        item_until: Option<f64>,
+    },
 }
 
 /// Progress of a store task.

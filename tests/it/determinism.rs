@@ -88,7 +88,7 @@ fn different_seeds_give_different_runs() {
 fn invariant_checks_and_cycle_log_do_not_change_the_run() {
     let s = scenario(&["duration=30", "seed=5"]);
     let a = run(&s);
-    let mut b = broth::sim::Simulation::new(&s).unwrap();
+    let mut b = broth::sim::Simulation::new(&s);
     b.check_invariants = false;
     b.keep_cycles = true;
     b.run(|_| {});
@@ -164,7 +164,7 @@ fn crowd() -> broth::scenario::Scenario {
 }
 
 fn tables_on(threads: usize) -> (RunTables, Vec<broth::sim::Cycle>) {
-    let mut sim = broth::sim::Simulation::new(&crowd()).unwrap();
+    let mut sim = broth::sim::Simulation::new(&crowd());
     sim.check_invariants = false;
     sim.keep_cycles = true;
     sim.set_threads(threads).unwrap();
@@ -194,8 +194,18 @@ fn thread_count_does_not_change_a_bit() {
         assert_eq!(log.len(), log1.len(), "cycles on {threads} threads");
         for (a, b) in log1.iter().zip(&log) {
             assert_eq!(
-                (a.robot, a.start.to_bits(), a.end.to_bits(), a.reward.to_bits()),
-                (b.robot, b.start.to_bits(), b.end.to_bits(), b.reward.to_bits()),
+                (
+                    a.robot,
+                    a.start.to_bits(),
+                    a.end.to_bits(),
+                    a.reward.to_bits()
+                ),
+                (
+                    b.robot,
+                    b.start.to_bits(),
+                    b.end.to_bits(),
+                    b.reward.to_bits()
+                ),
                 "a cycle differs on {threads} threads"
             );
         }

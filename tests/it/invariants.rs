@@ -233,7 +233,7 @@ fn warmup_excludes_early_letters() {
 }
 
 fn fresh() -> Simulation {
-    let mut sim = Simulation::new(&scenario(&["duration=10"])).expect("sim");
+    let mut sim = Simulation::new(&scenario(&["duration=10"]));
     sim.check_invariants = true;
     for _ in 0..50 {
         sim.step();
@@ -330,7 +330,7 @@ fn parallel_crowd_keeps_invariants() {
         "warmup=0",
         "seed=9",
     ]);
-    let mut sim = broth::sim::Simulation::new(&s).unwrap();
+    let mut sim = broth::sim::Simulation::new(&s);
     sim.check_invariants = true;
     sim.set_threads(2).unwrap();
     while !sim.finished() {
