@@ -6,8 +6,9 @@
 //! (`motion`, `planning`, `allocation`, `avoidance`, `learning`) → `events`
 //! (what the step emits) → `metrics` (collectors fed by events) → `sim` (the
 //! step pipeline and RNG streams, which feeds its events to the metrics) →
-//! `output` (Parquet tables, manifest; the only layer that writes files) →
-//! `cli` (the `broth` binary).
+//! `output` (polars tables, Parquet files, manifest; the only layer that
+//! writes files) → `sweep` (plans, runs, summaries). The command line lives in
+//! the `broth` binary (`src/bin/broth/`), not in the library.
 //!
 //! Glossary: a *conflict* is an imminent collision that starts avoidance; a
 //! *cycle* is one (A, P) pair — avoidance time then program time — closed at
@@ -15,7 +16,6 @@
 
 pub mod allocation;
 pub mod avoidance;
-pub mod cli;
 pub mod events;
 pub mod learning;
 pub mod metrics;

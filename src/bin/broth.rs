@@ -1,5 +1,0 @@
-//! The `broth` binary: thin glue over `broth::cli`.
-
-fn main() -> std::process::ExitCode {
-    broth::cli::main()
-}
