@@ -4,14 +4,23 @@
 //!
 //! Indexes: letter type → available buckets holding it, letter type → open
 //! (unclaimed) requests, the set of types with open requests, available
-//! buckets with room for a bundle, and free storage spots. An allocation
-//! looks only at types that are both requested and in stock, so its cost does
-//! not grow with buckets × requests × bucket contents. All sets are ordered
-//! (`BTreeSet`), and ties go to the first candidate in id order.
+//! buckets with room for a bundle, free storage spots, letter stations with
+//! bundles. An allocation looks only at types that are both requested and in
+//! stock, so its cost does not grow with buckets × requests × bucket
+//! contents; and the buckets, requests, spots and stations are filed by
+//! layout tile (`tiles`). A search looks at the tiles near the robot first
+//! and widens only when nothing there fits (at scale 1 the first window is
+//! the whole world), and skips candidates whose straight-line travel alone
+//! is dearer than the best so far; its cost does not grow with the
+//! warehouse. Free and parked spots are found by an exact nearest search
+//! over rings of tiles. All sets are ordered (`BTreeSet`), and ties go to the
+//! first candidate in id order.
 
 mod stock;
+pub mod tiles;
 
-pub use stock::{Stock, ykey};
+pub use stock::{Stock, tile_key};
+pub use tiles::TileSet;
 
 use crate::scenario::WorldParams;
 use crate::world::{
@@ -68,6 +77,41 @@ struct Candidate {
     station: StationId,
     /// The request a delivery is for.
     request: Option<RequestId>,
+}
+
+/// The cheapest candidate so far; ties go to the least key.
+struct Best<K> {
+    cand: Option<(Candidate, K)>,
+}
+
+impl<K: Ord> Best<K> {
+    fn new() -> Self {
+        Best { cand: None }
+    }
+
+    /// The cost to beat (infinite before the first candidate).
+    fn bound(&self) -> f64 {
+        self.cand.as_ref().map_or(f64::INFINITY, |(c, _)| c.cost)
+    }
+
+    /// Can a candidate whose travel is at least `dist` u beat the best?
+    fn reachable(&self, dist: f64, v_max: f64) -> bool {
+        (dist - tiles::BOUND_SLACK) / v_max <= self.bound()
+    }
+
+    fn offer(&mut self, c: Candidate, key: K) {
+        if self
+            .cand
+            .as_ref()
+            .is_none_or(|(b, bk)| c.cost < b.cost || (c.cost == b.cost && key < *bk))
+        {
+            self.cand = Some((c, key));
+        }
+    }
+
+    fn take(self) -> Option<Candidate> {
+        self.cand.map(|(c, _)| c)
+    }
 }
 
 /// What the allocator reads of the robots besides the world: for each
@@ -128,18 +172,14 @@ impl Allocator {
                 // Refill only when no stored bucket, reserved or not, holds a
                 // requested letter; while some robot is bringing such a
                 // bucket, the others wait for the next delivery instead.
-                None if self.stored_holds_requested(world) => None,
+                None if self.stored_holds_requested() => None,
                 None => self.best_refill(world, load, r, pos, None).map(|c| {
                     world.robots[r.idx()].duty = Duty::Refill;
                     (c, false)
                 }),
             },
             (Duty::Refill, Some(_)) => {
-                let any_bundle = world
-                    .stations
-                    .iter()
-                    .any(|st| st.kind == StationKind::Letter && st.unclaimed_bundles() > 0);
-                if any_bundle {
+                if !self.stock.bundle_stations.is_empty() {
                     self.best_refill(world, load, r, pos, carried)
                         .map(|c| (c, false))
                 } else {
@@ -184,6 +224,7 @@ impl Allocator {
         } else {
             // A refill task carries one bundle.
             world.stations[c.station.idx()].bundles_claimed += 1;
+            self.stock.note_bundles(world, c.station);
             Task::Refill {
                 bucket: c.bucket,
                 station: c.station,
@@ -195,19 +236,23 @@ impl Allocator {
 
     /// Does some stored bucket (reserved or not) hold a letter that an open,
     /// unclaimed request needs?
-    fn stored_holds_requested(&self, world: &World) -> bool {
+    fn stored_holds_requested(&self) -> bool {
         self.stock.demand_types.iter().any(|&t| {
             !self.stock.avail_by_type[t as usize].is_empty()
-                || world.robots.iter().any(|rb| {
-                    rb.carrying.is_none()
-                        && matches!(rb.task, Task::Deliver { bucket, .. } | Task::Refill { bucket, .. }
-                            if world.buckets[bucket.idx()].letters.iter().any(|&(lt, c)| lt.0 == t && c > 0))
-                })
+                || self.stock.reserved_holding[t as usize] > 0
         })
     }
 
     /// The cheapest delivery: from the carried bucket, or from any available
-    /// bucket holding a requested letter.
+    /// bucket holding a requested letter. Ties go to the lowest (letter
+    /// type, bucket, request).
+    ///
+    /// The search is local: buckets within `k` tiles of the robot and
+    /// requests within `k` tiles of the bucket (of the robot, for a carried
+    /// bucket), with `k` = 1, then 2, 4, … while nothing is found and the
+    /// window is not yet the whole layout (which is searched whole). At
+    /// scale 1 the first window is the whole layout, so this is the
+    /// original's scan of everything.
     fn best_deliver(
         &self,
         world: &World,
@@ -216,86 +261,96 @@ impl Allocator {
         pos: DVec2,
         carried: Option<BucketId>,
     ) -> Option<Candidate> {
-        // Search near the robot first (in y: a scaled layout is long), then
-        // everywhere if nothing is near; the window covers the whole default
-        // world, so there it changes nothing.
-        self.deliver_within(world, load, r, pos, carried, Some(self.stock.window))
-            .or_else(|| self.deliver_within(world, load, r, pos, carried, None))
-    }
-
-    /// The cheapest delivery among buckets and stations within `window` u in
-    /// y of the robot (everything with `None`). Ties go to the lowest
-    /// (letter type, bucket, request), whatever the iteration order.
-    fn deliver_within(
-        &self,
-        world: &World,
-        load: NodeLoad<'_>,
-        r: RobotId,
-        pos: DVec2,
-        carried: Option<BucketId>,
-        window: Option<f64>,
-    ) -> Option<Candidate> {
-        let mut best: Option<(Candidate, (u16, BucketId, RequestId))> = None;
-        let mut consider =
-            |cost: f64, bucket: BucketId, station: StationId, request: RequestId, t: u16| {
-                let tie = (t, bucket, request);
-                if best
-                    .as_ref()
-                    .is_none_or(|(b, bt)| cost < b.cost || (cost == b.cost && tie < *bt))
-                {
-                    best = Some((
-                        Candidate {
-                            cost,
-                            bucket,
-                            station,
-                            request: Some(request),
-                        },
-                        tie,
-                    ));
+        let layout = &world.layout;
+        let v = self.est.v_max;
+        let home = layout.tile_xy(pos);
+        let (mut near_robot, mut reach) = (Vec::new(), Vec::new());
+        // Open requests of one type in reach: (request, station, its position, its tile).
+        let mut requests: Vec<(RequestId, StationId, DVec2, (usize, usize))> = Vec::new();
+        let mut k = 1;
+        loop {
+            let mut best: Best<(u16, BucketId, RequestId)> = Best::new();
+            let covers_all = tiles::window(layout, home, k, &mut near_robot);
+            if let Some(b) = carried {
+                for &(t, _) in &world.buckets[b.idx()].letters {
+                    for q in tiles::in_ranges(&self.stock.open_by_type[t.0 as usize], &near_robot) {
+                        let s = world.requests[q.idx()].station;
+                        let spos = layout.stations[s.idx()].pos;
+                        if !best.reachable(pos.distance(spos), v) {
+                            continue;
+                        }
+                        if let Some(wait) = self.wait(world, load, s, r) {
+                            let travel = self.est.travel(&[pos, spos]);
+                            let c = Candidate {
+                                cost: travel.max(wait),
+                                bucket: b,
+                                station: s,
+                                request: Some(q),
+                            };
+                            best.offer(c, (t.0, b, q));
+                        }
+                    }
                 }
-            };
-        let station_pos = |s: StationId| world.layout.stations[s.idx()].pos;
-        let near = |y: f64| match window {
-            Some(w) => (ykey(y - w), ykey(y + w)),
-            None => (i64::MIN, i64::MAX),
-        };
-        if let Some(b) = carried {
-            let (lo, hi) = near(pos.y);
-            for &(t, _) in &world.buckets[b.idx()].letters {
-                for &(_, q) in self.stock.open_by_type[t.0 as usize]
-                    .range((lo, RequestId(0))..=(hi, RequestId(u32::MAX)))
-                {
-                    let s = world.requests[q.idx()].station;
-                    if let Some(wait) = self.wait(world, load, s, r) {
-                        let travel = self.est.travel(&[pos, station_pos(s)]);
-                        consider(travel.max(wait), b, s, q, t.0);
+            } else {
+                // Requests within k of a bucket within k of the robot.
+                tiles::window(layout, home, 2 * k, &mut reach);
+                for &t in &self.stock.demand_types {
+                    let mut buckets =
+                        tiles::in_ranges(&self.stock.avail_by_type[t as usize], &near_robot)
+                            .peekable();
+                    if buckets.peek().is_none() {
+                        continue;
+                    }
+                    requests.clear();
+                    requests.extend(
+                        tiles::in_ranges(&self.stock.open_by_type[t as usize], &reach).map(|q| {
+                            let s = world.requests[q.idx()].station;
+                            let site = &layout.stations[s.idx()];
+                            (q, s, site.pos, layout.tile_xy(site.pos))
+                        }),
+                    );
+                    if requests.is_empty() {
+                        continue;
+                    }
+                    for b in buckets {
+                        let bpos = world.buckets[b.idx()].pos;
+                        let to_bucket = pos.distance(bpos);
+                        if !best.reachable(to_bucket, v) {
+                            continue;
+                        }
+                        let at = layout.tile_xy(bpos);
+                        for &(q, s, spos, st) in &requests {
+                            if (!covers_all && tiles::tile_distance(at, st) > k)
+                                || !best.reachable(to_bucket + bpos.distance(spos), v)
+                            {
+                                continue;
+                            }
+                            if let Some(wait) = self.wait(world, load, s, r) {
+                                let travel = self.est.travel(&[pos, bpos, spos]);
+                                let c = Candidate {
+                                    cost: travel.max(wait),
+                                    bucket: b,
+                                    station: s,
+                                    request: Some(q),
+                                };
+                                best.offer(c, (t, b, q));
+                            }
+                        }
                     }
                 }
             }
-            return best.map(|(c, _)| c);
-        }
-        let (lo, hi) = near(pos.y);
-        for &t in &self.stock.demand_types {
-            let buckets = &self.stock.avail_by_type[t as usize];
-            for &(_, b) in buckets.range((lo, BucketId(0))..=(hi, BucketId(u32::MAX))) {
-                let bpos = world.buckets[b.idx()].pos;
-                let (qlo, qhi) = near(bpos.y);
-                for &(_, q) in self.stock.open_by_type[t as usize]
-                    .range((qlo, RequestId(0))..=(qhi, RequestId(u32::MAX)))
-                {
-                    let s = world.requests[q.idx()].station;
-                    if let Some(wait) = self.wait(world, load, s, r) {
-                        let travel = self.est.travel(&[pos, bpos, station_pos(s)]);
-                        consider(travel.max(wait), b, s, q, t);
-                    }
-                }
+            if best.cand.is_some() || covers_all {
+                return best.take();
             }
+            k *= 2;
         }
-        best.map(|(c, _)| c)
     }
 
     /// The cheapest refill: a letter station with unclaimed bundles and a
     /// bucket (the carried one, or an available one) with room for a bundle.
+    /// Ties go to the lowest (station, bucket). Local as `best_deliver`:
+    /// buckets within `k` tiles of the robot, stations within `k` of the
+    /// bucket (of the robot, for a carried bucket), `k` = 1, 2, 4, ….
     fn best_refill(
         &self,
         world: &World,
@@ -304,79 +359,110 @@ impl Allocator {
         pos: DVec2,
         carried: Option<BucketId>,
     ) -> Option<Candidate> {
-        let bundle = self.stock.bundle_size;
-        let mut best: Option<Candidate> = None;
-        for (i, st) in world.stations.iter().enumerate() {
-            if st.kind != StationKind::Letter || st.unclaimed_bundles() == 0 {
-                continue;
-            }
-            let s = StationId(i as u32);
-            let spos = world.layout.stations[i].pos;
-            let Some(wait) = self.wait(world, load, s, r) else {
-                continue;
-            };
-            let mut consider = |cost: f64, bucket: BucketId| {
-                if best.as_ref().is_none_or(|b| cost < b.cost) {
-                    best = Some(Candidate {
-                        cost,
-                        bucket,
-                        station: s,
-                        request: None,
-                    });
+        let layout = &world.layout;
+        let v = self.est.v_max;
+        if self.stock.bundle_stations.is_empty() {
+            return None;
+        }
+        if let Some(b) = carried
+            && world.buckets[b.idx()].room(self.stock.capacity) < self.stock.bundle_size
+        {
+            return None;
+        }
+        // Letter stations of a tile have consecutive ids (after all word
+        // stations), so a range of tiles is a range of station ids.
+        let per = (layout.size.letter_stations / layout.size.tiles()) as u32;
+        let first_letter = layout.size.word_stations as u32;
+        let home = layout.tile_xy(pos);
+        let (mut near_robot, mut reach) = (Vec::new(), Vec::new());
+        let mut stations: Vec<(StationId, DVec2, (usize, usize), f64)> = Vec::new();
+        let mut k = 1;
+        loop {
+            let mut best: Best<(StationId, BucketId)> = Best::new();
+            let covers_all = tiles::window(layout, home, k, &mut near_robot);
+            let station_window = if carried.is_some() { k } else { 2 * k };
+            tiles::window(layout, home, station_window, &mut reach);
+            stations.clear();
+            for tiles in &reach {
+                let ids = StationId(first_letter + *tiles.start() * per)
+                    ..StationId(first_letter + (*tiles.end() + 1) * per);
+                for &s in self.stock.bundle_stations.range(ids) {
+                    if let Some(wait) = self.wait(world, load, s, r) {
+                        let spos = layout.stations[s.idx()].pos;
+                        stations.push((s, spos, layout.tile_xy(spos), wait));
+                    }
                 }
-            };
+            }
             match carried {
                 Some(b) => {
-                    if world.buckets[b.idx()].room(self.stock.capacity) >= bundle {
-                        consider(self.est.travel(&[pos, spos]).max(wait), b);
+                    for &(s, spos, _, wait) in &stations {
+                        let c = Candidate {
+                            cost: self.est.travel(&[pos, spos]).max(wait),
+                            bucket: b,
+                            station: s,
+                            request: None,
+                        };
+                        best.offer(c, (s, b));
                     }
                 }
-                None => {
-                    for &b in &self.stock.avail_room {
+                None if !stations.is_empty() => {
+                    for b in self.stock.avail_room.in_ranges(&near_robot) {
                         let bpos = world.buckets[b.idx()].pos;
-                        consider(self.est.travel(&[pos, bpos, spos]).max(wait), b);
+                        let to_bucket = pos.distance(bpos);
+                        if !best.reachable(to_bucket, v) {
+                            continue;
+                        }
+                        let at = layout.tile_xy(bpos);
+                        for &(s, spos, st, wait) in &stations {
+                            if (!covers_all && tiles::tile_distance(at, st) > k)
+                                || !best.reachable(to_bucket + bpos.distance(spos), v)
+                            {
+                                continue;
+                            }
+                            let c = Candidate {
+                                cost: self.est.travel(&[pos, bpos, spos]).max(wait),
+                                bucket: b,
+                                station: s,
+                                request: None,
+                            };
+                            best.offer(c, (s, b));
+                        }
                     }
                 }
+                None => {}
             }
+            if best.cand.is_some() || covers_all {
+                return best.take();
+            }
+            k *= 2;
         }
-        best
     }
 
     /// A storage spot for robot `r` to put its bucket on: the nearest free
     /// spot, else the nearest spot a parked robot holds (that robot is
-    /// returned so the caller can send it elsewhere).
+    /// returned so the caller can send it elsewhere). Ties: lower id.
     pub fn store_spot(&mut self, world: &World, r: RobotId) -> Option<(NodeId, Option<RobotId>)> {
         let pos = world.robots[r.idx()].pos;
-        let nearest = |spots: &mut dyn Iterator<Item = NodeId>| {
-            spots.min_by(|&a, &b| {
-                let (da, db) = (
-                    world.layout.pos[a.idx()].distance_squared(pos),
-                    world.layout.pos[b.idx()].distance_squared(pos),
-                );
-                da.total_cmp(&db).then(a.cmp(&b))
-            })
-        };
-        if let Some(n) = nearest(&mut self.stock.free_spots.iter().copied()) {
+        if let Some(n) = self.stock.free_spots.nearest(&world.layout, pos) {
             self.stock.free_spots.remove(&n);
             return Some((n, None));
         }
-        let n = nearest(&mut self.stock.parked.keys().copied())?;
+        let n = self.stock.parked_spots.nearest(&world.layout, pos)?;
+        self.stock.parked_spots.remove(&n);
         let parker = self.stock.parked.remove(&n);
         Some((n, parker))
     }
 
-    /// A free storage spot for robot `r` to park on, reserved for it.
+    /// A free storage spot for robot `r` to park on, reserved for it: the
+    /// nearest (ties: lower id).
     pub fn park_spot(&mut self, world: &World, r: RobotId) -> Option<NodeId> {
         let pos = world.robots[r.idx()].pos;
-        let n = self.stock.free_spots.iter().copied().min_by(|&a, &b| {
-            let (da, db) = (
-                world.layout.pos[a.idx()].distance_squared(pos),
-                world.layout.pos[b.idx()].distance_squared(pos),
-            );
-            da.total_cmp(&db).then(a.cmp(&b))
-        })?;
+        let n = self.stock.free_spots.nearest(&world.layout, pos)?;
         self.stock.free_spots.remove(&n);
         self.stock.parked.insert(n, r);
+        self.stock
+            .parked_spots
+            .insert(n, world.layout.tile_of(world.layout.pos[n.idx()]));
         Some(n)
     }
 
@@ -384,7 +470,9 @@ impl Allocator {
     pub fn unpark(&mut self, spot: NodeId, r: RobotId) {
         if self.stock.parked.get(&spot) == Some(&r) {
             self.stock.parked.remove(&spot);
-            self.stock.free_spots.insert(spot);
+            let tile = self.stock.parked_spots.tile(&spot).expect("parked spot");
+            self.stock.parked_spots.remove(&spot);
+            self.stock.free_spots.insert(spot, tile);
         }
     }
 
