@@ -190,10 +190,15 @@ fn thread_count_does_not_change_a_bit() {
     );
     for threads in [2, 4] {
         let (t, log, _) = tables_on(threads);
-        assert_eq!(one.runs, t.runs, "runs table differs on {threads} threads");
-        assert_eq!(
-            one.robots, t.robots,
-            "robots table differs on {threads} threads"
+        assert_same(
+            &one.runs,
+            &t.runs,
+            &format!("runs table differs on {threads} threads"),
+        );
+        assert_same(
+            &one.robots,
+            &t.robots,
+            &format!("robots table differs on {threads} threads"),
         );
         assert_eq!(log.len(), log1.len(), "cycles on {threads} threads");
         for (a, b) in log1.iter().zip(&log) {
@@ -213,5 +218,112 @@ fn thread_count_does_not_change_a_bit() {
                 "a cycle differs on {threads} threads"
             );
         }
+    }
+}
+
+/// `broth run` refuses zero threads, naming the flag.
+#[test]
+fn cli_refuses_zero_threads() {
+    for (cmd, flag) in [("run", "--threads"), ("sweep", "--threads-per-run")] {
+        let mut args = vec![cmd];
+        if cmd == "sweep" {
+            args.push("tests/data/regression.toml");
+            args.extend(["--out", "target/never-written"]);
+        }
+        args.extend([flag, "0"]);
+        let out = super::broth(&args);
+        assert!(!out.status.success(), "broth {cmd} {flag} 0 succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("{flag} must be at least 1")),
+            "broth {cmd} {flag} 0: {err}"
+        );
+    }
+}
+
+/// 200 robots on a layout of scale 10 (four chunks of the decide phase).
+const CROWD_SETS: [&str; 8] = [
+    "--set",
+    "world.robots=200",
+    "--set",
+    "world.scale=10",
+    "--set",
+    "duration=5",
+    "--set",
+    "seed=2",
+];
+
+/// `broth run --threads 1` and `--threads 3` write the same tables.
+#[test]
+fn cli_thread_count_does_not_change_the_tables() {
+    let wall = ["wall_seconds", "sim_seconds_per_wall_second"];
+    let dirs = [TempDir::new("threads1"), TempDir::new("threads3")];
+    for (d, threads) in dirs.iter().zip(["1", "3"]) {
+        let mut args = vec!["run", "--threads", threads, "--cycles", "--out"];
+        args.push(d.path().to_str().unwrap());
+        args.extend(CROWD_SETS);
+        let out = super::broth(&args);
+        assert!(
+            out.status.success(),
+            "broth run --threads {threads}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for file in ["runs.parquet", "robots.parquet", "cycles.parquet"] {
+        let a = read_parquet(&dirs[0].path().join(file)).expect("read --threads 1");
+        let b = read_parquet(&dirs[1].path().join(file)).expect("read --threads 3");
+        assert!(a.height() > 0, "{file} is empty");
+        let cols: Vec<&str> = wall
+            .iter()
+            .copied()
+            .filter(|c| a.column(c).is_ok())
+            .collect();
+        assert_same(
+            &without(&a, &cols),
+            &without(&b, &cols),
+            &format!("{file} differs between --threads 1 and --threads 3"),
+        );
+    }
+}
+
+/// `broth sweep --threads-per-run 2` writes the same part files, byte for
+/// byte, as one thread per run.
+#[test]
+fn sweep_threads_per_run_does_not_change_the_parts() {
+    let tmp = TempDir::new("sweep-threads");
+    let file = tmp.path().join("crowd.toml");
+    std::fs::write(
+        &file,
+        "name = \"crowd\"\nduration = 3.0\nseeds = 2\n[world]\nrobots = 200\nscale = 10\n",
+    )
+    .unwrap();
+    let parts = |threads: &str| {
+        let out = tmp.path().join(format!("t{threads}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_broth"))
+            .args(["sweep", file.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .args(["--jobs", "1", "--threads-per-run", threads])
+            .output()
+            .expect("run broth sweep");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut files = Vec::new();
+        for t in ["runs", "robots"] {
+            for p in broth::output::dataset::part_files(&out, t).unwrap() {
+                let rel = p.strip_prefix(&out).unwrap().to_path_buf();
+                files.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+        files
+    };
+    let (one, two) = (parts("1"), parts("2"));
+    assert_eq!(
+        one.len(),
+        4,
+        "2 runs, 2 tables: {one:?}",
+        one = one.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for ((p, a), (q, b)) in one.iter().zip(&two) {
+        assert_eq!(p, q, "the same part files");
+        assert!(a == b, "{} differs on two threads per run", p.display());
     }
 }

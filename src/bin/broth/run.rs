@@ -94,12 +94,6 @@ fn prepare_out(dir: &Path, force: bool) -> Result<OutSet, Failure> {
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let s = args.run.load()?;
     let series = args.series.map(|w| check_series(w, s.dt)).transpose()?;
-    let out = match &args.out {
-        Some(dir) => Some(prepare_out(dir, args.force)?),
-        None => None,
-    };
-    let started = output::now_rfc3339();
-    let mut sim = Simulation::new(&s);
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -108,6 +102,12 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             "--threads must be at least 1"
         )));
     }
+    let out = match &args.out {
+        Some(dir) => Some(prepare_out(dir, args.force)?),
+        None => None,
+    };
+    let started = output::now_rfc3339();
+    let mut sim = Simulation::new(&s);
     sim.set_threads(threads)
         .map_err(|e| Failure::from(anyhow::anyhow!("{e}")))?;
     sim.keep_cycles = args.cycles;
