@@ -20,6 +20,11 @@ fn to_table(s: &Scenario) -> toml::Table {
         Seeds::List(v) => toml::Value::Array(v.iter().map(|n| seed(*n)).collect()),
     };
     table.insert("seeds".into(), seeds);
+    if s.foraging.is_some() {
+        // The arena reads neither: they would only be noise in its columns.
+        table.remove("world");
+        table.remove("planning");
+    }
     table
 }
 

@@ -40,6 +40,10 @@ pub struct Scenario {
     pub avoidance: AvoidanceParams,
     /// The `[learning]` table.
     pub learning: LearningParams,
+    /// The `[foraging]` table (default none: the warehouse). Present when
+    /// the file has one; then `world` and `planning` are unused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub foraging: Option<super::foraging::ForagingParams>,
     /// The `[sweep]` table: dotted scalar key -> its checked values to cross (default empty).
     pub sweep: BTreeMap<String, Vec<toml::Value>>,
 }
@@ -175,6 +179,16 @@ pub struct LearningParams {
     pub window: u32,
 }
 
+impl Scenario {
+    /// Number of robots of the run, in whichever environment it runs.
+    pub fn robots(&self) -> u32 {
+        match &self.foraging {
+            Some(f) => f.robots,
+            None => self.world.robots,
+        }
+    }
+}
+
 impl LearningParams {
     /// The parameters the `q_learning` and `ctql` selectors take from `[learning]`.
     pub fn selector_params(&self) -> LearningDefaults {
@@ -200,6 +214,7 @@ impl Default for Scenario {
             planning: PlanningParams::default(),
             avoidance: AvoidanceParams::default(),
             learning: LearningParams::default(),
+            foraging: None,
             sweep: BTreeMap::new(),
         }
     }

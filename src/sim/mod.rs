@@ -421,7 +421,7 @@ impl Simulation {
 /// `population_mix` stream (round(p · group size) robots on action 0).
 /// Validation resolved the selectors against the action set and checked
 /// that the groups hold at most the `n` robots.
-fn build_learners(s: &Scenario, n: usize) -> (Vec<Learner>, Vec<u32>) {
+pub(crate) fn build_learners(s: &Scenario, n: usize) -> (Vec<Learner>, Vec<u32>) {
     let l = &s.learning;
     let n_actions = s.avoidance.actions.len();
     let spec = RewardSpec {

@@ -17,6 +17,19 @@ pub enum SweepError {
     #[error(transparent)]
     Scenario(#[from] ScenarioErrors),
 
+    /// A run's arena cannot be built from its scenario (its robots do not
+    /// fit): bad input, exit status 2.
+    #[error("run {run_id} (seed {seed}): {message}")]
+    Environment {
+        run_id: String,
+        seed: u64,
+        message: String,
+    },
+
+    /// A run's threads (`--threads-per-run`) could not be started.
+    #[error("starting a run's threads: {0}")]
+    Threads(String),
+
     /// The `series` table was asked for without its bin width.
     #[error("the series table needs its bin width (--series SECONDS)")]
     SeriesWidth,
@@ -44,7 +57,10 @@ pub enum SweepError {
 impl SweepError {
     /// Whether the sweep was refused for bad input (exit status 2) rather than failing.
     pub fn is_refused(&self) -> bool {
-        matches!(self, SweepError::Refused(_))
+        matches!(
+            self,
+            SweepError::Refused(_) | SweepError::Environment { .. }
+        )
     }
 }
 
