@@ -168,7 +168,7 @@ fn original_runs(robots: i64) -> Vec<f64> {
 /// broth's `original` swarm at 30 robots places as many letters in 600 s
 /// as the original simulator: within 10 % of its mean, and not
 /// distinguishable from its runs by a Welch test. (At 20 robots broth is
-/// 9 % low and the difference is significant; see docs/validation.md.)
+/// 7 % low and the difference is significant; see docs/validation.md.)
 #[test]
 fn original_method_matches_the_original_simulator_at_30_robots() {
     let ours = letters_at(fig6_runs(), "fixed:4", Some(30), 10);
