@@ -89,6 +89,19 @@ impl Environment {
         })
     }
 
+    /// Runs the warehouse's decide phase on `threads` threads (see
+    /// [`Simulation::set_threads`]); the arena steps on the calling thread
+    /// whatever the number. Results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
+        match self {
+            Environment::Warehouse(x) => x.set_threads(threads),
+            Environment::Foraging(_) if threads == 0 => {
+                Err("the number of threads must be at least 1".into())
+            }
+            Environment::Foraging(_) => Ok(()),
+        }
+    }
+
     /// Keeps the cycle log (for the `cycles` table).
     pub fn keep_cycles(&mut self, keep: bool) {
         each!(self, x => x.keep_cycles = keep)

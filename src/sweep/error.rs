@@ -24,6 +24,10 @@ pub enum SweepError {
         message: String,
     },
 
+    /// A run's threads (`--threads-per-run`) could not be started.
+    #[error("starting a run's threads: {0}")]
+    Threads(String),
+
     /// The `series` table was asked for without its bin width.
     #[error("the series table needs its bin width (--series SECONDS)")]
     SeriesWidth,
