@@ -442,6 +442,11 @@ impl Arena {
     /// goal (slower the more there is to turn; otherwise turn in place),
     /// speed changing at most `max_acceleration · dt`.
     fn drive(&mut self, i: usize, heading: f64, speed: f64) {
+        self.drive_within(i, heading, speed, DRIVE_ERROR);
+    }
+
+    /// `drive`, moving only once the heading is within `tolerance` of the goal.
+    fn drive_within(&mut self, i: usize, heading: f64, speed: f64, tolerance: f64) {
         let dt = self.scenario.dt;
         let f = &self.params;
         let b = &mut self.bots[i];
@@ -449,7 +454,7 @@ impl Arena {
         let turn = err.clamp(-self.omega * dt, self.omega * dt);
         b.theta = wrap(b.theta + turn);
         let left = wrap(heading - b.theta);
-        let want = if left.abs() < DRIVE_ERROR {
+        let want = if left.abs() < tolerance {
             speed.min(f.max_velocity) * left.cos()
         } else {
             0.0
@@ -458,11 +463,15 @@ impl Arena {
         b.speed = want.clamp(b.speed - dv, b.speed + dv).max(0.0);
     }
 
-    /// A method's command as heading and speed.
+    /// A method's command as heading and speed. A method's direction is
+    /// turned to in place before the robot drives off (as the fixed
+    /// turn-away does): the direction points away from the robots around,
+    /// but the headings on the way to it may point into them, and a bumper
+    /// hit there would end the method before it had moved.
     fn apply(&mut self, i: usize, cmd: Command) {
         let v = self.params.max_velocity;
         match cmd {
-            Command::Move(dir) => self.drive(i, dir.to_angle(), v),
+            Command::Move(dir) => self.drive_within(i, dir.to_angle(), v, ALIGNED),
             Command::Steer(vel) if vel.length_squared() > 0.0 => {
                 self.drive(i, vel.to_angle(), vel.length())
             }
