@@ -18,10 +18,12 @@ use polars::prelude::{
 };
 use std::fmt::Write as _;
 
-/// Metrics summarised when none are named.
-pub const DEFAULT_METRICS: [&str; 8] = [
+/// Metrics summarised when none are named: those of these that the runs
+/// table has (a warehouse sweep has letters and words, an arena sweep items).
+pub const DEFAULT_METRICS: [&str; 9] = [
     "letters_placed",
     "words_completed",
+    "items_collected",
     "collisions",
     "conflicts",
     "coordination_overhead",

@@ -264,19 +264,19 @@ fn every_figure_8_and_10_sweep_runs_short() {
             f.display(),
             String::from_utf8_lossy(&o.stderr)
         );
-        let sum = broth(&[
-            "summarize",
-            out.to_str().unwrap(),
-            "--metric",
-            "items_collected",
-        ]);
+        // The default metrics are those of the warehouse's the arena has, and its items.
+        let sum = broth(&["summarize", out.to_str().unwrap()]);
         assert!(
             sum.status.success(),
             "{}",
             String::from_utf8_lossy(&sum.stderr)
         );
         let text = String::from_utf8_lossy(&sum.stdout);
-        assert!(text.contains("items_collected"), "{text}");
+        assert!(
+            text.contains("items_collected") && text.contains("conflicts"),
+            "{text}"
+        );
+        assert!(!text.contains("letters_placed"), "{text}");
     }
 }
 

@@ -115,7 +115,7 @@ pub struct SummarizeArgs {
     /// Group by these columns (default: the swept keys).
     #[arg(long, value_delimiter = ',')]
     pub by: Vec<String>,
-    /// Metrics to describe (default: the headline metrics).
+    /// Metrics to describe (default: the headline metrics the runs table has: letters and words in the warehouse, items in the arena, and the shared ones).
     #[arg(long, value_delimiter = ',')]
     pub metric: Vec<String>,
     /// table (readable), csv (stdout) or parquet (DIR/summary.parquet).
@@ -347,7 +347,11 @@ pub fn summarize_cmd(args: &SummarizeArgs) -> Result<(), Failure> {
         args.by.clone()
     };
     let metrics: Vec<String> = if args.metric.is_empty() {
-        DEFAULT_METRICS.iter().map(|s| s.to_string()).collect()
+        DEFAULT_METRICS
+            .iter()
+            .filter(|m| runs.column(m).is_ok())
+            .map(|s| s.to_string())
+            .collect()
     } else {
         args.metric.clone()
     };
