@@ -2,6 +2,8 @@
 //! mechanics (`sim`) to their observers (`metrics`, the cycle log, writers).
 //! It sits below both, so neither imports the other for it.
 
+use crate::learning::Learner;
+use crate::world::robot::OpenCycle;
 use crate::world::{RobotId, StationId, TaskKind};
 
 /// One closed avoidance cycle (docs/model.md).
@@ -28,6 +30,33 @@ pub struct Cycle {
     pub aei: f64,
     /// The learner's reward, −cost (EI or AEI-hat, windowed if configured).
     pub reward: f64,
+}
+
+impl Cycle {
+    /// Closes `robot`'s open cycle `c` at time `t` (a new conflict, or a
+    /// bumper hit during avoidance, which leaves P = 0): its learner observes
+    /// it, and the closed cycle is what a `CycleEnd` event carries. Both
+    /// environments close cycles through this one rule.
+    pub fn close(c: OpenCycle, robot: RobotId, t: f64, learner: &mut Learner) -> Cycle {
+        let (a, p, preempted) = match c.avoid_end {
+            None => (t - c.start, 0.0, true),
+            Some(end) => (end - c.start, t - end, false),
+        };
+        let costs = learner.observe(c.action, a, p, c.n_a);
+        Cycle {
+            robot,
+            start: c.start,
+            action: c.action,
+            a,
+            p,
+            n_a: c.n_a,
+            preempted,
+            end: t,
+            ei: costs.ei,
+            aei: costs.aei,
+            reward: -costs.cost,
+        }
+    }
 }
 
 /// Something that happened during a step.

@@ -33,6 +33,7 @@ use crate::motion::Grid;
 use crate::scenario::Scenario;
 use crate::sim::rng;
 use crate::world::RobotId;
+use crate::world::robot::OpenCycle;
 use glam::DVec2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -64,18 +65,6 @@ pub enum Escape {
     Turn(f64),
     /// Driving straight on until this time, s.
     Straight(f64),
-}
-
-/// An avoidance cycle still open (closed at the robot's next conflict).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OpenCycle {
-    /// Time of the conflict, s.
-    pub start: f64,
-    pub action: u16,
-    /// Robots within the vicinity radius at the conflict.
-    pub n_a: u32,
-    /// When the method ended (None while it runs), s.
-    pub avoid_end: Option<f64>,
 }
 
 /// One robot.
@@ -510,27 +499,10 @@ impl Arena {
 
     /// Closes robot `i`'s open cycle at `t` and hands it to its learner.
     fn close_cycle(&mut self, i: usize, t: f64) {
-        let Some(c) = self.bots[i].cycle.take() else {
-            return;
-        };
-        let (a, p, preempted) = match c.avoid_end {
-            None => (t - c.start, 0.0, true),
-            Some(end) => (end - c.start, t - end, false),
-        };
-        let costs = self.learners[i].observe(c.action, a, p, c.n_a);
-        self.events.push(Event::CycleEnd(Cycle {
-            robot: RobotId(i as u32),
-            start: c.start,
-            action: c.action,
-            a,
-            p,
-            n_a: c.n_a,
-            preempted,
-            end: t,
-            ei: costs.ei,
-            aei: costs.aei,
-            reward: -costs.cost,
-        }));
+        if let Some(c) = self.bots[i].cycle.take() {
+            let cycle = Cycle::close(c, RobotId(i as u32), t, &mut self.learners[i]);
+            self.events.push(Event::CycleEnd(cycle));
+        }
     }
 
     /// A conflict: close the cycle, choose an action, start its method.

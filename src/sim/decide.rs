@@ -365,25 +365,9 @@ impl Decision<'_, '_> {
 /// collision during avoidance): the learner observes it and a `CycleEnd`
 /// event carries it to the metrics.
 pub(super) fn close_cycle(r: &mut Robot, learner: &mut Learner, t: f64, events: &mut Vec<Event>) {
-    let Some(c) = r.cycle.take() else { return };
-    let (a, p, preempted) = match c.avoid_end {
-        None => (t - c.start, 0.0, true),
-        Some(end) => (end - c.start, t - end, false),
-    };
-    let costs = learner.observe(c.action, a, p, c.n_a);
-    events.push(Event::CycleEnd(Cycle {
-        robot: r.id,
-        start: c.start,
-        action: c.action,
-        a,
-        p,
-        n_a: c.n_a,
-        preempted,
-        end: t,
-        ei: costs.ei,
-        aei: costs.aei,
-        reward: -costs.cost,
-    }));
+    if let Some(c) = r.cycle.take() {
+        events.push(Event::CycleEnd(Cycle::close(c, r.id, t, learner)));
+    }
 }
 
 /// After avoidance a robot does not drive straight back to the waypoint
