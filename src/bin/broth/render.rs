@@ -254,21 +254,7 @@ pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
         return replay_arena(args, &s);
     }
     let mut sim = Simulation::new(&s);
-    let duration = sim.scenario.duration;
-    let to = args.to.unwrap_or(duration);
-    if !(args.from >= 0.0 && args.from <= to && to <= duration) {
-        return Err(Failure::input(anyhow!(
-            "--from {} --to {to}: need 0 <= from <= to <= duration ({duration} s)",
-            args.from
-        )));
-    }
-    if let Some(e) = args.every
-        && !(e > 0.0 && e.is_finite())
-    {
-        return Err(Failure::input(anyhow!(
-            "--every {e}: the sampling interval must be a positive number of seconds"
-        )));
-    }
+    let to = replay_span(args, sim.scenario.duration)?;
     let sizes = replay::Sizes::of(&sim);
     let plan = replay::plan(&sizes, to - args.from, sim.scenario.dt, args.every)
         .map_err(|e| Failure::input(anyhow!(e)))?;
