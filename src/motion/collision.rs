@@ -1,21 +1,22 @@
 //! Physical collisions: a move that would overlap another robot, leave the
 //! map, or push a carried bucket into a stored one is refused (docs/model.md).
+//!
+//! The check comes in two halves. [`plan_move`] runs on the step's snapshot,
+//! in the (parallel) decide phase: the walls and the stored buckets do not
+//! move during the move phase, so they are checked there in full, and the
+//! robots the move could reach are listed. [`hits_robot`] runs in the move
+//! phase, in robot-id order, against the listed robots' current positions.
+//! Together they give the same answer as one check against the current
+//! positions of every robot.
 
 use crate::motion::spatial::Grid;
 use glam::DVec2;
 
-/// What happened to an attempted move.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MoveOutcome {
-    Moved,
-    /// Refused: it would overlap robot / wall / stored bucket.
-    Refused,
-}
-
 /// Geometry needed to check a move.
 pub struct MoveCheck<'a> {
     pub robot_grid: &'a Grid,
-    /// Current positions of all robots (earlier ids already moved this step).
+    /// Positions of all robots at the start of the step (the items of
+    /// `robot_grid`).
     pub robot_pos: &'a [DVec2],
     pub bucket_grid: &'a Grid,
     /// Positions of stored buckets (items of `bucket_grid`).
@@ -24,35 +25,59 @@ pub struct MoveCheck<'a> {
     pub bucket_radius: f64,
     pub width: f64,
     pub length: f64,
-    /// How far any robot may have moved since the grid snapshot, u.
-    pub slack: f64,
+    /// How far a robot may move in one step, u (v_max·dt).
+    pub reach: f64,
 }
 
-/// Checks whether robot `i` may move to `to` (carrying a bucket or not).
-pub fn try_move(i: usize, to: DVec2, loaded: bool, c: &MoveCheck<'_>) -> MoveOutcome {
-    let r = c.robot_radius;
-    let rr = if loaded { r.max(c.bucket_radius) } else { r };
-    if to.x < rr || to.y < rr || to.x > c.width - rr || to.y > c.length - rr || !to.is_finite() {
-        return MoveOutcome::Refused;
+impl MoveCheck<'_> {
+    /// Distance from a robot's step-start position within which another
+    /// robot's step-start position must lie for the two to touch after both
+    /// moved at most `reach`: 2·r + 2·reach, with a margin for rounding in
+    /// the speed caps. Listing every robot within it is enough.
+    pub fn near_radius(&self) -> f64 {
+        (2.0 * self.robot_radius + 2.0 * self.reach) * (1.0 + 1e-6)
     }
-    let min_d2 = (2.0 * r) * (2.0 * r);
-    let mut hit = false;
-    c.robot_grid.for_each_near(to, 2.0 * r + c.slack, |j| {
-        if !hit && j as usize != i && to.distance_squared(c.robot_pos[j as usize]) < min_d2 {
-            hit = true;
-        }
-    });
-    if !hit && loaded {
-        let min_b = (2.0 * c.bucket_radius) * (2.0 * c.bucket_radius);
-        c.bucket_grid.for_each_near(to, 2.0 * c.bucket_radius, |b| {
-            if !hit && to.distance_squared(c.stored_pos[b as usize]) < min_b {
-                hit = true;
+
+    /// Robots other than `i` within [`Self::near_radius`] of robot `i`'s
+    /// step-start position, into `near` (cleared first).
+    pub fn list_near(&self, i: usize, near: &mut Vec<u32>) {
+        let pos = self.robot_pos[i];
+        let r = self.near_radius();
+        let r2 = r * r;
+        near.clear();
+        self.robot_grid.for_each_near(pos, r, |j| {
+            if j as usize != i && self.robot_pos[j as usize].distance_squared(pos) <= r2 {
+                near.push(j);
             }
         });
     }
-    if hit {
-        MoveOutcome::Refused
-    } else {
-        MoveOutcome::Moved
+}
+
+/// The part of the check that holds for the whole move phase: may a robot
+/// (carrying a bucket or not) end its move at `to`, given the walls and the
+/// stored buckets? False: refused.
+pub fn clear_of_walls_and_buckets(to: DVec2, loaded: bool, c: &MoveCheck<'_>) -> bool {
+    let r = c.robot_radius;
+    let rr = if loaded { r.max(c.bucket_radius) } else { r };
+    if to.x < rr || to.y < rr || to.x > c.width - rr || to.y > c.length - rr || !to.is_finite() {
+        return false;
     }
+    if loaded {
+        let min_b = (2.0 * c.bucket_radius) * (2.0 * c.bucket_radius);
+        let mut hit = false;
+        c.bucket_grid.for_each_near(to, 2.0 * c.bucket_radius, |b| {
+            hit |= to.distance_squared(c.stored_pos[b as usize]) < min_b;
+        });
+        return !hit;
+    }
+    true
+}
+
+/// Would a robot at `to` overlap one of the robots `near` (by index), at
+/// their current positions `cur_pos`?
+#[inline]
+pub fn hits_robot(to: DVec2, near: &[u32], cur_pos: &[DVec2], robot_radius: f64) -> bool {
+    let min_d2 = (2.0 * robot_radius) * (2.0 * robot_radius);
+    near.iter()
+        .any(|&j| to.distance_squared(cur_pos[j as usize]) < min_d2)
 }

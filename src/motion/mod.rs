@@ -3,6 +3,6 @@ pub mod collision;
 pub mod drive;
 pub mod spatial;
 
-pub use collision::{MoveCheck, MoveOutcome, try_move};
+pub use collision::{MoveCheck, clear_of_walls_and_buckets, hits_robot};
 pub use drive::{Kinematics, drive_speed, steer};
 pub use spatial::Grid;

@@ -14,6 +14,9 @@ pub struct Grid {
     inv_cell: f64,
     nx: usize,
     ny: usize,
+    /// The last cell's column and row, as floats (for `coords`).
+    max_x: f64,
+    max_y: f64,
     /// `start[c]..start[c+1]` are the items of cell `c` in `items`.
     start: Vec<u32>,
     items: Vec<u32>,
@@ -32,6 +35,8 @@ impl Grid {
             inv_cell: 1.0 / cell,
             nx,
             ny,
+            max_x: (nx - 1) as f64,
+            max_y: (ny - 1) as f64,
             start: vec![0; nx * ny + 1],
             items: Vec::new(),
             cell_of: Vec::new(),
@@ -46,9 +51,11 @@ impl Grid {
 
     #[inline]
     fn coords(&self, p: DVec2) -> (usize, usize) {
-        let cx = ((p.x * self.inv_cell) as isize).clamp(0, self.nx as isize - 1) as usize;
-        let cy = ((p.y * self.inv_cell) as isize).clamp(0, self.ny as isize - 1) as usize;
-        (cx, cy)
+        // Clamped before the cast (NaN goes to 0, as `max` drops it), which
+        // picks the same cell as truncating first and clamping the integer.
+        let cx = (p.x * self.inv_cell).max(0.0).min(self.max_x) as u32;
+        let cy = (p.y * self.inv_cell).max(0.0).min(self.max_y) as u32;
+        (cx as usize, cy as usize)
     }
 
     /// Rebuilds from `points`; item `i` is `points[i]`.

@@ -11,7 +11,7 @@ use crate::avoidance::conflict::{Cause, ConflictParams, Neighbourhood};
 use crate::avoidance::{Active, Command, Method, Sense, unit_or};
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
-use crate::motion::{Kinematics, drive_speed, steer};
+use crate::motion::{Kinematics, MoveCheck, clear_of_walls_and_buckets, drive_speed, steer};
 use crate::planning::Planner;
 use crate::world::robot::OpenCycle;
 use crate::world::{
@@ -50,6 +50,8 @@ pub(super) struct Ctx<'a> {
     /// Bucket stored on each storage node.
     pub stored_at: &'a [Option<BucketId>],
     pub near: Neighbourhood<'a>,
+    /// The snapshot half of the move check.
+    pub check: MoveCheck<'a>,
     pub methods: &'a [Method],
 }
 
@@ -72,6 +74,12 @@ pub(super) struct Intent {
     /// The robot's last and next waypoints at the start of the step (its
     /// entries in the node loads until the intent is applied).
     pub before: Option<(NodeId, Option<NodeId>)>,
+    /// Where the robot's velocity takes it this step (None: it stands
+    /// still), and whether the walls and stored buckets let it get there.
+    pub step: Option<(DVec2, bool)>,
+    /// The robots that move could touch (`MoveCheck::list_near`), checked
+    /// at their current positions in the move phase.
+    pub near: Vec<u32>,
 }
 
 /// One robot's own state, which its decision changes.
@@ -91,6 +99,8 @@ pub(super) struct Decision<'c, 'a> {
     pub loads: &'a [u16],
     pub ws: &'a mut Workspace,
     pub out: &'a mut Intent,
+    /// `out.near` was filled this step (by the conflict scan).
+    pub listed: bool,
 }
 
 impl Decision<'_, '_> {
@@ -127,15 +137,23 @@ impl Decision<'_, '_> {
     }
 
     /// Conflict detection against the snapshot (docs/model.md).
-    fn detect(&self) -> Option<Cause> {
+    /// The same scan lists the robots the move could touch, when the
+    /// evade distance covers that radius.
+    fn detect(&mut self) -> Option<Cause> {
         let r = &*self.a.robot;
         let p = &self.c.p.conflict;
         if r.stuck > p.stuck_decisions {
             return Some(Cause::Stuck);
         }
-        self.c
-            .near
-            .find_conflict(self.a.i, r.heading, r.carrying.is_some(), p)
+        let radius = self.c.check.near_radius();
+        self.listed = radius <= p.evade_distance;
+        self.c.near.find_conflict(
+            self.a.i,
+            r.heading,
+            r.carrying.is_some(),
+            p,
+            Some((&mut self.out.near, radius)),
+        )
     }
 
     /// A conflict: close the cycle, choose an action, start its method.
@@ -396,19 +414,31 @@ pub(super) fn decide_one(
     out: &mut Intent,
 ) {
     out.before = Some((a.robot.last, a.robot.next));
+    out.step = None;
     if c.t < a.robot.blocked_until {
         a.robot.vel = DVec2::ZERO;
         a.robot.speed = 0.0;
         return;
     }
-    Decision {
+    let i = a.i;
+    let mut d = Decision {
         c,
         a,
         loads,
         ws,
         out,
+        listed: false,
+    };
+    d.run();
+    let (r, listed) = (&*d.a.robot, d.listed);
+    if r.vel != DVec2::ZERO {
+        let to = r.pos + r.vel * c.p.kin.dt;
+        if !listed {
+            c.check.list_near(i, &mut d.out.near);
+        }
+        let clear = clear_of_walls_and_buckets(to, r.carrying.is_some(), &c.check);
+        d.out.step = Some((to, clear));
     }
-    .run();
 }
 
 /// What robot `i`'s method sees: its neighbourhood from the snapshot

@@ -41,7 +41,7 @@ use crate::avoidance::Method;
 use crate::avoidance::conflict::ConflictParams;
 use crate::learning::{Learner, RewardSpec, Selector};
 use crate::metrics::Collector;
-use crate::motion::Kinematics;
+use crate::motion::{Kinematics, MoveCheck};
 use crate::planning::Planner;
 use crate::scenario::Scenario;
 use crate::world::World;
@@ -293,17 +293,15 @@ impl Simulation {
             self.events.append(&mut it.events);
         }
         // 5. Move.
-        let w = &self.scenario.world;
         Moves {
             world: &mut self.world,
             cur_pos: &mut self.cur_pos,
-            spatial: &self.spatial,
             loads: &mut self.loads,
             learners: &mut self.learners,
             metrics: &mut self.metrics,
             events: &mut self.events,
         }
-        .run(w, self.params.kin.dt, self.params.kin.v_max, t);
+        .run(&self.intents, &self.scenario.world, t);
         // 6. Allocate.
         for i in 0..self.world.robots.len() {
             allocate::robot(&mut self.world, &mut self.alloc, &self.loads, i, t);
@@ -337,12 +335,24 @@ impl Simulation {
             stored_at,
             ..
         } = &mut self.world;
+        let w = &self.scenario.world;
         let ctx = Ctx {
             t,
             p: &self.params,
             layout,
             stored_at,
             near: self.spatial.view(),
+            check: MoveCheck {
+                robot_grid: &self.spatial.robot_grid,
+                robot_pos: &self.spatial.snapshot,
+                bucket_grid: &self.spatial.bucket_grid,
+                stored_pos: &self.spatial.stored_pos,
+                robot_radius: w.robot_radius,
+                bucket_radius: w.bucket_radius,
+                width: self.params.width,
+                length: self.params.length,
+                reach: self.params.kin.v_max * self.params.kin.dt,
+            },
             methods: &self.methods,
         };
         let loads = &self.loads.0[..];
@@ -406,7 +416,6 @@ impl Simulation {
         Moves {
             world: &mut self.world,
             cur_pos: &mut self.cur_pos,
-            spatial: &self.spatial,
             loads: &mut self.loads,
             learners: &mut self.learners,
             metrics: &mut self.metrics,

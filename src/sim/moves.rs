@@ -2,13 +2,12 @@
 //! updated; a refused move is a physical collision, which blocks the robot
 //! for the collision penalty and cuts a running avoidance method short.
 
-use super::decide::{close_cycle, rejoin_node};
+use super::decide::{Intent, close_cycle, rejoin_node};
 use super::loads::NodeLoads;
-use super::sense::Spatial;
 use crate::events::Event;
 use crate::learning::Learner;
 use crate::metrics::Collector;
-use crate::motion::{MoveCheck, MoveOutcome, try_move};
+use crate::motion::hits_robot;
 use crate::scenario::WorldParams;
 use crate::world::{Mode, RobotId, World};
 use glam::DVec2;
@@ -18,7 +17,6 @@ pub(super) struct Moves<'a> {
     pub world: &'a mut World,
     /// Robot positions as moves are applied (mirrors `Robot::pos`).
     pub cur_pos: &'a mut [DVec2],
-    pub spatial: &'a Spatial,
     pub loads: &'a mut NodeLoads,
     pub learners: &'a mut [Learner],
     pub metrics: &'a mut Collector,
@@ -26,52 +24,37 @@ pub(super) struct Moves<'a> {
 }
 
 impl Moves<'_> {
-    /// Applies every robot's velocity for one step of `dt` s at time `t`.
-    pub fn run(&mut self, w: &WorldParams, dt: f64, v_max: f64, t: f64) {
-        let size = self.world.layout.size;
+    /// Applies every robot's decided move (`Intent::step`) at time `t`: the
+    /// walls and stored buckets were checked in the decide phase, the
+    /// robots it could touch are checked here at their current positions.
+    pub fn run(&mut self, intents: &[Intent], w: &WorldParams, t: f64) {
         let mut preempted = Vec::new();
-        for i in 0..self.world.robots.len() {
-            let r = &self.world.robots[i];
-            if r.vel == DVec2::ZERO {
+        for (i, it) in intents.iter().enumerate() {
+            let Some((to, clear)) = it.step else {
                 continue;
-            }
-            let to = r.pos + r.vel * dt;
-            let check = MoveCheck {
-                robot_grid: &self.spatial.robot_grid,
-                robot_pos: self.cur_pos,
-                bucket_grid: &self.spatial.bucket_grid,
-                stored_pos: &self.spatial.stored_pos,
-                robot_radius: w.robot_radius,
-                bucket_radius: w.bucket_radius,
-                width: size.width,
-                length: size.length,
-                slack: 2.0 * v_max * dt,
             };
-            let outcome = try_move(i, to, r.carrying.is_some(), &check);
+            let allowed = clear && !hits_robot(to, &it.near, self.cur_pos, w.robot_radius);
             let r = &mut self.world.robots[i];
-            match outcome {
-                MoveOutcome::Moved => {
-                    self.metrics.add_distance(i, r.pos.distance(to), t);
-                    r.pos = to;
-                    self.cur_pos[i] = to;
-                    r.stuck = 0;
-                    if let Some(b) = r.carrying {
-                        self.world.buckets[b.idx()].pos = to;
-                    }
+            if allowed {
+                self.metrics.add_distance(i, r.pos.distance(to), t);
+                r.pos = to;
+                self.cur_pos[i] = to;
+                r.stuck = 0;
+                if let Some(b) = r.carrying {
+                    self.world.buckets[b.idx()].pos = to;
                 }
-                MoveOutcome::Refused => {
-                    r.speed = 0.0;
-                    r.vel = DVec2::ZERO;
-                    r.blocked_until = t + w.collision_penalty;
-                    r.stuck += 1;
-                    if r.avoiding() {
-                        preempted.push(i);
-                    }
-                    self.events.push(Event::Collision {
-                        robot: RobotId(i as u32),
-                        t,
-                    });
+            } else {
+                r.speed = 0.0;
+                r.vel = DVec2::ZERO;
+                r.blocked_until = t + w.collision_penalty;
+                r.stuck += 1;
+                if r.avoiding() {
+                    preempted.push(i);
                 }
+                self.events.push(Event::Collision {
+                    robot: RobotId(i as u32),
+                    t,
+                });
             }
         }
         for i in preempted {
