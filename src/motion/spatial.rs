@@ -51,23 +51,38 @@ impl Grid {
 
     #[inline]
     fn coords(&self, p: DVec2) -> (usize, usize) {
-        // Clamped before the cast (NaN goes to 0, as `max` drops it), which
-        // picks the same cell as truncating first and clamping the integer.
-        let cx = (p.x * self.inv_cell).max(0.0).min(self.max_x) as u32;
-        let cy = (p.y * self.inv_cell).max(0.0).min(self.max_y) as u32;
-        (cx as usize, cy as usize)
+        cell_coords(p, self.inv_cell, self.max_x, self.max_y)
     }
 
-    /// Rebuilds from `points`; item `i` is `points[i]`.
+    /// Rebuilds from `points`; item `i` is `points[i]`. When the items are
+    /// the same and none changed cell, nothing else changes, so only their
+    /// cells are computed.
     pub fn rebuild(&mut self, points: impl ExactSizeIterator<Item = DVec2>) {
         let n = points.len();
+        let (inv, max_x, max_y, nx) = (self.inv_cell, self.max_x, self.max_y, self.nx);
+        let cell_id = |p: DVec2| {
+            let (cx, cy) = cell_coords(p, inv, max_x, max_y);
+            (cy * nx + cx) as u32
+        };
+        if n == self.cell_of.len() {
+            let mut changed = false;
+            for (p, old) in points.zip(&mut self.cell_of) {
+                let c = cell_id(p);
+                changed |= c != *old;
+                *old = c;
+            }
+            if !changed {
+                return;
+            }
+        } else {
+            self.cell_of.clear();
+            for p in points {
+                self.cell_of.push(cell_id(p));
+            }
+        }
         self.start.fill(0);
-        self.cell_of.clear();
-        for p in points {
-            let (cx, cy) = self.coords(p);
-            let c = cy * self.nx + cx;
-            self.cell_of.push(c as u32);
-            self.start[c + 1] += 1;
+        for &c in &self.cell_of {
+            self.start[c as usize + 1] += 1;
         }
         for c in 0..self.nx * self.ny {
             self.start[c + 1] += self.start[c];
@@ -102,6 +117,16 @@ impl Grid {
             }
         }
     }
+}
+
+/// The column and row of the cell holding `p` (clamped to the grid). The
+/// clamp comes before the cast (NaN goes to 0, as `max` drops it), which
+/// picks the same cell as truncating first and clamping the integer.
+#[inline]
+fn cell_coords(p: DVec2, inv_cell: f64, max_x: f64, max_y: f64) -> (usize, usize) {
+    let cx = (p.x * inv_cell).max(0.0).min(max_x) as u32;
+    let cy = (p.y * inv_cell).max(0.0).min(max_y) as u32;
+    (cx as usize, cy as usize)
 }
 
 #[cfg(test)]
