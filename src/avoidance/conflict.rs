@@ -97,7 +97,10 @@ impl Neighbourhood<'_> {
                 let q = self.bucket_pos[b as usize];
                 if in_cone(pos, heading, q, p) {
                     let d2 = q.distance_squared(pos);
-                    if hit.is_none_or(|(bd, _)| d2 < bd) {
+                    // Equally near buckets: the one with the lower x, then y
+                    // (so the grid's order does not decide).
+                    let key = (d2, q.x, q.y);
+                    if hit.is_none_or(|(bd, bq)| key < (bd, bq.x, bq.y)) {
                         hit = Some((d2, q));
                     }
                 }
