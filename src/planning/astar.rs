@@ -11,13 +11,23 @@ use crate::world::{Layout, NodeId, NodeKind};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+/// One waypoint's search state, together so that a search touches one
+/// cache line per waypoint (the worlds of thousands of robots hold
+/// hundreds of thousands of waypoints).
+#[derive(Debug, Clone, Copy, Default)]
+struct Slot {
+    /// Cost of the best path found so far, valid when `seen` is this search's generation.
+    g: f64,
+    parent: u32,
+    seen: u32,
+    /// This search's generation once expanded.
+    closed: u32,
+}
+
 /// Reusable A* state for one layout.
 #[derive(Debug, Clone)]
 pub struct Planner {
-    g: Vec<f64>,
-    parent: Vec<u32>,
-    stamp: Vec<u32>,
-    closed: Vec<u32>,
+    slots: Vec<Slot>,
     generation: u32,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
     /// Per-edge cost: its length, u (parallel to `Layout::out_to`).
@@ -36,10 +46,7 @@ impl Planner {
         // distance is an admissible estimate.
         let edge_cost: Vec<f64> = layout.out_len.clone();
         Planner {
-            g: vec![0.0; n],
-            parent: vec![0; n],
-            stamp: vec![0; n],
-            closed: vec![0; n],
+            slots: vec![Slot::default(); n],
             generation: 0,
             heap: BinaryHeap::new(),
             edge_cost,
@@ -70,8 +77,7 @@ impl Planner {
         }
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
-            self.stamp.fill(0);
-            self.closed.fill(0);
+            self.slots.fill(Slot::default());
             self.generation = 1;
         }
         let generation = self.generation;
@@ -84,26 +90,29 @@ impl Planner {
         let (goal_station, start_station) = (station_of(to), station_of(from));
         let h = |n: usize| layout.pos[n].distance(goal);
         self.heap.clear();
-        self.g[from.idx()] = 0.0;
-        self.stamp[from.idx()] = generation;
-        self.parent[from.idx()] = from.0;
+        self.slots[from.idx()] = Slot {
+            g: 0.0,
+            parent: from.0,
+            seen: generation,
+            closed: 0,
+        };
         self.heap.push(Reverse((h(from.idx()).to_bits(), from.0)));
         while let Some(Reverse((_, u))) = self.heap.pop() {
             let ui = u as usize;
-            if self.closed[ui] == generation {
+            if self.slots[ui].closed == generation {
                 continue;
             }
-            self.closed[ui] = generation;
+            self.slots[ui].closed = generation;
             self.expanded += 1;
             if u == to.0 {
                 // Walk back to the first hop.
                 let mut n = u;
-                while self.parent[n as usize] != from.0 {
-                    n = self.parent[n as usize];
+                while self.slots[n as usize].parent != from.0 {
+                    n = self.slots[n as usize].parent;
                 }
-                return Some((NodeId(n), self.g[ui]));
+                return Some((NodeId(n), self.slots[ui].g));
             }
-            let gu = self.g[ui];
+            let gu = self.slots[ui].g;
             let (a, b) = (
                 layout.out_start[ui] as usize,
                 layout.out_start[ui + 1] as usize,
@@ -111,7 +120,8 @@ impl Planner {
             for e in a..b {
                 let v = layout.out_to[e];
                 let vi = v.idx();
-                if self.closed[vi] == generation {
+                let slot = self.slots[vi];
+                if slot.closed == generation {
                     continue;
                 }
                 match layout.kind[vi] {
@@ -125,10 +135,13 @@ impl Planner {
                 }
                 let others = load[vi] as i32 - own.iter().filter(|&&o| o == v).count() as i32;
                 let gv = gu + self.edge_cost[e] + self.crowding * others.max(0) as f64;
-                if self.stamp[vi] != generation || gv < self.g[vi] {
-                    self.stamp[vi] = generation;
-                    self.g[vi] = gv;
-                    self.parent[vi] = u;
+                if slot.seen != generation || gv < slot.g {
+                    self.slots[vi] = Slot {
+                        g: gv,
+                        parent: u,
+                        seen: generation,
+                        closed: slot.closed,
+                    };
                     self.heap.push(Reverse(((gv + h(vi)).to_bits(), v.0)));
                 }
             }

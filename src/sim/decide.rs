@@ -272,6 +272,7 @@ impl Decision<'_, '_> {
                     match hop {
                         Some(n) => {
                             self.a.robot.next = Some(n);
+                            self.a.robot.next_pos = c.layout.pos[n.idx()];
                             n
                         }
                         None if at_last && last == goal => {
@@ -286,7 +287,7 @@ impl Decision<'_, '_> {
                 }
             };
             let r = &*self.a.robot;
-            let target = c.layout.pos[next.idx()];
+            let target = r.next_pos;
             let d = r.pos.distance(target);
             if d <= tol && r.speed <= stopped {
                 // Arrived at the waypoint: replan from it.
@@ -452,7 +453,7 @@ fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace) -> Sense<'
         &mut ws.robots,
         &mut ws.buckets,
     );
-    let target = r.next.map(|n| c.layout.pos[n.idx()]);
+    let target = r.next.map(|_| r.next_pos);
     let occupied = target.is_some_and(|q| c.near.occupied(i, q, 2.0 * p.robot_radius));
     Sense {
         t: c.t,

@@ -1,6 +1,7 @@
 //! Invariants checked after every step in tests and debug builds: no two
 //! robots overlap, every robot is inside the map, nothing is NaN, node
-//! loads agree with the robots' waypoints, and letters are conserved.
+//! loads agree with the robots' waypoints, each robot's copy of its next
+//! waypoint's position is right, and letters are conserved.
 
 use super::Simulation;
 use super::loads::NodeLoads;
@@ -30,6 +31,22 @@ impl Simulation {
             {
                 return Err(format!("robot {i} at {:?} is outside the map", a.pos));
             }
+        }
+        // A robot's copy of its next waypoint's position must be the layout's.
+        let layout = &self.world.layout;
+        if let Some(a) = self
+            .world
+            .robots
+            .iter()
+            .find(|a| a.next.is_some_and(|n| layout.pos[n.idx()] != a.next_pos))
+        {
+            return Err(format!(
+                "robot {} keeps {:?} as the position of waypoint {:?}, which is at {:?}",
+                a.id.0,
+                a.next_pos,
+                a.next,
+                a.next.map(|n| layout.pos[n.idx()])
+            ));
         }
         // The move phase's position mirror must agree with the robots.
         if let Some(i) =

@@ -263,6 +263,10 @@ pub struct Robot {
     pub task: Task,
     /// The waypoint being driven to.
     pub next: Option<NodeId>,
+    /// Where `next` is (the layout's position of it, kept with the robot so
+    /// that a decision does not look it up every step); stale when `next`
+    /// is None.
+    pub next_pos: DVec2,
     /// The last waypoint reached.
     pub last: NodeId,
     /// End of a collision penalty, s.
@@ -292,6 +296,7 @@ impl Robot {
             duty: Duty::Deliver,
             task: Task::Idle,
             next: None,
+            next_pos: pos,
             last: node,
             blocked_until: 0.0,
             retry_at: 0.0,
