@@ -8,14 +8,21 @@
 //! path found is deterministic.
 
 use crate::world::{Layout, NodeId, NodeKind};
+use glam::DVec2;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-/// One waypoint's search state, together so that a search touches one
-/// cache line per waypoint (the worlds of thousands of robots hold
-/// hundreds of thousands of waypoints).
-#[derive(Debug, Clone, Copy, Default)]
+/// What a search reads of one waypoint and its state in the current search,
+/// kept together so that a search touches about one cache line per waypoint
+/// (the worlds of thousands of robots hold hundreds of thousands of them,
+/// far more than fit in cache).
+#[derive(Debug, Clone, Copy)]
 struct Slot {
+    pos: DVec2,
+    /// First out-edge in `Planner::edges`; they end at the next slot's.
+    out_start: u32,
+    /// [`TRAVEL`], [`STORAGE`], or the station whose queue this is.
+    rule: u32,
     /// Cost of the best path found so far, valid when `seen` is this search's generation.
     g: f64,
     parent: u32,
@@ -24,14 +31,18 @@ struct Slot {
     closed: u32,
 }
 
+const TRAVEL: u32 = u32::MAX;
+const STORAGE: u32 = u32::MAX - 1;
+
 /// Reusable A* state for one layout.
 #[derive(Debug, Clone)]
 pub struct Planner {
+    /// One per waypoint, and a last one that only ends the edge list.
     slots: Vec<Slot>,
+    /// Out-edges: head waypoint and cost (its length, u), in CSR order.
+    edges: Vec<(u32, f64)>,
     generation: u32,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
-    /// Per-edge cost: its length, u (parallel to `Layout::out_to`).
-    edge_cost: Vec<f64>,
     /// Crowding cost per other robot on a waypoint, u.
     crowding: f64,
     /// Nodes expanded over the planner's life (for benches).
@@ -44,12 +55,30 @@ impl Planner {
         let n = layout.n_nodes();
         // Paths cost distance, as in the original; the straight-line
         // distance is an admissible estimate.
-        let edge_cost: Vec<f64> = layout.out_len.clone();
+        let slot = |i: usize| Slot {
+            pos: layout.pos.get(i).copied().unwrap_or_default(),
+            out_start: layout.out_start[i],
+            rule: match layout.kind.get(i) {
+                Some(NodeKind::Queue(s, _)) => s.0,
+                Some(NodeKind::Storage) => STORAGE,
+                _ => TRAVEL,
+            },
+            g: 0.0,
+            parent: 0,
+            seen: 0,
+            closed: 0,
+        };
+        let edges = layout
+            .out_to
+            .iter()
+            .zip(&layout.out_len)
+            .map(|(v, &len)| (v.0, len))
+            .collect();
         Planner {
-            slots: vec![Slot::default(); n],
+            slots: (0..=n).map(slot).collect(),
+            edges,
             generation: 0,
             heap: BinaryHeap::new(),
-            edge_cost,
             crowding,
             expanded: 0,
         }
@@ -76,27 +105,35 @@ impl Planner {
             return None;
         }
         self.generation = self.generation.wrapping_add(1);
+        debug_assert_eq!(
+            self.slots.len(),
+            layout.n_nodes() + 1,
+            "a planner of another layout"
+        );
         if self.generation == 0 {
-            self.slots.fill(Slot::default());
+            for s in &mut self.slots {
+                (s.seen, s.closed) = (0, 0);
+            }
             self.generation = 1;
         }
         let generation = self.generation;
-        let goal = layout.pos[to.idx()];
-        // Station queues are only for robots going to (or leaving) that station.
-        let station_of = |n: NodeId| match layout.kind[n.idx()] {
-            NodeKind::Queue(s, _) => Some(s),
-            _ => None,
+        let goal = self.slots[to.idx()].pos;
+        // Station queues are only for robots going to (or leaving) that
+        // station: these two rules (no station's is TRAVEL or STORAGE).
+        let station_rule = |r: u32| {
+            if r == TRAVEL || r == STORAGE {
+                None
+            } else {
+                Some(r)
+            }
         };
-        let (goal_station, start_station) = (station_of(to), station_of(from));
-        let h = |n: usize| layout.pos[n].distance(goal);
+        let goal_station = station_rule(self.slots[to.idx()].rule);
+        let start_station = station_rule(self.slots[from.idx()].rule);
         self.heap.clear();
-        self.slots[from.idx()] = Slot {
-            g: 0.0,
-            parent: from.0,
-            seen: generation,
-            closed: 0,
-        };
-        self.heap.push(Reverse((h(from.idx()).to_bits(), from.0)));
+        let start = &mut self.slots[from.idx()];
+        (start.g, start.parent, start.seen) = (0.0, from.0, generation);
+        self.heap
+            .push(Reverse((start.pos.distance(goal).to_bits(), from.0)));
         while let Some(Reverse((_, u))) = self.heap.pop() {
             let ui = u as usize;
             if self.slots[ui].closed == generation {
@@ -114,35 +151,28 @@ impl Planner {
             }
             let gu = self.slots[ui].g;
             let (a, b) = (
-                layout.out_start[ui] as usize,
-                layout.out_start[ui + 1] as usize,
+                self.slots[ui].out_start as usize,
+                self.slots[ui + 1].out_start as usize,
             );
-            for e in a..b {
-                let v = layout.out_to[e];
-                let vi = v.idx();
-                let slot = self.slots[vi];
+            for &(v, cost) in &self.edges[a..b] {
+                let vi = v as usize;
+                let slot = &mut self.slots[vi];
                 if slot.closed == generation {
                     continue;
                 }
-                match layout.kind[vi] {
-                    NodeKind::Storage if loaded && v != to => continue,
-                    NodeKind::Queue(s, _)
-                        if Some(s) != goal_station && Some(s) != start_station =>
-                    {
-                        continue;
-                    }
+                match slot.rule {
+                    TRAVEL => {}
+                    STORAGE if loaded && v != to.0 => continue,
+                    STORAGE => {}
+                    s if Some(s) != goal_station && Some(s) != start_station => continue,
                     _ => {}
                 }
-                let others = load[vi] as i32 - own.iter().filter(|&&o| o == v).count() as i32;
-                let gv = gu + self.edge_cost[e] + self.crowding * others.max(0) as f64;
+                let others = load[vi] as i32 - own.iter().filter(|&&o| o.0 == v).count() as i32;
+                let gv = gu + cost + self.crowding * others.max(0) as f64;
                 if slot.seen != generation || gv < slot.g {
-                    self.slots[vi] = Slot {
-                        g: gv,
-                        parent: u,
-                        seen: generation,
-                        closed: slot.closed,
-                    };
-                    self.heap.push(Reverse(((gv + h(vi)).to_bits(), v.0)));
+                    (slot.g, slot.parent, slot.seen) = (gv, u, generation);
+                    let f = gv + slot.pos.distance(goal);
+                    self.heap.push(Reverse((f.to_bits(), v)));
                 }
             }
         }
