@@ -1,4 +1,4 @@
-//! Phase 4 (allocate), in robot-id order: idle and parked robots get tasks
+//! Phase 6 (allocate), in robot-id order: idle and parked robots get tasks
 //! from the greedy allocator; a robot left without one stores its bucket or
 //! parks.
 

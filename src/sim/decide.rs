@@ -1,4 +1,4 @@
-//! Phase 2 (decide) for one robot: waypoint driving, conflict detection, the
+//! Phase 3 (decide) for one robot: waypoint driving, conflict detection, the
 //! avoidance methods and the cycle timeline.
 //!
 //! A decision reads only the state at the start of the step (the snapshot,

@@ -3,10 +3,11 @@
 //! [`Simulation::step`] runs these phases, in order, each over the parts of
 //! the state it needs:
 //!
-//! 1. **sense** ([`sense`]) — snapshot robot positions into the spatial grid
-//!    (and stored buckets when they changed);
-//! 2. **stations** ([`stations`]), in robot-id order — the timed parts of
+//! 1. **stations** ([`stations`]), in robot-id order — the timed parts of
 //!    tasks: pickup and set-down ending, service of letters and bundles;
+//! 2. **sense** ([`sense`]) — snapshot robot positions into the spatial grid
+//!    (and stored buckets when they changed, so including the pickups and
+//!    set-downs of phase 1);
 //! 3. **decide** ([`decide`]), per robot, in parallel when the run has
 //!    threads — reading only the state as it stands after phase 2 (the
 //!    snapshot, node loads, stored buckets): waypoint driving or the running
@@ -260,9 +261,7 @@ impl Simulation {
     /// One fixed time step; see the module docs for its phases.
     pub fn step(&mut self) {
         let t = self.t;
-        // 1. Sense.
-        self.spatial.rebuild(&self.cur_pos, &self.world.buckets);
-        // 2. Stations.
+        // 1. Stations.
         for i in 0..self.world.robots.len() {
             if t < self.world.robots[i].blocked_until {
                 continue;
@@ -277,6 +276,9 @@ impl Simulation {
             }
             .run(i, t);
         }
+        // 2. Sense: after the stations, so that a bucket picked up or set
+        // down in phase 1 is where the decisions see it.
+        self.spatial.rebuild(&self.cur_pos, &self.world.buckets);
         // 3. Decide.
         self.decide(t);
         // 4. Apply.

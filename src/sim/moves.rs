@@ -1,4 +1,4 @@
-//! Phase 3 (move): moves in robot-id order against the positions already
+//! Phase 5 (move): moves in robot-id order against the positions already
 //! updated; a refused move is a physical collision, which blocks the robot
 //! for the collision penalty and cuts a running avoidance method short.
 

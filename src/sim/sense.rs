@@ -1,4 +1,4 @@
-//! Phase 1 (sense): the step-start snapshot of robot positions and the
+//! Phase 2 (sense): the step-start snapshot of robot positions and the
 //! stored buckets, each in a uniform grid, lent to decisions as a
 //! [`Neighbourhood`].
 
