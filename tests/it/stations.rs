@@ -28,7 +28,9 @@ struct Watch {
 #[test]
 fn station_service_rules_hold_through_a_run() {
     // A thin initial stock, so that refills come early (delivery comes first).
-    let s = scenario(&["duration=400", "seed=4", "world.initial_inventory=0.5"]);
+    // 600 s, so that several words complete: over 400 s, seeds 0-7 complete
+    // 1 to 9 words.
+    let s = scenario(&["duration=600", "seed=4", "world.initial_inventory=0.5"]);
     let w = s.world.clone();
     let mut sim = Simulation::new(&s);
     sim.check_invariants = true;
