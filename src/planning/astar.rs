@@ -2,7 +2,7 @@
 //! rule and a crowding cost.
 //!
 //! The graph is built with petgraph (`Layout::graph`); the search runs on the
-//! layout's CSR copy of it with dense, generation-stamped scratch arrays,
+//! planner's own CSR copy of it, one generation-stamped record per waypoint,
 //! because a robot replans at every waypoint and petgraph's `astar` allocates
 //! hash maps on each call. Ties in the open list are broken by node id, so the
 //! path found is deterministic.
