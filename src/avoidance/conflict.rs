@@ -53,21 +53,20 @@ impl Neighbourhood<'_> {
     /// The nearest robot (then stored bucket, if `loaded`) in the cone of
     /// robot `i` heading along `heading`; ties broken by the lower index.
     ///
-    /// With `near = Some((list, radius))` and `radius` at most the evade
+    /// With `near = Some((list, radius))`, `radius` at most the evade
     /// distance, the same scan also lists the robots other than `i` within
-    /// `radius` of robot `i` (cleared first), and returns with the list
-    /// filled; otherwise the list is left alone.
+    /// `radius` of robot `i` (cleared first).
     pub fn find_conflict(
         &self,
         i: usize,
         heading: DVec2,
         loaded: bool,
         p: &ConflictParams,
-        near: Option<(&mut Vec<u32>, f64)>,
+        mut near: Option<(&mut Vec<u32>, f64)>,
     ) -> Option<Cause> {
         let pos = self.robot_pos[i];
         let mut best: Option<(f64, u32)> = None;
-        let mut near = near.filter(|(_, r)| *r <= p.evade_distance);
+        debug_assert!(near.as_ref().is_none_or(|(_, r)| *r <= p.evade_distance));
         let near_r2 = near.as_ref().map_or(f64::NEG_INFINITY, |(_, r)| r * r);
         if let Some((list, _)) = &mut near {
             list.clear();

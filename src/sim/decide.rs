@@ -147,13 +147,10 @@ impl Decision<'_, '_> {
         }
         let radius = self.c.check.near_radius();
         self.listed = radius <= p.evade_distance;
-        self.c.near.find_conflict(
-            self.a.i,
-            r.heading,
-            r.carrying.is_some(),
-            p,
-            Some((&mut self.out.near, radius)),
-        )
+        let near = self.listed.then_some((&mut self.out.near, radius));
+        self.c
+            .near
+            .find_conflict(self.a.i, r.heading, r.carrying.is_some(), p, near)
     }
 
     /// A conflict: close the cycle, choose an action, start its method.
