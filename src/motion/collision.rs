@@ -1,11 +1,12 @@
 //! Physical collisions: a move that would overlap another robot, leave the
 //! map, or push a carried bucket into a stored one is refused (docs/model.md).
 //!
-//! The check comes in two halves. [`plan_move`] runs on the step's snapshot,
-//! in the (parallel) decide phase: the walls and the stored buckets do not
-//! move during the move phase, so they are checked there in full, and the
-//! robots the move could reach are listed. [`hits_robot`] runs in the move
-//! phase, in robot-id order, against the listed robots' current positions.
+//! The check comes in two halves. The first runs on the step's snapshot, in
+//! the (parallel) decide phase: the walls and the stored buckets do not move
+//! during the move phase, so [`clear_of_walls_and_buckets`] checks them in
+//! full, and [`MoveCheck::list_near`] (or the conflict scan) lists the robots
+//! the move could reach. [`hits_robot`] runs in the move phase, in robot-id
+//! order, against the listed robots' current positions.
 //! Together they give the same answer as one check against the current
 //! positions of every robot.
 

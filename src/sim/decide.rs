@@ -403,7 +403,8 @@ pub(super) fn rejoin_node(layout: &Layout, stored_at: &[Option<BucketId>], r: &R
 }
 
 /// A robot's decision for the step: its intent records where it stood, a
-/// blocked robot stays put, any other decides.
+/// blocked robot stays put, any other decides; a robot that will move gets
+/// the snapshot half of its move check (`motion::collision`) in its intent.
 pub(super) fn decide_one(
     c: &Ctx<'_>,
     loads: &[u16],
