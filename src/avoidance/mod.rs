@@ -170,6 +170,23 @@ impl Method {
         }
     }
 
+    /// Does the next [`Method::step`] of `a`, at time `t`, read what the
+    /// robot senses around it (`Sense::robots`, `buckets` and
+    /// `target_occupied`)? When it does not, a decision need not gather it.
+    /// `original` reads it only when a cruise ends (to wait or pick a new
+    /// direction), `dynamic_window` at every step, the others never after
+    /// they start.
+    pub fn step_senses(&self, a: &Active, t: f64) -> bool {
+        match *self {
+            Method::DynamicWindow { .. } => true,
+            Method::Original => t + 1e-9 >= a.until,
+            Method::Repel { .. }
+            | Method::Noise { .. }
+            | Method::BestEvade { .. }
+            | Method::Aggression { .. } => false,
+        }
+    }
+
     /// One decision of a running method.
     pub fn step(&self, a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
         match *self {

@@ -183,7 +183,7 @@ impl Decision<'_, '_> {
         });
         let method = self.c.methods[action as usize];
         let (active, cmd) = {
-            let sense = sense(self.c, i, self.a.robot, self.ws);
+            let sense = sense(self.c, i, self.a.robot, self.ws, true);
             let mut active = method.start(action, &sense, self.a.rng_method);
             let cmd = method.step(&mut active, &sense, self.a.rng_method);
             (active, cmd)
@@ -212,7 +212,8 @@ impl Decision<'_, '_> {
     /// One decision of the running method.
     fn method_step(&mut self, active: &mut Active) -> Command {
         let method = self.c.methods[active.action as usize];
-        let sense = sense(self.c, self.a.i, self.a.robot, self.ws);
+        let around = method.step_senses(active, self.c.t);
+        let sense = sense(self.c, self.a.i, self.a.robot, self.ws, around);
         method.step(active, &sense, self.a.rng_method)
     }
 
@@ -441,18 +442,26 @@ pub(super) fn decide_one(
 }
 
 /// What robot `i`'s method sees: its neighbourhood from the snapshot
-/// (gathered into the workspace's lists).
-fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace) -> Sense<'w> {
+/// (gathered into the workspace's lists), and whether another robot stands
+/// on its next waypoint; without `around` (a step that reads neither, see
+/// `Method::step_senses`) the lists are empty and the waypoint free.
+fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bool) -> Sense<'w> {
     let p = c.p;
-    c.near.collect_near(
-        i,
-        p.conflict.vicinity_radius,
-        r.carrying.is_some(),
-        &mut ws.robots,
-        &mut ws.buckets,
-    );
     let target = r.next.map(|_| r.next_pos);
-    let occupied = target.is_some_and(|q| c.near.occupied(i, q, 2.0 * p.robot_radius));
+    let occupied = if around {
+        c.near.collect_near(
+            i,
+            p.conflict.vicinity_radius,
+            r.carrying.is_some(),
+            &mut ws.robots,
+            &mut ws.buckets,
+        );
+        target.is_some_and(|q| c.near.occupied(i, q, 2.0 * p.robot_radius))
+    } else {
+        ws.robots.clear();
+        ws.buckets.clear();
+        false
+    };
     Sense {
         t: c.t,
         pos: c.near.robot_pos[i],
