@@ -295,3 +295,91 @@ pub(crate) fn unit_or(v: DVec2, fallback: DVec2) -> DVec2 {
     let l = v.length();
     if l > 1e-12 { v / l } else { fallback }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A robot at (50, 50) heading +y among `robots`, with its next waypoint
+    /// just ahead; `occupied` says whether another robot stands on it.
+    fn sense_at<'a>(t: f64, robots: &'a [DVec2], occupied: bool) -> Sense<'a> {
+        Sense {
+            t,
+            pos: DVec2::new(50.0, 50.0),
+            heading: DVec2::Y,
+            speed: 20.0,
+            dt: 0.01,
+            loaded: false,
+            conflict: DVec2::new(50.0, 58.0),
+            blocker: Some(DVec2::new(50.0, 58.0)),
+            robots,
+            buckets: &[],
+            width: 200.0,
+            length: 300.0,
+            sense_radius: 27.6,
+            target: Some(DVec2::new(50.0, 63.0)),
+            target_occupied: occupied,
+            evade_distance: 9.2,
+            cone_cos: 1.2853981633974483_f64.cos(),
+            robot_radius: 4.0,
+            v_max: 50.0,
+            a_max: 100.0,
+        }
+    }
+
+    /// Whenever `step_senses` says a step does not read the neighbourhood,
+    /// the step does the same (command, state, random draws) with the
+    /// neighbourhood sensed and with nothing sensed, so a decision may skip
+    /// gathering it.
+    #[test]
+    fn steps_that_do_not_sense_ignore_the_neighbourhood() {
+        let robots = [
+            DVec2::new(50.0, 58.0),
+            DVec2::new(42.0, 52.0),
+            DVec2::new(61.0, 47.0),
+        ];
+        let methods = [
+            "repel:0.5",
+            "noise:0.5",
+            "aggression:0.5",
+            "best_evade:0.5",
+            "original",
+            "dynamic_window:0.5",
+        ];
+        let mut pick = ChaCha8Rng::seed_from_u64(11);
+        for name in methods {
+            let m = Method::parse(name).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let mut a = m.start(0, &sense_at(0.0, &robots, true), &mut rng);
+            let (mut skipped, mut sensed) = (0, 0);
+            for k in 1..300 {
+                let t = k as f64 * 0.01;
+                let occupied = pick.random_bool(0.5);
+                let full = sense_at(t, &robots, occupied);
+                if m.step_senses(&a, t) {
+                    sensed += 1;
+                } else {
+                    skipped += 1;
+                    let (mut a2, mut rng2) = (a, rng.clone());
+                    let lean = m.step(&mut a2, &sense_at(t, &[], false), &mut rng2);
+                    let (mut a1, mut rng1) = (a, rng.clone());
+                    let cmd = m.step(&mut a1, &full, &mut rng1);
+                    assert_eq!(cmd, lean, "{name} at t = {t}");
+                    assert_eq!(a1, a2, "{name} at t = {t}");
+                    assert_eq!(rng1.random::<u64>(), rng2.random::<u64>(), "{name}");
+                }
+                if m.step(&mut a, &full, &mut rng) == Command::Done {
+                    a = m.start(0, &full, &mut rng);
+                }
+            }
+            let always = matches!(m, Method::DynamicWindow { .. });
+            assert!(always || skipped > 0, "{name}: no step skipped sensing");
+            assert!(!always || skipped == 0, "{name} always senses");
+            assert!(
+                !matches!(m, Method::Original) || sensed > 0,
+                "original senses when a cruise ends"
+            );
+        }
+    }
+}
