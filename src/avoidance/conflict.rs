@@ -29,6 +29,15 @@ pub enum Cause {
     Stuck,
 }
 
+/// What a conflict scan saw around a robot: the distance to the nearest
+/// other robot, and to the nearest stored bucket when it looked at buckets,
+/// each capped at the scan radius (anything farther was not looked at).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearance {
+    pub robot: f64,
+    pub bucket: Option<f64>,
+}
+
 /// Is `other` within the evade distance inside the cone around `heading`?
 #[inline]
 pub fn in_cone(pos: DVec2, heading: DVec2, other: DVec2, p: &ConflictParams) -> bool {
@@ -53,6 +62,11 @@ impl Neighbourhood<'_> {
     /// The nearest robot (then stored bucket, if `loaded`) in the cone of
     /// robot `i` heading along `heading`; ties broken by the lower index.
     ///
+    /// The scan looks at everything within `scan` of the robot (at least
+    /// the evade distance), and also returns how near the nearest other
+    /// robot and, when `loaded` and no robot set off a conflict, the nearest
+    /// stored bucket were, each capped at `scan` (see [`Clearance`]).
+    ///
     /// With `near = Some((list, radius))`, `radius` at most the evade
     /// distance, the same scan also lists the robots other than `i` within
     /// `radius` of robot `i` (cleared first).
@@ -62,40 +76,50 @@ impl Neighbourhood<'_> {
         heading: DVec2,
         loaded: bool,
         p: &ConflictParams,
+        scan: f64,
         mut near: Option<(&mut Vec<u32>, f64)>,
-    ) -> Option<Cause> {
+    ) -> (Option<Cause>, Clearance) {
         let pos = self.robot_pos[i];
         let mut best: Option<(f64, u32)> = None;
         debug_assert!(near.as_ref().is_none_or(|(_, r)| *r <= p.evade_distance));
+        debug_assert!(scan >= p.evade_distance);
         let near_r2 = near.as_ref().map_or(f64::NEG_INFINITY, |(_, r)| r * r);
         if let Some((list, _)) = &mut near {
             list.clear();
         }
-        self.robots.for_each_near(pos, p.evade_distance, |j| {
+        let mut robot_d2 = scan * scan;
+        self.robots.for_each_near(pos, scan, |j| {
             if j as usize != i {
                 let q = self.robot_pos[j as usize];
+                let d2 = q.distance_squared(pos);
+                robot_d2 = robot_d2.min(d2);
                 if let Some((list, _)) = &mut near
-                    && q.distance_squared(pos) <= near_r2
+                    && d2 <= near_r2
                 {
                     list.push(j);
                 }
-                if in_cone(pos, heading, q, p) {
-                    let d2 = q.distance_squared(pos);
-                    if best.is_none_or(|(bd, bj)| d2 < bd || (d2 == bd && j < bj)) {
-                        best = Some((d2, j));
-                    }
+                if in_cone(pos, heading, q, p)
+                    && best.is_none_or(|(bd, bj)| d2 < bd || (d2 == bd && j < bj))
+                {
+                    best = Some((d2, j));
                 }
             }
         });
+        let mut seen = Clearance {
+            robot: robot_d2.sqrt(),
+            bucket: None,
+        };
         if let Some((_, j)) = best {
-            return Some(Cause::Robot(j));
+            return (Some(Cause::Robot(j)), seen);
         }
         if loaded {
             let mut hit: Option<(f64, DVec2)> = None;
-            self.buckets.for_each_near(pos, p.evade_distance, |b| {
+            let mut bucket_d2 = scan * scan;
+            self.buckets.for_each_near(pos, scan, |b| {
                 let q = self.bucket_pos[b as usize];
+                let d2 = q.distance_squared(pos);
+                bucket_d2 = bucket_d2.min(d2);
                 if in_cone(pos, heading, q, p) {
-                    let d2 = q.distance_squared(pos);
                     // Equally near buckets: the one with the lower x, then y
                     // (so the grid's order does not decide).
                     let key = (d2, q.x, q.y);
@@ -104,11 +128,12 @@ impl Neighbourhood<'_> {
                     }
                 }
             });
+            seen.bucket = Some(bucket_d2.sqrt());
             if let Some((_, q)) = hit {
-                return Some(Cause::Bucket(q));
+                return (Some(Cause::Bucket(q)), seen);
             }
         }
-        None
+        (None, seen)
     }
 
     /// Robots other than `i` within `radius` of robot `i` (n_a).

@@ -36,7 +36,7 @@ impl MoveCheck<'_> {
     /// moved at most `reach`: 2·r + 2·reach, with a margin for rounding in
     /// the speed caps. Listing every robot within it is enough.
     pub fn near_radius(&self) -> f64 {
-        (2.0 * self.robot_radius + 2.0 * self.reach) * (1.0 + 1e-6)
+        near_radius(self.robot_radius, self.reach)
     }
 
     /// Robots other than `i` within [`Self::near_radius`] of robot `i`'s
@@ -54,13 +54,17 @@ impl MoveCheck<'_> {
     }
 }
 
+/// [`MoveCheck::near_radius`] for robots of radius `robot_radius` that move
+/// at most `reach` a step.
+pub fn near_radius(robot_radius: f64, reach: f64) -> f64 {
+    (2.0 * robot_radius + 2.0 * reach) * (1.0 + 1e-6)
+}
+
 /// The part of the check that holds for the whole move phase: may a robot
 /// (carrying a bucket or not) end its move at `to`, given the walls and the
 /// stored buckets? False: refused.
 pub fn clear_of_walls_and_buckets(to: DVec2, loaded: bool, c: &MoveCheck<'_>) -> bool {
-    let r = c.robot_radius;
-    let rr = if loaded { r.max(c.bucket_radius) } else { r };
-    if to.x < rr || to.y < rr || to.x > c.width - rr || to.y > c.length - rr || !to.is_finite() {
+    if !clear_of_walls(to, loaded, c) {
         return false;
     }
     if loaded {
@@ -72,6 +76,15 @@ pub fn clear_of_walls_and_buckets(to: DVec2, loaded: bool, c: &MoveCheck<'_>) ->
         return !hit;
     }
     true
+}
+
+/// The walls' half of [`clear_of_walls_and_buckets`]: is a robot (carrying
+/// a bucket or not) at `to` inside the map?
+#[inline]
+pub fn clear_of_walls(to: DVec2, loaded: bool, c: &MoveCheck<'_>) -> bool {
+    let r = c.robot_radius;
+    let rr = if loaded { r.max(c.bucket_radius) } else { r };
+    !(to.x < rr || to.y < rr || to.x > c.width - rr || to.y > c.length - rr || !to.is_finite())
 }
 
 /// Would a robot at `to` overlap one of the robots `near` (by index), at

@@ -3,6 +3,8 @@ pub mod collision;
 pub mod drive;
 pub mod spatial;
 
-pub use collision::{MoveCheck, clear_of_walls_and_buckets, hits_robot};
+pub use collision::{
+    MoveCheck, clear_of_walls, clear_of_walls_and_buckets, hits_robot, near_radius,
+};
 pub use drive::{Kinematics, drive_speed, steer};
 pub use spatial::Grid;

@@ -7,11 +7,14 @@
 //! service point it reached, its waypoints' share of the node loads) goes
 //! into its [`Intent`], which the step applies in robot-id order. So
 //! decisions can run in any order, or in parallel, with the same result.
-use crate::avoidance::conflict::{Cause, ConflictParams, Neighbourhood};
+use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
 use crate::avoidance::{Active, Command, Method, Sense, unit_or};
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
-use crate::motion::{Kinematics, MoveCheck, clear_of_walls_and_buckets, drive_speed, steer};
+use crate::motion::{
+    Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, drive_speed, near_radius,
+    steer,
+};
 use crate::planning::Planner;
 use crate::world::robot::OpenCycle;
 use crate::world::{
@@ -39,12 +42,90 @@ pub(super) struct StepParams {
     pub length: f64,
     /// Time to pick up or set down a bucket, s.
     pub pickup_time: f64,
+    pub horizon: Horizon,
 }
+
+/// How far ahead a conflict scan vouches for a robot's surroundings
+/// (`Robot::clear_until`), so that the steps after it can skip the scan.
+///
+/// Every robot moves at most `reach` a step. If a scan at step s finds no
+/// other robot within D of a robot, then at step s + m none is within
+/// D − 2·m·reach (both may close in); a stored bucket found no nearer than
+/// B stays at least B − m·reach away, as buckets only move when carried
+/// (a bucket set down later resets the horizons around it, see
+/// [`Horizon::reset_radius`]). While both bounds exceed the evade distance,
+/// the scan would find no conflict, so it is skipped. The same bounds
+/// stand for the move check's list of robots it could touch (when its
+/// radius is within the evade distance) and for its stored-bucket half
+/// (when the evade distance less one step's reach is at least two bucket
+/// radii); otherwise those are done in full.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Horizon {
+    /// Radius of the conflict scan, u (at least the evade distance).
+    pub scan: f64,
+    /// Most a robot moves in one step, with a margin for rounding, u.
+    pub reach: f64,
+    /// Longest horizon, in steps from the scan's (included); 0 turns
+    /// horizons off.
+    pub max_steps: u64,
+    /// A horizon also stands for the move check's list of nearby robots.
+    pub covers_near: bool,
+    /// A horizon that vouches for stored buckets also stands for the move
+    /// check's stored-bucket half.
+    pub covers_buckets: bool,
+}
+
+impl Horizon {
+    /// The horizon for robots of radius `robot_radius` moving at most
+    /// `reach` a step, among buckets of radius `bucket_radius`, with the
+    /// scan radius `scan` (raised to the evade distance, and to what the
+    /// longest horizon needs at most).
+    pub fn new(scan: f64, evade: f64, reach: f64, robot_radius: f64, bucket_radius: f64) -> Self {
+        let margin = reach * (1.0 + 1e-6) + 1e-12;
+        let max_steps = MAX_HORIZON;
+        Horizon {
+            scan: scan.min(evade + 2.0 * margin * max_steps as f64).max(evade),
+            reach: margin,
+            max_steps,
+            covers_near: near_radius(robot_radius, reach) <= evade,
+            covers_buckets: evade - margin >= 2.0 * bucket_radius * (1.0 + 1e-9),
+        }
+    }
+
+    /// Steps, from the scan's (included), during which `seen` keeps every
+    /// robot and stored bucket beyond `evade`; 0 when the scan's own step is
+    /// not covered.
+    pub fn steps(&self, seen: Clearance, evade: f64) -> u64 {
+        let slack = |d: f64| (d.min(self.scan) - evade) * (1.0 - 1e-9);
+        let robots = slack(seen.robot);
+        let buckets = seen.bucket.map_or(f64::INFINITY, slack);
+        let none = robots.is_nan() || buckets.is_nan() || robots <= 0.0 || buckets <= 0.0;
+        if none || self.max_steps == 0 {
+            return 0;
+        }
+        let more = (robots / (2.0 * self.reach))
+            .min(buckets / self.reach)
+            .floor();
+        1 + (more as u64).min(self.max_steps - 1)
+    }
+
+    /// A bucket set down at some spot: the robots within this distance of
+    /// it (at the start of the step it appears in) lose their horizons. A
+    /// robot farther away stays beyond the evade distance for `max_steps`.
+    pub fn reset_radius(&self, evade: f64) -> f64 {
+        evade + self.reach * self.max_steps as f64
+    }
+}
+
+/// The longest horizon a conflict scan gives, steps.
+const MAX_HORIZON: u64 = 16;
 
 /// What every decision of a step reads; fixed while decisions run.
 pub(super) struct Ctx<'a> {
     /// Simulated time at the start of the step, s.
     pub t: f64,
+    /// The step's number (steps taken before it).
+    pub step: u64,
     pub p: &'a StepParams,
     pub layout: &'a Layout,
     /// Bucket stored on each storage node.
@@ -138,19 +219,35 @@ impl Decision<'_, '_> {
 
     /// Conflict detection against the snapshot (docs/model.md).
     /// The same scan lists the robots the move could touch, when the
-    /// evade distance covers that radius.
+    /// evade distance covers that radius. A robot whose horizon covers the
+    /// step skips the scan: it would find nothing ([`Horizon`]).
     fn detect(&mut self) -> Option<Cause> {
+        let (c, step) = (self.c, self.c.step);
         let r = &*self.a.robot;
-        let p = &self.c.p.conflict;
+        let p = &c.p.conflict;
         if r.stuck > p.stuck_decisions {
             return Some(Cause::Stuck);
         }
-        let radius = self.c.check.near_radius();
+        let loaded = r.carrying.is_some();
+        if r.clear_until > step && (!loaded || r.clear_of_buckets) {
+            return None;
+        }
+        let radius = c.check.near_radius();
         self.listed = radius <= p.evade_distance;
         let near = self.listed.then_some((&mut self.out.near, radius));
-        self.c
+        let h = &c.p.horizon;
+        let (cause, seen) = c
             .near
-            .find_conflict(self.a.i, r.heading, r.carrying.is_some(), p, near)
+            .find_conflict(self.a.i, r.heading, loaded, p, h.scan, near);
+        let r = &mut *self.a.robot;
+        let steps = if cause.is_none() {
+            h.steps(seen, p.evade_distance)
+        } else {
+            0
+        };
+        r.clear_until = if steps > 0 { step + steps } else { 0 };
+        r.clear_of_buckets = loaded;
+        cause
     }
 
     /// A conflict: close the cycle, choose an action, start its method.
@@ -433,10 +530,21 @@ pub(super) fn decide_one(
     let (r, listed) = (&*d.a.robot, d.listed);
     if r.vel != DVec2::ZERO {
         let to = r.pos + r.vel * c.p.kin.dt;
+        let loaded = r.carrying.is_some();
+        let h = &c.p.horizon;
+        let clear_here = r.clear_until > c.step;
         if !listed {
-            c.check.list_near(i, &mut d.out.near);
+            if clear_here && h.covers_near {
+                d.out.near.clear();
+            } else {
+                c.check.list_near(i, &mut d.out.near);
+            }
         }
-        let clear = clear_of_walls_and_buckets(to, r.carrying.is_some(), &c.check);
+        let clear = if clear_here && r.clear_of_buckets && h.covers_buckets {
+            clear_of_walls(to, loaded, &c.check)
+        } else {
+            clear_of_walls_and_buckets(to, loaded, &c.check)
+        };
         d.out.step = Some((to, clear));
     }
 }

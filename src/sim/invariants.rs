@@ -82,6 +82,7 @@ impl Simulation {
                 ));
             }
         }
+        self.check_horizons()?;
         let size_b = self.alloc.stock.bundle_size as u64;
         let in_buckets: u64 = self.world.buckets.iter().map(|b| b.count as u64).sum();
         let at_stations: u64 = self
@@ -109,6 +110,54 @@ impl Simulation {
             if b.spot.is_some() == b.carrier.is_some() {
                 return Err(format!(
                     "bucket {i} is neither stored nor carried (or both)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every conflict-scan horizon that covered the step just taken
+    /// (`Robot::clear_until`) is still justified by the step's snapshot:
+    /// with m steps of it left after this one, no other robot stands within
+    /// the evade distance plus 2·m steps' reach of the robot, nor (when it
+    /// vouched for them) a stored bucket within the evade distance plus m
+    /// steps' reach. That is the step-by-step argument for horizons (see
+    /// `decide::Horizon`), so a bucket set down near a robot without
+    /// resetting its horizon is caught even when nothing comes of it.
+    fn check_horizons(&self) -> Result<(), String> {
+        let Some(step) = self.steps.checked_sub(1) else {
+            return Ok(());
+        };
+        let evade = self.params.conflict.evade_distance;
+        let reach = self.params.horizon.reach;
+        let sp = &self.spatial;
+        for (i, a) in self.world.robots.iter().enumerate() {
+            if a.clear_until <= step {
+                continue;
+            }
+            let left = (a.clear_until - 1 - step) as f64;
+            let p = sp.snapshot[i];
+            let mut bad = None;
+            let r = evade + 2.0 * reach * left;
+            sp.robot_grid.for_each_near(p, r, |j| {
+                let d = sp.snapshot[j as usize].distance(p);
+                if j as usize != i && d < r - 1e-9 {
+                    bad = Some(("robot", d, r));
+                }
+            });
+            if a.carrying.is_some() && a.clear_of_buckets {
+                let r = evade + reach * left;
+                sp.bucket_grid.for_each_near(p, r, |b| {
+                    let d = sp.stored_pos[b as usize].distance(p);
+                    if d < r - 1e-9 {
+                        bad = Some(("stored bucket", d, r));
+                    }
+                });
+            }
+            if let Some((what, d, r)) = bad {
+                return Err(format!(
+                    "robot {i}'s conflict-scan horizon (to step {}) covers step {step}, but a {what} is {d:.4} u from it, within the {r:.4} u it needs",
+                    a.clear_until
                 ));
             }
         }

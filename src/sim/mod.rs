@@ -46,7 +46,7 @@ use crate::motion::{Kinematics, MoveCheck};
 use crate::planning::Planner;
 use crate::scenario::Scenario;
 use crate::world::World;
-use decide::{Agent, Ctx, Intent, StepParams, Workspace, decide_one};
+use decide::{Agent, Ctx, Horizon, Intent, StepParams, Workspace, decide_one};
 use glam::DVec2;
 use loads::NodeLoads;
 use moves::Moves;
@@ -138,6 +138,22 @@ impl Simulation {
             dt: scenario.dt,
         };
         let size = world.layout.size;
+        // Cells at least one conflict distance wide, and about two cells per
+        // robot: few cells to clear and sum per rebuild, few items per query.
+        let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
+        let cell = evade
+            .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt)
+            .max(per_robot)
+            .max(1.0);
+        // A conflict scan out to half a cell costs about what one out to
+        // the evade distance does (at most two cells across either way).
+        let horizon = Horizon::new(
+            cell / 2.0,
+            evade,
+            w.max_velocity * scenario.dt,
+            w.robot_radius,
+            w.bucket_radius,
+        );
         let params = StepParams {
             kin,
             conflict,
@@ -146,18 +162,12 @@ impl Simulation {
             width: size.width,
             length: size.length,
             pickup_time: w.pickup_time,
+            horizon,
         };
         let times = ServiceTimes {
             letter: w.letter_time,
             bundle: w.bundle_time,
         };
-        // Cells at least one conflict distance wide, and about two cells per
-        // robot: few cells to clear and sum per rebuild, few items per query.
-        let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
-        let cell = evade
-            .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt)
-            .max(per_robot)
-            .max(1.0);
         let total_steps = (scenario.duration / scenario.dt).round() as u64;
         let loads = NodeLoads::count(world.layout.n_nodes(), &world.robots);
         let cur_pos: Vec<DVec2> = world.robots.iter().map(|r| r.pos).collect();
@@ -272,6 +282,7 @@ impl Simulation {
                 rng_words: &mut self.rng_words,
                 events: &mut self.events,
                 buckets_dirty: &mut self.spatial.buckets_dirty,
+                set_downs: &mut self.spatial.set_downs,
                 times: self.times,
             }
             .run(i, t);
@@ -279,6 +290,8 @@ impl Simulation {
         // 2. Sense: after the stations, so that a bucket picked up or set
         // down in phase 1 is where the decisions see it.
         self.spatial.rebuild(&self.cur_pos, &self.world.buckets);
+        let reset = (self.params.horizon).reset_radius(self.params.conflict.evade_distance);
+        (self.spatial).reset_horizons(&mut self.world.robots, reset);
         // 3. Decide.
         self.decide(t);
         // 4. Apply.
@@ -340,6 +353,7 @@ impl Simulation {
         let w = &self.scenario.world;
         let ctx = Ctx {
             t,
+            step: self.steps,
             p: &self.params,
             layout,
             stored_at,

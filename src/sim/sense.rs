@@ -4,7 +4,7 @@
 
 use crate::avoidance::conflict::Neighbourhood;
 use crate::motion::Grid;
-use crate::world::Bucket;
+use crate::world::{Bucket, Robot};
 use glam::DVec2;
 
 /// The spatial index of one step.
@@ -18,6 +18,8 @@ pub(super) struct Spatial {
     pub stored_pos: Vec<DVec2>,
     /// A bucket was picked up or set down since the bucket grid was built.
     pub buckets_dirty: bool,
+    /// Where buckets were set down since the last snapshot.
+    pub set_downs: Vec<DVec2>,
 }
 
 impl Spatial {
@@ -28,6 +30,7 @@ impl Spatial {
             snapshot: positions,
             stored_pos: Vec::new(),
             buckets_dirty: true,
+            set_downs: Vec::new(),
         }
     }
 
@@ -45,6 +48,29 @@ impl Spatial {
         }
     }
 
+    /// After [`Self::rebuild`]: the robots within `radius` of a bucket set
+    /// down since the last snapshot lose their conflict-scan horizons
+    /// (`Robot::clear_until`), which did not know of it. (The robot that set
+    /// it down stood within the arrival tolerance of it, so the other
+    /// robots' horizons nearly always kept clear of it anyway; this covers
+    /// the rest.)
+    pub fn reset_horizons(&mut self, robots: &mut [Robot], radius: f64) {
+        let Spatial {
+            robot_grid,
+            snapshot,
+            set_downs,
+            ..
+        } = self;
+        let r2 = radius * radius;
+        for q in set_downs.drain(..) {
+            robot_grid.for_each_near(q, radius, |j| {
+                if snapshot[j as usize].distance_squared(q) <= r2 {
+                    robots[j as usize].clear_until = 0;
+                }
+            });
+        }
+    }
+
     /// The view decisions read.
     pub fn view(&self) -> Neighbourhood<'_> {
         Neighbourhood {
@@ -53,5 +79,35 @@ impl Spatial {
             buckets: &self.bucket_grid,
             bucket_pos: &self.stored_pos,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{NodeId, RobotId};
+
+    /// A bucket set down resets the horizons of the robots within the
+    /// radius of it, and only theirs.
+    #[test]
+    fn a_set_down_resets_nearby_horizons() {
+        let pos = [
+            DVec2::new(20.0, 20.0),
+            DVec2::new(30.0, 20.0),
+            DVec2::new(80.0, 20.0),
+        ];
+        let mut robots: Vec<Robot> = (0..3)
+            .map(|i| Robot::new(RobotId(i as u32), pos[i], NodeId(0)))
+            .collect();
+        for r in &mut robots {
+            r.clear_until = 100;
+        }
+        let mut sp = Spatial::new(200.0, 300.0, 20.0, pos.to_vec());
+        sp.rebuild(&pos, &[]);
+        sp.set_downs.push(DVec2::new(24.0, 20.0));
+        sp.reset_horizons(&mut robots, 10.0);
+        let left: Vec<u64> = robots.iter().map(|r| r.clear_until).collect();
+        assert_eq!(left, [0, 0, 100]);
+        assert!(sp.set_downs.is_empty());
     }
 }

@@ -4,6 +4,7 @@
 use crate::allocation::Stock;
 use crate::events::Event;
 use crate::world::{RobotId, ServiceStage, StationId, StoreStage, Task, TaskKind, World};
+use glam::DVec2;
 use rand_chacha::ChaCha8Rng;
 
 /// Item times of service, s.
@@ -23,6 +24,8 @@ pub(super) struct Timers<'a> {
     pub events: &'a mut Vec<Event>,
     /// Set when a bucket was picked up or set down.
     pub buckets_dirty: &'a mut bool,
+    /// Where buckets were set down.
+    pub set_downs: &'a mut Vec<DVec2>,
     pub times: ServiceTimes,
 }
 
@@ -55,6 +58,7 @@ impl Timers<'_> {
             } if t >= until => {
                 self.stock.on_setdown(self.world, bucket, spot);
                 *self.buckets_dirty = true;
+                self.set_downs.push(self.world.buckets[bucket.idx()].pos);
                 self.world.robots[i].carrying = None;
                 self.task_done(i, TaskKind::Store, t);
             }

@@ -257,3 +257,96 @@ fn groups_assign_selectors_by_id() {
         );
     }
 }
+
+/// Conflict-scan horizons (`Robot::clear_until`) only save work: runs with
+/// them and with them turned off end in the same state, bit for bit, while
+/// most program-mode steps skip the scan. The invariants (checked every
+/// step) also check that each horizon told the truth.
+#[test]
+fn horizons_change_nothing() {
+    let all = [
+        "original",
+        "repel:0.02",
+        "noise:0.02",
+        "aggression",
+        "best_evade:0.02",
+        "dynamic_window:0.5",
+    ];
+    for (actions, selector, duration, more) in [
+        (&["original"][..], "fixed:0", 300.0, &[][..]),
+        (&all[..], "random", 120.0, &["world.robots=40"][..]),
+        (
+            &["original"][..],
+            "fixed:0",
+            60.0,
+            &["world.robots=80", "world.scale=4", "seed=3"][..],
+        ),
+    ] {
+        let s = scenario_with(actions, selector, duration, more);
+        let end = |horizons: bool| {
+            let mut sim = Simulation::new(&s);
+            sim.check_invariants = true;
+            if !horizons {
+                sim.params.horizon.max_steps = 0;
+            }
+            let (mut covered, mut steps) = (0u64, 0u64);
+            while !sim.finished() {
+                sim.step();
+                let next = sim.steps;
+                covered += sim
+                    .world
+                    .robots
+                    .iter()
+                    .filter(|r| r.clear_until > next)
+                    .count() as u64;
+                steps += sim.world.robots.len() as u64;
+            }
+            let robots: Vec<String> = sim
+                .world
+                .robots
+                .iter()
+                .map(|r| format!("{:?} {:?} {:?}", r.pos, r.vel, r.task))
+                .collect();
+            let metrics = format!("{:?}", sim.metrics.run_metrics(1.0));
+            (robots, metrics, covered as f64 / steps as f64)
+        };
+        let (on, off) = (end(true), end(false));
+        assert_eq!(on.0, off.0, "{actions:?} {more:?}: robots differ");
+        assert_eq!(on.1, off.1, "{actions:?} {more:?}: metrics differ");
+        assert_eq!(off.2, 0.0);
+        assert!(
+            on.2 > 0.3,
+            "{actions:?} {more:?}: horizons covered only {:.3} of robot-steps",
+            on.2
+        );
+    }
+}
+
+/// The invariants catch a horizon that claims too much: a robot said to be
+/// clear for the next steps while another robot stands within the evade
+/// distance of it.
+#[test]
+fn a_false_horizon_breaks_the_invariants() {
+    let mut sim = Simulation::new(&scenario(&["original"], "fixed:0", 600.0));
+    let evade = sim.params.conflict.evade_distance;
+    let close = |sim: &Simulation| {
+        let p = &sim.spatial.snapshot;
+        (0..p.len()).find(|&i| (0..p.len()).any(|j| j != i && p[j].distance(p[i]) <= evade))
+    };
+    let i = loop {
+        sim.step();
+        assert!(sim.check().is_ok());
+        if let Some(i) = close(&sim) {
+            break i;
+        }
+        assert!(
+            !sim.finished(),
+            "no two robots ever came within the evade distance"
+        );
+    };
+    sim.world.robots[i].clear_until = sim.steps + 3;
+    let e = sim
+        .check()
+        .expect_err("a false horizon passes the invariants");
+    assert!(e.contains("conflict-scan horizon"), "{e}");
+}

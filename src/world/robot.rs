@@ -281,6 +281,14 @@ pub struct Robot {
     pub conflict_point: DVec2,
     /// The robot that set off the current avoidance, if one did.
     pub blocker: Option<RobotId>,
+    /// Until this step (exclusive), no other robot stands within the evade
+    /// distance of this robot at the start of a step, nor a stored bucket
+    /// when `clear_of_buckets`, as vouched for by the robot's last conflict
+    /// scan (the simulation's step pipeline keeps it; 0: nothing vouched
+    /// for). It only saves work: it never changes what happens.
+    pub clear_until: u64,
+    /// `clear_until` vouches for the stored buckets too.
+    pub clear_of_buckets: bool,
 }
 
 impl Robot {
@@ -305,6 +313,8 @@ impl Robot {
             cycle: None,
             conflict_point: pos,
             blocker: None,
+            clear_until: 0,
+            clear_of_buckets: false,
         }
     }
 
