@@ -5,6 +5,7 @@
 
 use super::{Active, Command, Sense, timed_cruise, unit_or};
 use glam::DVec2;
+use std::sync::LazyLock;
 
 /// Directions of acceleration sampled (plus "keep the velocity").
 const SAMPLES: usize = 16;
@@ -12,6 +13,17 @@ const SAMPLES: usize = 16;
 const HORIZON: f64 = 0.5;
 /// Weight of clearance against progress.
 const CLEARANCE_WEIGHT: f64 = 2.0;
+
+/// The sampled directions, `SAMPLES` evenly spaced angles from 0, computed
+/// once.
+fn directions() -> &'static [DVec2; SAMPLES] {
+    static DIRS: LazyLock<[DVec2; SAMPLES]> = LazyLock::new(|| {
+        std::array::from_fn(|k| {
+            DVec2::from_angle(std::f64::consts::TAU * k as f64 / SAMPLES as f64)
+        })
+    });
+    &DIRS
+}
 
 pub fn start(action: u16, duration: f64, s: &Sense<'_>) -> Active {
     Active::cruise(action, s.t, duration, s.heading)
@@ -27,14 +39,18 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
         .target
         .map_or(s.heading, |t| unit_or(t - s.pos, s.heading));
     let dv = s.a_max * dt;
-    // Gap to the nearest sensed obstacle if the robot kept velocity `v` for `h` s, u.
+    // Gap to the nearest sensed obstacle if the robot kept velocity `v` for `h` s, u
+    // (one square root for the nearest: the root and the subtraction keep
+    // order, so this is the least gap, bit for bit).
     let gap = |v: DVec2, h: f64| {
         let p = s.pos + v * h;
         s.robots
             .iter()
             .chain(if s.loaded { s.buckets } else { &[] })
-            .map(|&q| q.distance(p) - 2.0 * s.robot_radius)
+            .map(|&q| q.distance_squared(p))
             .fold(f64::INFINITY, f64::min)
+            .sqrt()
+            - 2.0 * s.robot_radius
     };
     // Admissible: no overlap after the next step; score: clearance over the horizon.
     let clearance = |v: DVec2| {
@@ -49,7 +65,7 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
         let mut v = if k == SAMPLES {
             v_now
         } else {
-            v_now + DVec2::from_angle(std::f64::consts::TAU * k as f64 / SAMPLES as f64) * dv
+            v_now + directions()[k] * dv
         };
         if v.length() > s.v_max {
             v = v.normalize() * s.v_max;

@@ -491,13 +491,10 @@ pub(super) fn close_cycle(r: &mut Robot, learner: &mut Learner, t: f64, events: 
 /// storage spots a bucket is stored on (it may not enter them). Returns
 /// the waypoint; the caller makes it the robot's last one, with no next.
 pub(super) fn rejoin_node(layout: &Layout, stored_at: &[Option<BucketId>], r: &Robot) -> NodeId {
-    let candidates = layout.nodes_by_distance(r.pos);
     let loaded = r.carrying.is_some();
-    candidates
-        .iter()
-        .copied()
-        .find(|&n| !(loaded && stored_at[n.idx()].is_some()))
-        .unwrap_or(candidates[0])
+    layout
+        .nearest_node_where(r.pos, |n| !(loaded && stored_at[n.idx()].is_some()))
+        .expect("every point of the map has waypoints near it")
 }
 
 /// A robot's decision for the step: its intent records where it stood, a

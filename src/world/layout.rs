@@ -608,7 +608,8 @@ impl Layout {
     /// The waypoint nearest to a point, station queues included, ignoring
     /// edge directions (ties: the grid node, then the lower id).
     pub fn nearest_node(&self, p: DVec2) -> NodeId {
-        self.nodes_by_distance(p)[0]
+        self.nearest_node_where(p, |_| true)
+            .expect("every point of the map has waypoints near it")
     }
 
     /// Waypoints near a point, nearest first (ties: lower id): the grid
@@ -616,11 +617,45 @@ impl Layout {
     /// tile's first or last column, the queue waypoints of the station strip
     /// there (in its tile row and the ones above and below).
     pub fn nodes_by_distance(&self, p: DVec2) -> Vec<NodeId> {
-        let (c0, r0) = self.cell(p);
         let mut out = Vec::with_capacity(48);
+        self.near_nodes(p, |n| out.push(n));
+        out.sort_by(|a, b| self.nearer(p, *a, *b));
+        out
+    }
+
+    /// The first waypoint of [`Self::nodes_by_distance`] that `accept`
+    /// takes, or its first one when `accept` takes none (without listing
+    /// and sorting them). None only when there are no waypoints near `p`.
+    pub fn nearest_node_where(&self, p: DVec2, accept: impl Fn(NodeId) -> bool) -> Option<NodeId> {
+        let (mut best, mut any): (Option<NodeId>, Option<NodeId>) = (None, None);
+        self.near_nodes(p, |n| {
+            let better = |b: Option<NodeId>| b.is_none_or(|b| self.nearer(p, n, b).is_lt());
+            if better(any) {
+                any = Some(n);
+            }
+            if better(best) && accept(n) {
+                best = Some(n);
+            }
+        });
+        best.or(any)
+    }
+
+    /// Orders waypoints by distance from `p`, then by id.
+    fn nearer(&self, p: DVec2, a: NodeId, b: NodeId) -> std::cmp::Ordering {
+        self.pos[a.idx()]
+            .distance_squared(p)
+            .total_cmp(&self.pos[b.idx()].distance_squared(p))
+            .then(a.cmp(&b))
+    }
+
+    /// The waypoints [`Self::nodes_by_distance`] orders, unordered.
+    fn near_nodes(&self, p: DVec2, mut out: impl FnMut(NodeId)) {
+        let (c0, r0) = self.cell(p);
         for r in (r0 - 2).max(0)..=(r0 + 2).min(self.rows as i64 - 1) {
             for c in (c0 - 2).max(0)..=(c0 + 2).min(self.cols as i64 - 1) {
-                out.extend(self.grid[r as usize * self.cols + c as usize]);
+                self.grid[r as usize * self.cols + c as usize]
+                    .iter()
+                    .for_each(|&n| out(n));
             }
         }
         // Queue waypoints lie outside a tile's columns; only a point beyond
@@ -653,17 +688,12 @@ impl Layout {
                 for (first, count) in [(tiles_kinds[0], per_word), (tiles_kinds[1], per_letter)] {
                     let Some(first) = first else { continue };
                     for st in &self.stations[first..first + count] {
-                        out.extend([st.approach, st.service, st.exit]);
+                        [st.approach, st.service, st.exit]
+                            .into_iter()
+                            .for_each(&mut out);
                     }
                 }
             }
         }
-        out.sort_by(|a, b| {
-            self.pos[a.idx()]
-                .distance_squared(p)
-                .total_cmp(&self.pos[b.idx()].distance_squared(p))
-                .then(a.cmp(b))
-        });
-        out
     }
 }

@@ -356,3 +356,33 @@ fn nearest_node_is_the_nearest_at_scale() {
         assert_eq!(l.nearest_node(p), best, "at {p:?}");
     }
 }
+
+/// The nearest waypoint a predicate accepts is the first such waypoint of
+/// the sorted candidate list, or its first one when none is accepted.
+#[test]
+fn nearest_node_where_is_the_first_accepted_of_the_sorted_list() {
+    use rand::{Rng, SeedableRng};
+    let l = layout(10.0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut fell_back = 0;
+    for k in 0..2000u32 {
+        let p = DVec2::new(
+            rng.random_range(0.0..l.size.width),
+            rng.random_range(0.0..l.size.length),
+        );
+        // Accept ids in one residue class, and none at all now and then.
+        let m = 2 + k % 5;
+        let accept = |n: NodeId| k % 50 != 0 && n.0 % m == k % m;
+        let sorted = l.nodes_by_distance(p);
+        let want = sorted
+            .iter()
+            .copied()
+            .find(|&n| accept(n))
+            .unwrap_or_else(|| {
+                fell_back += 1;
+                sorted[0]
+            });
+        assert_eq!(l.nearest_node_where(p, accept), Some(want), "at {p:?}");
+    }
+    assert!(fell_back >= 40, "the fallback ran {fell_back} times");
+}
