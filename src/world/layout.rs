@@ -627,17 +627,21 @@ impl Layout {
     /// takes, or its first one when `accept` takes none (without listing
     /// and sorting them). None only when there are no waypoints near `p`.
     pub fn nearest_node_where(&self, p: DVec2, accept: impl Fn(NodeId) -> bool) -> Option<NodeId> {
-        let (mut best, mut any): (Option<NodeId>, Option<NodeId>) = (None, None);
+        // (distance², id) of the nearest accepted waypoint and of the nearest.
+        let (mut best, mut any): (Option<(f64, NodeId)>, Option<(f64, NodeId)>) = (None, None);
         self.near_nodes(p, |n| {
-            let better = |b: Option<NodeId>| b.is_none_or(|b| self.nearer(p, n, b).is_lt());
+            let d2 = self.pos[n.idx()].distance_squared(p);
+            let better = |b: Option<(f64, NodeId)>| {
+                b.is_none_or(|(bd, bn)| d2.total_cmp(&bd).then(n.cmp(&bn)).is_lt())
+            };
             if better(any) {
-                any = Some(n);
+                any = Some((d2, n));
             }
             if better(best) && accept(n) {
-                best = Some(n);
+                best = Some((d2, n));
             }
         });
-        best.or(any)
+        best.or(any).map(|(_, n)| n)
     }
 
     /// Orders waypoints by distance from `p`, then by id.
