@@ -5,9 +5,24 @@
 use super::loads::NodeLoads;
 use super::stations::set_service_stage;
 use crate::allocation::Allocator;
-use crate::world::{ParkStage, RobotId, ServiceStage, StoreStage, Task, World};
+use crate::world::{ParkStage, Robot, RobotId, ServiceStage, StoreStage, Task, World};
 
 /// Gives robot `i` a task at time `t` when it is idle or parked and due.
+/// Does [`robot`] try to assign robot `r` at time `t` (idle or parked, and
+/// its retry time reached)? A cheap test, so that the allocate phase passes
+/// over the others without a call.
+#[inline]
+pub(super) fn wants(r: &Robot, t: f64) -> bool {
+    matches!(
+        r.task,
+        Task::Idle
+            | Task::Park {
+                stage: ParkStage::Parked,
+                ..
+            }
+    ) && t >= r.retry_at
+}
+
 pub(super) fn robot(world: &mut World, alloc: &mut Allocator, loads: &NodeLoads, i: usize, t: f64) {
     let r = &world.robots[i];
     let parked_on = match &r.task {

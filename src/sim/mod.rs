@@ -273,7 +273,8 @@ impl Simulation {
         let t = self.t;
         // 1. Stations.
         for i in 0..self.world.robots.len() {
-            if t < self.world.robots[i].blocked_until {
+            let r = &self.world.robots[i];
+            if t < r.blocked_until || !stations::due(r, t) {
                 continue;
             }
             Timers {
@@ -319,7 +320,9 @@ impl Simulation {
         .run(&self.intents, &self.scenario.world, t);
         // 6. Allocate.
         for i in 0..self.world.robots.len() {
-            allocate::robot(&mut self.world, &mut self.alloc, &self.loads, i, t);
+            if allocate::wants(&self.world.robots[i], t) {
+                allocate::robot(&mut self.world, &mut self.alloc, &self.loads, i, t);
+            }
         }
         // 7. Record.
         self.metrics.on_step(&self.world, t, self.params.kin.dt);

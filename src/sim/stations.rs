@@ -3,7 +3,7 @@
 
 use crate::allocation::Stock;
 use crate::events::Event;
-use crate::world::{RobotId, ServiceStage, StationId, StoreStage, Task, TaskKind, World};
+use crate::world::{Robot, RobotId, ServiceStage, StationId, StoreStage, Task, TaskKind, World};
 use glam::DVec2;
 use rand_chacha::ChaCha8Rng;
 
@@ -27,6 +27,36 @@ pub(super) struct Timers<'a> {
     /// Where buckets were set down.
     pub set_downs: &'a mut Vec<DVec2>,
     pub times: ServiceTimes,
+}
+
+/// Has robot `r` something for [`Timers::run`] to do at time `t` (a pickup
+/// or set-down ending, or service)? A cheap test, so that the stations
+/// phase passes over the others without a call.
+#[inline]
+pub(super) fn due(r: &Robot, t: f64) -> bool {
+    match r.task {
+        Task::Deliver {
+            stage: ServiceStage::PickingUp { until, .. },
+            ..
+        }
+        | Task::Refill {
+            stage: ServiceStage::PickingUp { until, .. },
+            ..
+        }
+        | Task::Store {
+            stage: StoreStage::SettingDown { until },
+            ..
+        } => t >= until,
+        Task::Deliver {
+            stage: ServiceStage::Serving { .. },
+            ..
+        }
+        | Task::Refill {
+            stage: ServiceStage::Serving { .. },
+            ..
+        } => true,
+        _ => false,
+    }
 }
 
 impl Timers<'_> {
