@@ -2,7 +2,7 @@
 //! a stored bucket — within the evade distance inside the heading cone, or a
 //! robot stuck for more than `stuck_decisions` decisions.
 
-use crate::motion::Grid;
+use crate::motion::{CellLists, Grid};
 use glam::DVec2;
 
 /// Conflict geometry, derived from the scenario.
@@ -53,8 +53,9 @@ pub struct Neighbourhood<'a> {
     pub robots: &'a Grid,
     /// Robot positions at the start of the step, by robot index.
     pub robot_pos: &'a [DVec2],
-    pub buckets: &'a Grid,
-    /// Positions of stored buckets, the items of `buckets`.
+    /// The stored buckets, by bucket id.
+    pub buckets: &'a CellLists,
+    /// Positions of buckets by id (those of `buckets` are stored).
     pub bucket_pos: &'a [DVec2],
 }
 

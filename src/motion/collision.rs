@@ -10,7 +10,7 @@
 //! Together they give the same answer as one check against the current
 //! positions of every robot.
 
-use crate::motion::spatial::Grid;
+use crate::motion::spatial::{CellLists, Grid};
 use glam::DVec2;
 
 /// Geometry needed to check a move.
@@ -19,8 +19,9 @@ pub struct MoveCheck<'a> {
     /// Positions of all robots at the start of the step (the items of
     /// `robot_grid`).
     pub robot_pos: &'a [DVec2],
-    pub bucket_grid: &'a Grid,
-    /// Positions of stored buckets (items of `bucket_grid`).
+    /// The stored buckets, by bucket id.
+    pub bucket_grid: &'a CellLists,
+    /// Positions of buckets by id (those of `bucket_grid` are stored).
     pub stored_pos: &'a [DVec2],
     pub robot_radius: f64,
     pub bucket_radius: f64,

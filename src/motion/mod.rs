@@ -7,4 +7,4 @@ pub use collision::{
     MoveCheck, clear_of_walls, clear_of_walls_and_buckets, hits_robot, near_radius,
 };
 pub use drive::{Kinematics, drive_speed, steer};
-pub use spatial::Grid;
+pub use spatial::{CellLists, Grid};

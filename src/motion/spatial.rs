@@ -119,6 +119,96 @@ impl Grid {
     }
 }
 
+/// Items (by id) in square cells, each cell's list sorted by id and changed
+/// one item at a time: for items that seldom move (stored buckets), where
+/// rebuilding a [`Grid`] for every change would cost the whole set. A query
+/// visits the items in the order a `Grid` over the same cells, with items
+/// numbered by id, would.
+#[derive(Debug, Clone)]
+pub struct CellLists {
+    inv_cell: f64,
+    nx: usize,
+    max_x: f64,
+    max_y: f64,
+    lists: Vec<Vec<u32>>,
+    len: usize,
+}
+
+impl CellLists {
+    /// No items, over `[0, width] × [0, length]` in cells of side `cell`
+    /// (the cells of `Grid::new` with the same arguments).
+    pub fn new(width: f64, length: f64, cell: f64) -> Self {
+        let g = Grid::new(width, length, cell);
+        CellLists {
+            inv_cell: g.inv_cell,
+            nx: g.nx,
+            max_x: g.max_x,
+            max_y: g.max_y,
+            lists: vec![Vec::new(); g.nx * g.ny],
+            len: 0,
+        }
+    }
+
+    fn cell_of(&self, p: DVec2) -> usize {
+        let (cx, cy) = cell_coords(p, self.inv_cell, self.max_x, self.max_y);
+        cy * self.nx + cx
+    }
+
+    /// Adds item `id` at `p` (it must not be in already).
+    pub fn insert(&mut self, id: u32, p: DVec2) {
+        let c = self.cell_of(p);
+        let list = &mut self.lists[c];
+        let at = list.binary_search(&id).expect_err("an item is added twice");
+        list.insert(at, id);
+        self.len += 1;
+    }
+
+    /// Removes item `id`, added at `p`. Returns whether it was there.
+    pub fn remove(&mut self, id: u32, p: DVec2) -> bool {
+        let c = self.cell_of(p);
+        let list = &mut self.lists[c];
+        match list.binary_search(&id) {
+            Ok(at) => {
+                list.remove(at);
+                self.len -= 1;
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Is item `id` in the cell holding `p`?
+    pub fn contains(&self, id: u32, p: DVec2) -> bool {
+        self.lists[self.cell_of(p)].binary_search(&id).is_ok()
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are no items.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// As [`Grid::for_each_near`]: every item whose cell touches the square
+    /// of half-side `r` around `p`, cell by cell, each cell's by id.
+    #[inline]
+    pub fn for_each_near(&self, p: DVec2, r: f64, mut f: impl FnMut(u32)) {
+        let (x0, y0) = cell_coords(p - DVec2::splat(r), self.inv_cell, self.max_x, self.max_y);
+        let (x1, y1) = cell_coords(p + DVec2::splat(r), self.inv_cell, self.max_x, self.max_y);
+        for cy in y0..=y1 {
+            let row = cy * self.nx;
+            for list in &self.lists[row + x0..=row + x1] {
+                for &i in list {
+                    f(i);
+                }
+            }
+        }
+    }
+}
+
 /// The column and row of the cell holding `p` (clamped to the grid). The
 /// clamp comes before the cast (NaN goes to 0, as `max` drops it), which
 /// picks the same cell as truncating first and clamping the integer.
@@ -158,6 +248,41 @@ mod tests {
                 .filter(|&i| pts[i as usize].distance(p) <= r)
                 .collect();
             assert_eq!(got, want);
+        }
+    }
+
+    /// Cell lists changed item by item visit the same items in the same
+    /// order as a grid rebuilt from the items left, numbered by id.
+    #[test]
+    fn cell_lists_follow_the_grid_order() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let pts: Vec<DVec2> = (0..400)
+            .map(|_| DVec2::new(rng.random_range(0.0..200.0), rng.random_range(0.0..300.0)))
+            .collect();
+        let mut lists = CellLists::new(200.0, 300.0, 12.0);
+        let mut present = vec![false; pts.len()];
+        for _ in 0..3000 {
+            let i = rng.random_range(0..pts.len());
+            if present[i] {
+                assert!(lists.remove(i as u32, pts[i]));
+            } else {
+                lists.insert(i as u32, pts[i]);
+            }
+            present[i] = !present[i];
+        }
+        let ids: Vec<u32> = (0..pts.len() as u32)
+            .filter(|&i| present[i as usize])
+            .collect();
+        assert_eq!(lists.len(), ids.len());
+        let mut g = Grid::new(200.0, 300.0, 12.0);
+        g.rebuild(ids.iter().map(|&i| pts[i as usize]));
+        for _ in 0..300 {
+            let p = DVec2::new(rng.random_range(-5.0..205.0), rng.random_range(-5.0..305.0));
+            let r = rng.random_range(0.0..30.0);
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            lists.for_each_near(p, r, |i| a.push(i));
+            g.for_each_near(p, r, |k| b.push(ids[k as usize]));
+            assert_eq!(a, b);
         }
     }
 }

@@ -83,6 +83,7 @@ impl Simulation {
             }
         }
         self.check_horizons()?;
+        self.spatial.stored.check(&self.world.buckets)?;
         let size_b = self.alloc.stock.bundle_size as u64;
         let in_buckets: u64 = self.world.buckets.iter().map(|b| b.count as u64).sum();
         let at_stations: u64 = self
@@ -147,8 +148,8 @@ impl Simulation {
             });
             if a.carrying.is_some() && a.clear_of_buckets {
                 let r = evade + reach * left;
-                sp.bucket_grid.for_each_near(p, r, |b| {
-                    let d = sp.stored_pos[b as usize].distance(p);
+                sp.stored.index.for_each_near(p, r, |b| {
+                    let d = sp.stored.pos[b as usize].distance(p);
                     if d < r - 1e-9 {
                         bad = Some(("stored bucket", d, r));
                     }

@@ -171,7 +171,13 @@ impl Simulation {
         let total_steps = (scenario.duration / scenario.dt).round() as u64;
         let loads = NodeLoads::count(world.layout.n_nodes(), &world.robots);
         let cur_pos: Vec<DVec2> = world.robots.iter().map(|r| r.pos).collect();
-        let spatial = Spatial::new(size.width, size.length, cell, cur_pos.clone());
+        let spatial = Spatial::new(
+            size.width,
+            size.length,
+            cell,
+            cur_pos.clone(),
+            &world.buckets,
+        );
         let metrics = Collector::new(scenario, n, methods.len());
         let sim = Simulation {
             scenario: scenario.clone(),
@@ -282,7 +288,7 @@ impl Simulation {
                 stock: &mut self.alloc.stock,
                 rng_words: &mut self.rng_words,
                 events: &mut self.events,
-                buckets_dirty: &mut self.spatial.buckets_dirty,
+                stored: &mut self.spatial.stored,
                 set_downs: &mut self.spatial.set_downs,
                 times: self.times,
             }
@@ -290,7 +296,7 @@ impl Simulation {
         }
         // 2. Sense: after the stations, so that a bucket picked up or set
         // down in phase 1 is where the decisions see it.
-        self.spatial.rebuild(&self.cur_pos, &self.world.buckets);
+        self.spatial.rebuild(&self.cur_pos);
         let reset = (self.params.horizon).reset_radius(self.params.conflict.evade_distance);
         (self.spatial).reset_horizons(&mut self.world.robots, reset);
         // 3. Decide.
@@ -364,8 +370,8 @@ impl Simulation {
             check: MoveCheck {
                 robot_grid: &self.spatial.robot_grid,
                 robot_pos: &self.spatial.snapshot,
-                bucket_grid: &self.spatial.bucket_grid,
-                stored_pos: &self.spatial.stored_pos,
+                bucket_grid: &self.spatial.stored.index,
+                stored_pos: &self.spatial.stored.pos,
                 robot_radius: w.robot_radius,
                 bucket_radius: w.bucket_radius,
                 width: self.params.width,

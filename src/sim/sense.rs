@@ -1,51 +1,104 @@
-//! Phase 2 (sense): the step-start snapshot of robot positions and the
-//! stored buckets, each in a uniform grid, lent to decisions as a
-//! [`Neighbourhood`].
+//! Phase 2 (sense): the step-start snapshot of robot positions in a uniform
+//! grid, and the stored buckets by cell (kept up to date by the stations
+//! phase), lent to decisions as a [`Neighbourhood`].
 
 use crate::avoidance::conflict::Neighbourhood;
-use crate::motion::Grid;
-use crate::world::{Bucket, Robot};
+use crate::motion::{CellLists, Grid};
+use crate::world::{Bucket, BucketId, Robot};
 use glam::DVec2;
 
 /// The spatial index of one step.
 #[derive(Debug, Clone)]
 pub(super) struct Spatial {
     pub robot_grid: Grid,
-    pub bucket_grid: Grid,
     /// Robot positions at the start of the step, by robot index.
     pub snapshot: Vec<DVec2>,
-    /// Positions of stored buckets, the items of `bucket_grid`.
-    pub stored_pos: Vec<DVec2>,
-    /// A bucket was picked up or set down since the bucket grid was built.
-    pub buckets_dirty: bool,
+    /// The stored buckets, kept up to date as they are picked up and set
+    /// down (in the stations phase).
+    pub stored: StoredBuckets,
     /// Where buckets were set down since the last snapshot.
     pub set_downs: Vec<DVec2>,
 }
 
+/// The stored buckets by cell, changed one pickup or set-down at a time.
+#[derive(Debug, Clone)]
+pub(super) struct StoredBuckets {
+    /// Stored buckets by id.
+    pub index: CellLists,
+    /// Positions by bucket id (meaningful for the stored ones).
+    pub pos: Vec<DVec2>,
+}
+
+impl StoredBuckets {
+    fn new(width: f64, length: f64, cell: f64, buckets: &[Bucket]) -> Self {
+        let mut index = CellLists::new(width, length, cell);
+        for (b, bucket) in buckets.iter().enumerate() {
+            if bucket.spot.is_some() {
+                index.insert(b as u32, bucket.pos);
+            }
+        }
+        StoredBuckets {
+            index,
+            pos: buckets.iter().map(|b| b.pos).collect(),
+        }
+    }
+
+    /// Bucket `b` was picked up.
+    pub fn pick_up(&mut self, b: BucketId) {
+        let found = self.index.remove(b.0, self.pos[b.idx()]);
+        debug_assert!(found, "bucket {} picked up but not stored", b.0);
+    }
+
+    /// Bucket `b` was set down at `p`.
+    pub fn set_down(&mut self, b: BucketId, p: DVec2) {
+        self.pos[b.idx()] = p;
+        self.index.insert(b.0, p);
+    }
+
+    /// Agrees with the buckets: exactly the stored ones, each where it is.
+    pub fn check(&self, buckets: &[Bucket]) -> Result<(), String> {
+        let mut stored = 0;
+        for (b, bucket) in buckets.iter().enumerate() {
+            if bucket.spot.is_some() {
+                stored += 1;
+                if self.pos[b] != bucket.pos || !self.index.contains(b as u32, bucket.pos) {
+                    return Err(format!(
+                        "stored bucket {b} at {:?} is not in the stored-bucket index there",
+                        bucket.pos
+                    ));
+                }
+            }
+        }
+        if stored != self.index.len() {
+            return Err(format!(
+                "the stored-bucket index holds {} buckets, but {stored} are stored",
+                self.index.len()
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Spatial {
-    pub fn new(width: f64, length: f64, cell: f64, positions: Vec<DVec2>) -> Self {
+    pub fn new(
+        width: f64,
+        length: f64,
+        cell: f64,
+        positions: Vec<DVec2>,
+        buckets: &[Bucket],
+    ) -> Self {
         Spatial {
             robot_grid: Grid::new(width, length, cell),
-            bucket_grid: Grid::new(width, length, cell),
             snapshot: positions,
-            stored_pos: Vec::new(),
-            buckets_dirty: true,
+            stored: StoredBuckets::new(width, length, cell, buckets),
             set_downs: Vec::new(),
         }
     }
 
-    /// Takes the snapshot: robot positions `cur`, and the stored buckets
-    /// when they changed.
-    pub fn rebuild(&mut self, cur: &[DVec2], buckets: &[Bucket]) {
+    /// Takes the snapshot of robot positions `cur`.
+    pub fn rebuild(&mut self, cur: &[DVec2]) {
         self.snapshot.copy_from_slice(cur);
         self.robot_grid.rebuild(self.snapshot.iter().copied());
-        if self.buckets_dirty {
-            self.stored_pos.clear();
-            self.stored_pos
-                .extend(buckets.iter().filter(|b| b.spot.is_some()).map(|b| b.pos));
-            self.bucket_grid.rebuild(self.stored_pos.iter().copied());
-            self.buckets_dirty = false;
-        }
     }
 
     /// After [`Self::rebuild`]: the robots within `radius` of a bucket set
@@ -76,8 +129,8 @@ impl Spatial {
         Neighbourhood {
             robots: &self.robot_grid,
             robot_pos: &self.snapshot,
-            buckets: &self.bucket_grid,
-            bucket_pos: &self.stored_pos,
+            buckets: &self.stored.index,
+            bucket_pos: &self.stored.pos,
         }
     }
 }
@@ -102,8 +155,8 @@ mod tests {
         for r in &mut robots {
             r.clear_until = 100;
         }
-        let mut sp = Spatial::new(200.0, 300.0, 20.0, pos.to_vec());
-        sp.rebuild(&pos, &[]);
+        let mut sp = Spatial::new(200.0, 300.0, 20.0, pos.to_vec(), &[]);
+        sp.rebuild(&pos);
         sp.set_downs.push(DVec2::new(24.0, 20.0));
         sp.reset_horizons(&mut robots, 10.0);
         let left: Vec<u64> = robots.iter().map(|r| r.clear_until).collect();

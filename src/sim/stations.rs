@@ -1,6 +1,7 @@
 //! The timed parts of tasks, in robot-id order: picking up and setting down
 //! buckets, and service at stations, one letter or bundle at a time.
 
+use super::sense::StoredBuckets;
 use crate::allocation::Stock;
 use crate::events::Event;
 use crate::world::{Robot, RobotId, ServiceStage, StationId, StoreStage, Task, TaskKind, World};
@@ -22,8 +23,8 @@ pub(super) struct Timers<'a> {
     pub stock: &'a mut Stock,
     pub rng_words: &'a mut ChaCha8Rng,
     pub events: &'a mut Vec<Event>,
-    /// Set when a bucket was picked up or set down.
-    pub buckets_dirty: &'a mut bool,
+    /// The stored buckets' index, told of pickups and set-downs.
+    pub stored: &'a mut StoredBuckets,
     /// Where buckets were set down.
     pub set_downs: &'a mut Vec<DVec2>,
     pub times: ServiceTimes,
@@ -76,7 +77,7 @@ impl Timers<'_> {
                 ..
             } if t >= until => {
                 self.stock.on_pickup(self.world, bucket, spot, id);
-                *self.buckets_dirty = true;
+                self.stored.pick_up(bucket);
                 let r = &mut self.world.robots[i];
                 r.carrying = Some(bucket);
                 set_service_stage(&mut r.task, ServiceStage::ToStation);
@@ -87,8 +88,9 @@ impl Timers<'_> {
                 stage: StoreStage::SettingDown { until },
             } if t >= until => {
                 self.stock.on_setdown(self.world, bucket, spot);
-                *self.buckets_dirty = true;
-                self.set_downs.push(self.world.buckets[bucket.idx()].pos);
+                let p = self.world.buckets[bucket.idx()].pos;
+                self.stored.set_down(bucket, p);
+                self.set_downs.push(p);
                 self.world.robots[i].carrying = None;
                 self.task_done(i, TaskKind::Store, t);
             }

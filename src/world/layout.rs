@@ -628,7 +628,7 @@ impl Layout {
     /// and sorting them). None only when there are no waypoints near `p`.
     pub fn nearest_node_where(&self, p: DVec2, accept: impl Fn(NodeId) -> bool) -> Option<NodeId> {
         // (distance², id) of the nearest accepted waypoint and of the nearest.
-        let (mut best, mut any): (Option<(f64, NodeId)>, Option<(f64, NodeId)>) = (None, None);
+        let (mut best, mut any) = (None::<(f64, NodeId)>, None::<(f64, NodeId)>);
         self.near_nodes(p, |n| {
             let d2 = self.pos[n.idx()].distance_squared(p);
             let better = |b: Option<(f64, NodeId)>| {
