@@ -117,7 +117,8 @@ impl Simulation {
         Ok(())
     }
 
-    /// Every conflict-scan horizon that covered the step just taken
+    /// No robot moved farther than one step's reach, and every
+    /// conflict-scan horizon that covered the step just taken
     /// (`Robot::clear_until`) is still justified by the step's snapshot:
     /// with m steps of it left after this one, no other robot stands within
     /// the evade distance plus 2·m steps' reach of the robot, nor (when it
@@ -133,6 +134,14 @@ impl Simulation {
         let reach = self.params.horizon.reach;
         let sp = &self.spatial;
         for (i, a) in self.world.robots.iter().enumerate() {
+            // The bound every horizon rests on: no robot moves farther than
+            // `reach` in a step.
+            let moved = a.pos.distance(sp.snapshot[i]);
+            if moved > reach {
+                return Err(format!(
+                    "robot {i} moved {moved} u in step {step}, more than the {reach} u a step allows"
+                ));
+            }
             if a.clear_until <= step {
                 continue;
             }
