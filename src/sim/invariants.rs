@@ -1,7 +1,9 @@
 //! Invariants checked after every step in tests and debug builds: no two
 //! robots overlap, every robot is inside the map, nothing is NaN, node
 //! loads agree with the robots' waypoints, each robot's copy of its next
-//! waypoint's position is right, and letters are conserved.
+//! waypoint's position is right, letters are conserved, the stored-bucket
+//! index agrees with the buckets, no robot moved farther than a step's
+//! reach, and every conflict-scan horizon is still justified.
 
 use super::Simulation;
 use super::loads::NodeLoads;
