@@ -49,6 +49,7 @@ use super::WorldParams;
 use crate::world::ids::{NodeId, StationId};
 use glam::DVec2;
 use petgraph::graph::{DiGraph, NodeIndex};
+use std::cell::Cell;
 
 /// Distance from a station line to the nearest grid column, u (the
 /// original's world: letter stations at x = 5, first column at x = 27.5).
@@ -618,7 +619,7 @@ impl Layout {
     /// there (in its tile row and the ones above and below).
     pub fn nodes_by_distance(&self, p: DVec2) -> Vec<NodeId> {
         let mut out = Vec::with_capacity(48);
-        self.near_nodes(p, |n| out.push(n));
+        self.near_nodes(p, |n| out.push(n), || f64::INFINITY);
         out.sort_by(|a, b| self.nearer(p, *a, *b));
         out
     }
@@ -628,20 +629,27 @@ impl Layout {
     /// and sorting them). None only when there are no waypoints near `p`.
     pub fn nearest_node_where(&self, p: DVec2, accept: impl Fn(NodeId) -> bool) -> Option<NodeId> {
         // (distance², id) of the nearest accepted waypoint and of the nearest.
-        let (mut best, mut any) = (None::<(f64, NodeId)>, None::<(f64, NodeId)>);
-        self.near_nodes(p, |n| {
-            let d2 = self.pos[n.idx()].distance_squared(p);
-            let better = |b: Option<(f64, NodeId)>| {
-                b.is_none_or(|(bd, bn)| d2.total_cmp(&bd).then(n.cmp(&bn)).is_lt())
-            };
-            if better(any) {
-                any = Some((d2, n));
-            }
-            if better(best) && accept(n) {
-                best = Some((d2, n));
-            }
-        });
-        best.or(any).map(|(_, n)| n)
+        let best = Cell::new(None::<(f64, NodeId)>);
+        let mut any = None::<(f64, NodeId)>;
+        self.near_nodes(
+            p,
+            |n| {
+                let d2 = self.pos[n.idx()].distance_squared(p);
+                let better = |b: Option<(f64, NodeId)>| {
+                    b.is_none_or(|(bd, bn)| d2.total_cmp(&bd).then(n.cmp(&bn)).is_lt())
+                };
+                if better(any) {
+                    any = Some((d2, n));
+                }
+                if better(best.get()) && accept(n) {
+                    best.set(Some((d2, n)));
+                }
+            },
+            // Nothing farther than the nearest accepted waypoint found so
+            // far can change the answer (the nearest of all is nearer still).
+            || best.get().map_or(f64::INFINITY, |(d2, _)| d2),
+        );
+        best.get().or(any).map(|(_, n)| n)
     }
 
     /// Orders waypoints by distance from `p`, then by id.
@@ -652,14 +660,36 @@ impl Layout {
             .then(a.cmp(&b))
     }
 
-    /// The waypoints [`Self::nodes_by_distance`] orders, unordered.
-    fn near_nodes(&self, p: DVec2, mut out: impl FnMut(NodeId)) {
+    /// The waypoints [`Self::nodes_by_distance`] orders, unordered, less
+    /// some whose distance² from `p` is sure to exceed `bound()` (asked
+    /// again as `out` is called): the grid rows and columns go nearest
+    /// first, and a row, column or station queue lying wholly beyond the
+    /// bound is passed over.
+    fn near_nodes(&self, p: DVec2, mut out: impl FnMut(NodeId), bound: impl Fn() -> f64) {
         let (c0, r0) = self.cell(p);
-        for r in (r0 - 2).max(0)..=(r0 + 2).min(self.rows as i64 - 1) {
-            for c in (c0 - 2).max(0)..=(c0 + 2).min(self.cols as i64 - 1) {
-                self.grid[r as usize * self.cols + c as usize]
-                    .iter()
-                    .for_each(|&n| out(n));
+        let in_range = |v: i64, n: usize| (0..n as i64).contains(&v);
+        // A grid node lies at its column's x and its row's y exactly, so its
+        // distance² (computed as `DVec2::distance_squared` does) is at least
+        // the square of either difference, rounding included.
+        for r in [r0, r0 - 1, r0 + 1, r0 - 2, r0 + 2] {
+            if !in_range(r, self.rows) {
+                continue;
+            }
+            let dy = self.row_y[r as usize] - p.y;
+            if dy * dy > bound() {
+                continue;
+            }
+            for c in [c0, c0 - 1, c0 + 1, c0 - 2, c0 + 2] {
+                if !in_range(c, self.cols) {
+                    continue;
+                }
+                let dx = self.col_x[c as usize] - p.x;
+                if dx * dx > bound() {
+                    continue;
+                }
+                if let Some(n) = self.grid[r as usize * self.cols + c as usize] {
+                    out(n);
+                }
             }
         }
         // Queue waypoints lie outside a tile's columns; only a point beyond
@@ -692,6 +722,12 @@ impl Layout {
                 for (first, count) in [(tiles_kinds[0], per_word), (tiles_kinds[1], per_letter)] {
                     let Some(first) = first else { continue };
                     for st in &self.stations[first..first + count] {
+                        // Its queue lies along y within QUEUE_GAP of the
+                        // service point (1e-6 u more for rounding).
+                        let dy = ((st.pos.y - p.y).abs() - QUEUE_GAP - 1e-6).max(0.0);
+                        if dy * dy > bound() {
+                            continue;
+                        }
                         [st.approach, st.service, st.exit]
                             .into_iter()
                             .for_each(&mut out);

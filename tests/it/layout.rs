@@ -358,21 +358,29 @@ fn nearest_node_is_the_nearest_at_scale() {
 }
 
 /// The nearest waypoint a predicate accepts is the first such waypoint of
-/// the sorted candidate list, or its first one when none is accepted.
+/// the sorted candidate list, or its first one when none is accepted: at
+/// random points of the floor, and (every other point) near a station,
+/// where the search also passes over station queues.
 #[test]
 fn nearest_node_where_is_the_first_accepted_of_the_sorted_list() {
     use rand::{Rng, SeedableRng};
     let l = layout(10.0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let mut fell_back = 0;
-    for k in 0..2000u32 {
-        let p = DVec2::new(
-            rng.random_range(0.0..l.size.width),
-            rng.random_range(0.0..l.size.length),
-        );
+    for k in 0..4000u32 {
+        let p = if k % 2 == 0 {
+            DVec2::new(
+                rng.random_range(0.0..l.size.width),
+                rng.random_range(0.0..l.size.length),
+            )
+        } else {
+            let st = &l.stations[rng.random_range(0..l.stations.len())];
+            let off = DVec2::new(rng.random_range(-30.0..30.0), rng.random_range(-50.0..50.0));
+            (st.pos + off).clamp(DVec2::ZERO, DVec2::new(l.size.width, l.size.length))
+        };
         // Accept ids in one residue class, and none at all now and then.
         let m = 2 + k % 5;
-        let accept = |n: NodeId| k % 50 != 0 && n.0 % m == k % m;
+        let accept = |n: NodeId| k % 25 != 0 && n.0 % m == k % m;
         let sorted = l.nodes_by_distance(p);
         let want = sorted
             .iter()
@@ -384,5 +392,5 @@ fn nearest_node_where_is_the_first_accepted_of_the_sorted_list() {
             });
         assert_eq!(l.nearest_node_where(p, accept), Some(want), "at {p:?}");
     }
-    assert!(fell_back >= 40, "the fallback ran {fell_back} times");
+    assert!(fell_back >= 150, "the fallback ran {fell_back} times");
 }
