@@ -42,7 +42,9 @@ pub struct Planner {
     /// Out-edges: head waypoint and cost (its length, u), in CSR order.
     edges: Vec<(u32, f64)>,
     generation: u32,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Open list keyed by f's bits (f ≥ 0, so they order as f does) above
+    /// the node id: the least f first, ties to the lower id.
+    heap: BinaryHeap<Reverse<u128>>,
     /// Crowding cost per other robot on a waypoint, u.
     crowding: f64,
     /// Nodes expanded over the planner's life (for benches).
@@ -133,8 +135,9 @@ impl Planner {
         let start = &mut self.slots[from.idx()];
         (start.g, start.parent, start.seen) = (0.0, from.0, generation);
         self.heap
-            .push(Reverse((start.pos.distance(goal).to_bits(), from.0)));
-        while let Some(Reverse((_, u))) = self.heap.pop() {
+            .push(Reverse(key(start.pos.distance(goal), from.0)));
+        while let Some(Reverse(k)) = self.heap.pop() {
+            let u = k as u32;
             let ui = u as usize;
             if self.slots[ui].closed == generation {
                 continue;
@@ -172,10 +175,16 @@ impl Planner {
                 if slot.seen != generation || gv < slot.g {
                     (slot.g, slot.parent, slot.seen) = (gv, u, generation);
                     let f = gv + slot.pos.distance(goal);
-                    self.heap.push(Reverse((f.to_bits(), v)));
+                    self.heap.push(Reverse(key(f, v)));
                 }
             }
         }
         None
     }
+}
+
+/// The open list's key of a waypoint at estimated total cost `f`.
+#[inline]
+fn key(f: f64, node: u32) -> u128 {
+    ((f.to_bits() as u128) << 32) | node as u128
 }

@@ -348,10 +348,16 @@ impl Decision<'_, '_> {
         let (c, kin) = (self.c, self.c.p.kin);
         let tol = c.p.tol;
         let stopped = kin.a_max * kin.dt + STOPPED;
-        let Some(goal) = self.a.robot.task.goal(c.layout) else {
+        // The goal is looked up only where it is used (planning, and on
+        // reaching a waypoint): at a station it is a station record, which in
+        // a big world is seldom in cache.
+        let task = &self.a.robot.task;
+        debug_assert_eq!(task.driving(), task.goal(c.layout).is_some());
+        if !task.driving() {
             self.brake();
             return false;
-        };
+        }
+        let goal = |r: &Robot| r.task.goal(c.layout).expect("a driving task has a goal");
         for _ in 0..3 {
             let r = &*self.a.robot;
             let next = match r.next {
@@ -362,7 +368,7 @@ impl Decision<'_, '_> {
                     let hop = if !at_last {
                         Some(last)
                     } else {
-                        self.plan(last, goal)
+                        self.plan(last, goal(r))
                     };
                     match hop {
                         Some(n) => {
@@ -370,7 +376,7 @@ impl Decision<'_, '_> {
                             self.a.robot.next_pos = c.layout.pos[n.idx()];
                             n
                         }
-                        None if at_last && last == goal => {
+                        None if at_last && last == goal(self.a.robot) => {
                             self.arrive();
                             return false;
                         }
@@ -392,7 +398,7 @@ impl Decision<'_, '_> {
                 r.frustration = 0.0;
                 r.speed = 0.0;
                 r.vel = DVec2::ZERO;
-                if next == goal {
+                if next == goal(r) {
                     self.arrive();
                     return false;
                 }

@@ -312,7 +312,9 @@ impl Simulation {
             if let Some(s) = it.holds.take() {
                 stations[s.idx()].service_holder = Some(r.id);
             }
-            self.events.append(&mut it.events);
+            if !it.events.is_empty() {
+                self.events.append(&mut it.events);
+            }
         }
         // 5. Move.
         Moves {

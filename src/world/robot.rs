@@ -158,6 +158,28 @@ impl Task {
         }
     }
 
+    /// Whether the robot is driving a leg: whether [`Self::goal`] is Some,
+    /// without looking up the station.
+    #[inline]
+    pub fn driving(&self) -> bool {
+        matches!(
+            self,
+            Task::Deliver {
+                stage: ServiceStage::ToBucket { .. } | ServiceStage::ToStation,
+                ..
+            } | Task::Refill {
+                stage: ServiceStage::ToBucket { .. } | ServiceStage::ToStation,
+                ..
+            } | Task::Store {
+                stage: StoreStage::ToSpot,
+                ..
+            } | Task::Park {
+                stage: ParkStage::ToSpot,
+                ..
+            }
+        )
+    }
+
     /// The station a deliver or refill task ends at.
     pub fn station(&self) -> Option<StationId> {
         match self {
