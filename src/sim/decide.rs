@@ -153,7 +153,8 @@ pub(super) struct Intent {
     /// The station whose service point the robot reached and now holds.
     pub holds: Option<StationId>,
     /// The robot's last and next waypoints at the start of the step (its
-    /// entries in the node loads until the intent is applied).
+    /// entries in the node loads until the intent is applied); None once
+    /// the decision left them as they were.
     pub before: Option<(NodeId, Option<NodeId>)>,
     /// Where the robot's velocity takes it this step (None: it stands
     /// still), and whether the walls and stored buckets let it get there.
@@ -513,13 +514,15 @@ pub(super) fn decide_one(
     ws: &mut Workspace,
     out: &mut Intent,
 ) {
-    out.before = Some((a.robot.last, a.robot.next));
     out.step = None;
     if c.t < a.robot.blocked_until {
+        out.before = None;
         a.robot.vel = DVec2::ZERO;
         a.robot.speed = 0.0;
         return;
     }
+    let before = (a.robot.last, a.robot.next);
+    out.before = Some(before);
     let i = a.i;
     let mut d = Decision {
         c,
@@ -531,6 +534,10 @@ pub(super) fn decide_one(
     };
     d.run();
     let (r, listed) = (&*d.a.robot, d.listed);
+    // Waypoints unchanged: nothing for the apply phase to move.
+    if (r.last, r.next) == before {
+        d.out.before = None;
+    }
     if r.vel != DVec2::ZERO {
         let to = r.pos + r.vel * c.p.kin.dt;
         let loaded = r.carrying.is_some();

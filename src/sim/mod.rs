@@ -280,7 +280,9 @@ impl Simulation {
         // 1. Stations.
         for i in 0..self.world.robots.len() {
             let r = &self.world.robots[i];
-            if t < r.blocked_until || !stations::due(r, t) {
+            // The task first: for most robots nothing is due, and then
+            // `blocked_until`, elsewhere in the robot's record, is not read.
+            if !stations::due(r, t) || t < r.blocked_until {
                 continue;
             }
             Timers {
