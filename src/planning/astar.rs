@@ -2,9 +2,9 @@
 //! rule and a crowding cost.
 //!
 //! The graph is built with petgraph (`Layout::graph`); the search runs on the
-//! planner's own CSR copy of it, one generation-stamped record per waypoint,
-//! because a robot replans at every waypoint and petgraph's `astar` allocates
-//! hash maps on each call. Ties in the open list are broken by node id, so the
+//! planner's own copy of it, one generation-stamped record per waypoint
+//! holding its out-edges, because a robot replans at every waypoint and
+//! petgraph's `astar` allocates hash maps on each call. Ties in the open list are broken by node id, so the
 //! path found is deterministic.
 
 use crate::world::{Layout, NodeId, NodeKind};
@@ -12,23 +12,47 @@ use glam::DVec2;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-/// What a search reads of one waypoint and its state in the current search,
-/// kept together so that a search touches about one cache line per waypoint
-/// (the worlds of thousands of robots hold hundreds of thousands of them,
-/// far more than fit in cache).
+/// Out-edges held in a waypoint's own record. A grid waypoint has at most
+/// four (two along a two-way storage row, two along a two-way storage
+/// column), an outer-column one beside a station three or four; only in
+/// worlds of stations closer together than the grid spacing does one
+/// waypoint lead into several queues, and its further edges go to
+/// `Planner::extra`.
+const MAX_OUT: usize = 4;
+/// Marks the end of a slot's own out-edges when it has fewer than [`MAX_OUT`].
+const NO_EDGE: u32 = u32::MAX;
+
+/// One waypoint as a search sees it: its position, rule, out-edges and
+/// state in the current search, in one record.
+///
+/// In a world of thousands of robots the waypoints number hundreds of
+/// thousands, far more than fit in cache, and a search's time went to two
+/// cache misses per expansion: the expanded waypoint's out-edges (in a
+/// separate edge list) and its neighbours' records. Here the edges sit in
+/// the record itself, which the search wrote when it reached the waypoint,
+/// so they are in cache when it is expanded; and what a search reads of a
+/// neighbour (position, g, mark, rule) is the first 32 bytes, within one
+/// cache line (records are 32-byte aligned).
 #[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
 struct Slot {
     pos: DVec2,
-    /// First out-edge in `Planner::edges`; they end at the next slot's.
-    out_start: u32,
+    /// Cost of the best path found so far, valid once `mark` is this
+    /// search's.
+    g: f64,
+    /// `2·generation` once this search reached the waypoint, `2·generation
+    /// + 1` once it expanded it (older values: not yet in this search).
+    mark: u32,
     /// [`TRAVEL`], [`STORAGE`], or the station whose queue this is.
     rule: u32,
-    /// Cost of the best path found so far, valid when `seen` is this search's generation.
-    g: f64,
     parent: u32,
-    seen: u32,
-    /// This search's generation once expanded.
-    closed: u32,
+    /// Heads of the first out-edges, ascending, then [`NO_EDGE`].
+    to: [u32; MAX_OUT],
+    /// The rest of the out-edges: `Planner::extra[more..more + n_more]`.
+    more: u32,
+    n_more: u32,
+    /// Their costs (lengths, u).
+    cost: [f64; MAX_OUT],
 }
 
 const TRAVEL: u32 = u32::MAX;
@@ -37,10 +61,11 @@ const STORAGE: u32 = u32::MAX - 1;
 /// Reusable A* state for one layout.
 #[derive(Debug, Clone)]
 pub struct Planner {
-    /// One per waypoint, and a last one that only ends the edge list.
+    /// One per waypoint.
     slots: Vec<Slot>,
-    /// Out-edges: head waypoint and cost (its length, u), in CSR order.
-    edges: Vec<(u32, f64)>,
+    /// Out-edges beyond a waypoint's first [`MAX_OUT`]: head and cost.
+    extra: Vec<(u32, f64)>,
+    /// Counts searches; below 2³¹, so that `2·generation + 1` fits a `u32`.
     generation: u32,
     /// Open list keyed by f's bits (f ≥ 0, so they order as f does) above
     /// the node id: the least f first, ties to the lower id.
@@ -54,31 +79,41 @@ pub struct Planner {
 impl Planner {
     /// A planner for `layout` with crowding cost `crowding` (u per robot).
     pub fn new(layout: &Layout, crowding: f64) -> Self {
-        let n = layout.n_nodes();
         // Paths cost distance, as in the original; the straight-line
         // distance is an admissible estimate.
-        let slot = |i: usize| Slot {
-            pos: layout.pos.get(i).copied().unwrap_or_default(),
-            out_start: layout.out_start[i],
-            rule: match layout.kind.get(i) {
-                Some(NodeKind::Queue(s, _)) => s.0,
-                Some(NodeKind::Storage) => STORAGE,
-                _ => TRAVEL,
-            },
-            g: 0.0,
-            parent: 0,
-            seen: 0,
-            closed: 0,
+        let mut extra = Vec::new();
+        let mut slot = |i: usize| {
+            let (a, b) = (
+                layout.out_start[i] as usize,
+                layout.out_start[i + 1] as usize,
+            );
+            let edge = |e: usize| (layout.out_to[e].0, layout.out_len[e]);
+            let (mut to, mut cost) = ([NO_EDGE; MAX_OUT], [0.0; MAX_OUT]);
+            for (k, e) in (a..b.min(a + MAX_OUT)).enumerate() {
+                (to[k], cost[k]) = edge(e);
+            }
+            let more = extra.len() as u32;
+            extra.extend((a + MAX_OUT..b).map(edge));
+            Slot {
+                pos: layout.pos[i],
+                g: 0.0,
+                mark: 0,
+                rule: match layout.kind[i] {
+                    NodeKind::Queue(s, _) => s.0,
+                    NodeKind::Storage => STORAGE,
+                    NodeKind::Travel => TRAVEL,
+                },
+                parent: 0,
+                to,
+                more,
+                n_more: extra.len() as u32 - more,
+                cost,
+            }
         };
-        let edges = layout
-            .out_to
-            .iter()
-            .zip(&layout.out_len)
-            .map(|(v, &len)| (v.0, len))
-            .collect();
+        let slots = (0..layout.n_nodes()).map(&mut slot).collect();
         Planner {
-            slots: (0..=n).map(slot).collect(),
-            edges,
+            slots,
+            extra,
             generation: 0,
             heap: BinaryHeap::new(),
             crowding,
@@ -106,19 +141,19 @@ impl Planner {
         if from == to {
             return None;
         }
-        self.generation = self.generation.wrapping_add(1);
         debug_assert_eq!(
             self.slots.len(),
-            layout.n_nodes() + 1,
+            layout.n_nodes(),
             "a planner of another layout"
         );
-        if self.generation == 0 {
+        self.generation += 1;
+        if self.generation >= 1 << 31 {
             for s in &mut self.slots {
-                (s.seen, s.closed) = (0, 0);
+                s.mark = 0;
             }
             self.generation = 1;
         }
-        let generation = self.generation;
+        let (seen, closed) = (2 * self.generation, 2 * self.generation + 1);
         let goal = self.slots[to.idx()].pos;
         // Station queues are only for robots going to (or leaving) that
         // station: these two rules (no station's is TRAVEL or STORAGE).
@@ -133,16 +168,16 @@ impl Planner {
         let start_station = station_rule(self.slots[from.idx()].rule);
         self.heap.clear();
         let start = &mut self.slots[from.idx()];
-        (start.g, start.parent, start.seen) = (0.0, from.0, generation);
+        (start.g, start.parent, start.mark) = (0.0, from.0, seen);
         self.heap
             .push(Reverse(key(start.pos.distance(goal), from.0)));
         while let Some(Reverse(k)) = self.heap.pop() {
             let u = k as u32;
             let ui = u as usize;
-            if self.slots[ui].closed == generation {
+            if self.slots[ui].mark == closed {
                 continue;
             }
-            self.slots[ui].closed = generation;
+            self.slots[ui].mark = closed;
             self.expanded += 1;
             if u == to.0 {
                 // Walk back to the first hop.
@@ -152,38 +187,56 @@ impl Planner {
                 }
                 return Some((NodeId(n), self.slots[ui].g));
             }
-            let gu = self.slots[ui].g;
-            let (a, b) = (
-                self.slots[ui].out_start as usize,
-                self.slots[ui + 1].out_start as usize,
-            );
-            for &(v, cost) in &self.edges[a..b] {
-                let vi = v as usize;
-                let slot = &mut self.slots[vi];
-                if slot.closed == generation {
-                    continue;
+            let Slot {
+                g: gu,
+                to: heads,
+                cost: costs,
+                more,
+                n_more,
+                ..
+            } = self.slots[ui];
+            // Relaxes the edge u → v of cost `cost`.
+            macro_rules! relax {
+                ($v:expr, $cost:expr) => {{
+                    let (v, cost): (u32, f64) = ($v, $cost);
+                    let vi = v as usize;
+                    let slot = &mut self.slots[vi];
+                    if slot.mark == closed {
+                        continue;
+                    }
+                    match slot.rule {
+                        TRAVEL => {}
+                        STORAGE if loaded && v != to.0 => continue,
+                        STORAGE => {}
+                        s if Some(s) != goal_station && Some(s) != start_station => continue,
+                        _ => {}
+                    }
+                    let others =
+                        load[vi] as i32 - own.iter().filter(|&&o| o.0 == v).count() as i32;
+                    let gv = gu + cost + self.crowding * others.max(0) as f64;
+                    if slot.mark != seen || gv < slot.g {
+                        (slot.g, slot.parent, slot.mark) = (gv, u, seen);
+                        let f = gv + slot.pos.distance(goal);
+                        self.heap.push(Reverse(key(f, v)));
+                    }
+                }};
+            }
+            for (v, cost) in heads.into_iter().zip(costs) {
+                if v == NO_EDGE {
+                    break;
                 }
-                match slot.rule {
-                    TRAVEL => {}
-                    STORAGE if loaded && v != to.0 => continue,
-                    STORAGE => {}
-                    s if Some(s) != goal_station && Some(s) != start_station => continue,
-                    _ => {}
-                }
-                let others = load[vi] as i32 - own.iter().filter(|&&o| o.0 == v).count() as i32;
-                let gv = gu + cost + self.crowding * others.max(0) as f64;
-                if slot.seen != generation || gv < slot.g {
-                    (slot.g, slot.parent, slot.seen) = (gv, u, generation);
-                    let f = gv + slot.pos.distance(goal);
-                    self.heap.push(Reverse(key(f, v)));
-                }
+                relax!(v, cost);
+            }
+            // A record with fewer than MAX_OUT edges has none beyond them.
+            for k in more..more + n_more {
+                let (v, cost) = self.extra[k as usize];
+                relax!(v, cost);
             }
         }
         None
     }
 }
 
-/// The open list's key of a waypoint at estimated total cost `f`.
 #[inline]
 fn key(f: f64, node: u32) -> u128 {
     ((f.to_bits() as u128) << 32) | node as u128
