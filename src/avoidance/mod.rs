@@ -290,10 +290,13 @@ fn timed_cruise(a: &mut Active, s: &Sense<'_>) -> Command {
     }
 }
 
+/// Length below which a vector has no direction ([`unit_or`]), u.
+pub(crate) const UNIT_MIN: f64 = 1e-12;
+
 /// A unit vector, or `fallback` when `v` is (nearly) zero.
 pub(crate) fn unit_or(v: DVec2, fallback: DVec2) -> DVec2 {
     let l = v.length();
-    if l > 1e-12 { v / l } else { fallback }
+    if l > UNIT_MIN { v / l } else { fallback }
 }
 
 #[cfg(test)]

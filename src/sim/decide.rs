@@ -8,7 +8,7 @@
 //! into its [`Intent`], which the step applies in robot-id order. So
 //! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
-use crate::avoidance::{Active, Command, Method, Sense, unit_or};
+use crate::avoidance::{Active, Command, Method, Sense, UNIT_MIN, unit_or};
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
 use crate::motion::{
@@ -407,16 +407,23 @@ impl Decision<'_, '_> {
             }
             // The desired heading points at the target at once; the velocity
             // vector follows it within the momentum cap, and never carries
-            // the robot past the target within a step.
+            // the robot past the target within a step. (`d` is the length
+            // of `target − pos`, and `speed` that of `vel`, bit for bit, so
+            // neither is computed again.)
             let r = &mut *self.a.robot;
-            r.heading = unit_or(target - r.pos, r.heading);
-            let speed = drive_speed(r.vel.length(), d, &mut r.frustration, &kin);
+            debug_assert_eq!(r.speed.to_bits(), r.vel.length().to_bits());
+            if d > UNIT_MIN {
+                r.heading = (target - r.pos) / d;
+            }
+            let speed = drive_speed(r.speed, d, &mut r.frustration, &kin);
             r.vel = steer(r.vel, r.heading * speed, kin.a_max * kin.dt);
             let v = r.vel.length();
-            if v * kin.dt > d {
+            r.speed = if v * kin.dt > d {
                 r.vel *= d / (v * kin.dt);
-            }
-            r.speed = r.vel.length();
+                r.vel.length()
+            } else {
+                v
+            };
             return r.speed > 0.0;
         }
         false
