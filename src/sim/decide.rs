@@ -358,6 +358,14 @@ impl Decision<'_, '_> {
             self.brake();
             return false;
         }
+        // Most decisions drive on toward a waypoint not yet reached.
+        let r = &*self.a.robot;
+        if r.next.is_some() {
+            let d = r.pos.distance(r.next_pos);
+            if !(d <= tol && r.speed <= stopped) {
+                return self.drive(d);
+            }
+        }
         let goal = |r: &Robot| r.task.goal(c.layout).expect("a driving task has a goal");
         for _ in 0..3 {
             let r = &*self.a.robot;
@@ -405,28 +413,36 @@ impl Decision<'_, '_> {
                 }
                 continue;
             }
-            // The desired heading points at the target at once; the velocity
-            // vector follows it within the momentum cap, and never carries
-            // the robot past the target within a step. (`d` is the length
-            // of `target − pos`, and `speed` that of `vel`, bit for bit, so
-            // neither is computed again.)
-            let r = &mut *self.a.robot;
-            debug_assert_eq!(r.speed.to_bits(), r.vel.length().to_bits());
-            if d > UNIT_MIN {
-                r.heading = (target - r.pos) / d;
-            }
-            let speed = drive_speed(r.speed, d, &mut r.frustration, &kin);
-            r.vel = steer(r.vel, r.heading * speed, kin.a_max * kin.dt);
-            let v = r.vel.length();
-            r.speed = if v * kin.dt > d {
-                r.vel *= d / (v * kin.dt);
-                r.vel.length()
-            } else {
-                v
-            };
-            return r.speed > 0.0;
+            return self.drive(d);
         }
         false
+    }
+
+    /// Drives toward the next waypoint, `d` u away: the desired heading
+    /// points at it at once; the velocity vector follows within the
+    /// momentum cap, and never carries the robot past it within a step.
+    /// Returns whether the robot moves this step. (`d` is the length of
+    /// `next_pos − pos`, and `speed` that of `vel`, bit for bit, so neither
+    /// is computed again.)
+    #[inline]
+    fn drive(&mut self, d: f64) -> bool {
+        let kin = self.c.p.kin;
+        let r = &mut *self.a.robot;
+        debug_assert_eq!(d.to_bits(), r.pos.distance(r.next_pos).to_bits());
+        debug_assert_eq!(r.speed.to_bits(), r.vel.length().to_bits());
+        if d > UNIT_MIN {
+            r.heading = (r.next_pos - r.pos) / d;
+        }
+        let speed = drive_speed(r.speed, d, &mut r.frustration, &kin);
+        r.vel = steer(r.vel, r.heading * speed, kin.a_max * kin.dt);
+        let v = r.vel.length();
+        r.speed = if v * kin.dt > d {
+            r.vel *= d / (v * kin.dt);
+            r.vel.length()
+        } else {
+            v
+        };
+        r.speed > 0.0
     }
 
     /// The next waypoint from `from` toward `goal` (None when there or
