@@ -38,6 +38,7 @@ impl TaskKind {
 
 /// Progress of a deliver or refill task.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(u8)]
 pub enum ServiceStage {
     /// Driving to the bucket, stored on storage spot `spot`.
     ToBucket { spot: NodeId },
@@ -57,6 +58,7 @@ pub enum ServiceStage {
 
 /// Progress of a store task.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(u8)]
 pub enum StoreStage {
     /// Driving to the storage spot.
     ToSpot,
@@ -74,7 +76,13 @@ pub enum ParkStage {
 }
 
 /// A robot's current task and how far it has got.
+///
+/// `Task` and its stages carry a plain one-byte tag (`repr(u8)`): without
+/// it the compiler folds the tags into spare values of the request list's
+/// capacity and the stages' fields, and every test of the stage, done for
+/// every robot at every step, took a dozen instructions to decode them.
 #[derive(Debug, Clone, PartialEq)]
+#[repr(u8)]
 pub enum Task {
     /// No task; the allocator retries at `Robot::retry_at`.
     Idle,
