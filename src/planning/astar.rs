@@ -69,7 +69,7 @@ pub struct Planner {
     generation: u32,
     /// Open list keyed by f's bits (f ≥ 0, so they order as f does) above
     /// the node id: the least f first, ties to the lower id.
-    heap: BinaryHeap<Reverse<u128>>,
+    open: Open,
     /// Crowding cost per other robot on a waypoint, u.
     crowding: f64,
     /// Nodes expanded over the planner's life (for benches).
@@ -115,7 +115,7 @@ impl Planner {
             slots,
             extra,
             generation: 0,
-            heap: BinaryHeap::new(),
+            open: Open::default(),
             crowding,
             expanded: 0,
         }
@@ -166,12 +166,11 @@ impl Planner {
         };
         let goal_station = station_rule(self.slots[to.idx()].rule);
         let start_station = station_rule(self.slots[from.idx()].rule);
-        self.heap.clear();
+        self.open.clear();
         let start = &mut self.slots[from.idx()];
         (start.g, start.parent, start.mark) = (0.0, from.0, seen);
-        self.heap
-            .push(Reverse(key(start.pos.distance(goal), from.0)));
-        while let Some(Reverse(k)) = self.heap.pop() {
+        self.open.push(key(start.pos.distance(goal), from.0));
+        while let Some(k) = self.open.pop() {
             let u = k as u32;
             let ui = u as usize;
             if self.slots[ui].mark == closed {
@@ -212,12 +211,12 @@ impl Planner {
                         _ => {}
                     }
                     let others =
-                        load[vi] as i32 - own.iter().filter(|&&o| o.0 == v).count() as i32;
+                        load[vi] as i32 - (own[0].0 == v) as i32 - (own[1].0 == v) as i32;
                     let gv = gu + cost + self.crowding * others.max(0) as f64;
                     if slot.mark != seen || gv < slot.g {
                         (slot.g, slot.parent, slot.mark) = (gv, u, seen);
                         let f = gv + slot.pos.distance(goal);
-                        self.heap.push(Reverse(key(f, v)));
+                        self.open.push(key(f, v));
                     }
                 }};
             }
@@ -234,6 +233,57 @@ impl Planner {
             }
         }
         None
+    }
+}
+
+/// A priority queue of keys, the least first: a sorted list while it is
+/// short, a binary heap beyond [`Open::SORTED_MAX`] entries.
+///
+/// A* pops the least key and pushes keys a little above it, so in a list
+/// sorted from the greatest down to the least, a push lands near the end
+/// and moves few entries, and a pop takes the last one; a binary heap pays
+/// about log₂ n comparisons and moves for every pop. Keys are distinct
+/// except for one node's repeated entries (equal keys, either first), so
+/// either structure pops the same sequence.
+#[derive(Debug, Clone, Default)]
+struct Open {
+    /// Descending: the least key last. Unused once `heap` holds the keys.
+    sorted: Vec<u128>,
+    heap: BinaryHeap<Reverse<u128>>,
+    big: bool,
+}
+
+impl Open {
+    /// Longest sorted list; a search with more open entries uses the heap.
+    const SORTED_MAX: usize = 128;
+
+    fn clear(&mut self) {
+        self.sorted.clear();
+        self.heap.clear();
+        self.big = false;
+    }
+
+    #[inline]
+    fn push(&mut self, k: u128) {
+        if !self.big && self.sorted.len() == Self::SORTED_MAX {
+            self.heap.extend(self.sorted.drain(..).map(Reverse));
+            self.big = true;
+        }
+        if self.big {
+            self.heap.push(Reverse(k));
+        } else {
+            let at = self.sorted.partition_point(|&e| e >= k);
+            self.sorted.insert(at, k);
+        }
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<u128> {
+        if self.big {
+            self.heap.pop().map(|Reverse(k)| k)
+        } else {
+            self.sorted.pop()
+        }
     }
 }
 

@@ -258,16 +258,9 @@ impl Decision<'_, '_> {
         let action = self.a.learner.choose(self.a.rng_learner);
         let conflict = &self.c.p.conflict;
         let pos = self.c.near.robot_pos[i];
-        let n_a = self.c.near.count_within(i, conflict.vicinity_radius);
         let r = &mut *self.a.robot;
         r.stuck = 0;
         r.frustration = 0.0;
-        r.cycle = Some(OpenCycle {
-            start: t,
-            action,
-            n_a,
-            avoid_end: None,
-        });
         let (point, blocker) = match cause {
             Cause::Robot(j) => (self.c.near.robot_pos[j as usize], Some(RobotId(j))),
             Cause::Bucket(p) => (p, None),
@@ -286,6 +279,16 @@ impl Decision<'_, '_> {
             let cmd = method.step(&mut active, &sense, self.a.rng_method);
             (active, cmd)
         };
+        // n_a: the other robots within the vicinity radius, which the sense
+        // above gathered (`Neighbourhood::count_within` would count the same).
+        let n_a = self.ws.robots.len() as u32;
+        debug_assert_eq!(n_a, self.c.near.count_within(i, conflict.vicinity_radius));
+        self.a.robot.cycle = Some(OpenCycle {
+            start: t,
+            action,
+            n_a,
+            avoid_end: None,
+        });
         self.a.robot.mode = Mode::Avoidance(active);
         if cmd == Command::Done {
             self.end_avoidance();
