@@ -210,8 +210,7 @@ impl Planner {
                         s if Some(s) != goal_station && Some(s) != start_station => continue,
                         _ => {}
                     }
-                    let others =
-                        load[vi] as i32 - (own[0].0 == v) as i32 - (own[1].0 == v) as i32;
+                    let others = load[vi] as i32 - (own[0].0 == v) as i32 - (own[1].0 == v) as i32;
                     let gv = gu + cost + self.crowding * others.max(0) as f64;
                     if slot.mark != seen || gv < slot.g {
                         (slot.g, slot.parent, slot.mark) = (gv, u, seen);
