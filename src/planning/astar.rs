@@ -4,8 +4,8 @@
 //! The graph is built with petgraph (`Layout::graph`); the search runs on the
 //! planner's own copy of it, one generation-stamped record per waypoint
 //! holding its out-edges, because a robot replans at every waypoint and
-//! petgraph's `astar` allocates hash maps on each call. Ties in the open list are broken by node id, so the
-//! path found is deterministic.
+//! petgraph's `astar` allocates hash maps on each call. Ties in the open
+//! list are broken by node id, so the path found is deterministic.
 
 use crate::world::{Layout, NodeId, NodeKind};
 use glam::DVec2;
@@ -146,6 +146,26 @@ impl Planner {
             layout.n_nodes(),
             "a planner of another layout"
         );
+        // Most layouts have no waypoint with more than MAX_OUT out-edges:
+        // their searches are compiled without the side list's loop.
+        if self.extra.is_empty() {
+            self.search::<false>(from, to, loaded, load, own)
+        } else {
+            self.search::<true>(from, to, loaded, load, own)
+        }
+    }
+
+    /// [`Self::next_hop`]'s search; `MORE`: some waypoint has out-edges in
+    /// the side list.
+    #[inline(always)]
+    fn search<const MORE: bool>(
+        &mut self,
+        from: NodeId,
+        to: NodeId,
+        loaded: bool,
+        load: &[u16],
+        own: [NodeId; 2],
+    ) -> Option<(NodeId, f64)> {
         self.generation += 1;
         if self.generation >= 1 << 31 {
             for s in &mut self.slots {
@@ -226,7 +246,7 @@ impl Planner {
                 relax!(v, cost);
             }
             // A record with fewer than MAX_OUT edges has none beyond them.
-            for k in more..more + n_more {
+            for k in (more..more + n_more).filter(|_| MORE) {
                 let (v, cost) = self.extra[k as usize];
                 relax!(v, cost);
             }
