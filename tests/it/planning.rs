@@ -459,3 +459,41 @@ fn crowding_cost_steers_around_occupied_waypoints() {
         .unwrap();
     assert_eq!((hop3, cost3), (hop, free_cost));
 }
+
+/// Stations closer together than the grid spacing: an outer-column waypoint
+/// leads into several queues, so it has more out-edges than a planner record
+/// holds, and the rest live in the planner's side list. Every out-edge of such
+/// a waypoint must still be searched: the direct edge is the cheapest path to
+/// its head (edges join neighbouring waypoints in straight lines).
+#[test]
+fn waypoints_with_many_out_edges_use_every_edge() {
+    let w = WorldParams {
+        bucket_radius: 15.0,
+        word_stations: 15,
+        letter_stations: 15,
+        buckets: 20,
+        length: 600.0,
+        width: 1000.0,
+        ..WorldParams::default()
+    };
+    let layout = Layout::generate(&w).expect("a layout of close stations");
+    let mut p = Planner::new(&layout, 40.0);
+    let load = vec![0u16; layout.n_nodes()];
+    let busy: Vec<NodeId> = (0..layout.n_nodes() as u32)
+        .map(NodeId)
+        .filter(|&n| layout.out_edges(n).count() > 4)
+        .collect();
+    assert!(
+        !busy.is_empty(),
+        "the world has no waypoint of more than four out-edges"
+    );
+    for &n in &busy {
+        for (h, len) in layout.out_edges(n) {
+            assert_eq!(
+                p.next_hop(&layout, n, h, false, &load, [n, n]),
+                Some((h, len)),
+                "{n:?} -> {h:?}"
+            );
+        }
+    }
+}
