@@ -103,9 +103,8 @@ impl Horizon {
         if none || self.max_steps == 0 {
             return 0;
         }
-        let more = (robots / (2.0 * self.reach))
-            .min(buckets / self.reach)
-            .floor();
+        // Both are positive here, so the cast's truncation is the floor.
+        let more = (robots / (2.0 * self.reach)).min(buckets / self.reach);
         1 + (more as u64).min(self.max_steps - 1)
     }
 

@@ -570,10 +570,9 @@ impl Layout {
     #[inline]
     pub fn tile_xy(&self, p: DVec2) -> (usize, usize) {
         let t = self.size.tile;
-        let along = |v: f64, side: f64, n: usize| ((v / side).floor().max(0.0) as usize).min(n - 1);
         (
-            along(p.x, t.x, self.size.tiles_x),
-            along(p.y, t.y, self.size.tiles_y),
+            floor_index(p.x / t.x, self.size.tiles_x),
+            floor_index(p.y / t.y, self.size.tiles_y),
         )
     }
 
@@ -590,8 +589,7 @@ impl Layout {
         let (tx, ty) = self.tile_xy(p);
         let t = self.size.tile;
         let s = self.spacing;
-        let local =
-            |v: f64, o: f64, n: usize| ((v - o) / s).round().clamp(0.0, n as f64 - 1.0) as i64;
+        let local = |v: f64, o: f64, n: usize| round_index((v - o) / s, n) as i64;
         (
             (tx * self.tile_cols) as i64
                 + local(p.x - tx as f64 * t.x, self.origin.x, self.tile_cols),
@@ -733,6 +731,72 @@ impl Layout {
                             .for_each(&mut out);
                     }
                 }
+            }
+        }
+    }
+}
+
+/// `x.floor()` clamped to `0..n` (NaN: 0), as an index. The float-to-integer
+/// cast truncates toward zero and saturates, which for the non-negative
+/// values that survive the clamp is the floor; without SSE4.1 (the default
+/// x86-64 target) `f64::floor` is a library call.
+#[inline]
+fn floor_index(x: f64, n: usize) -> usize {
+    (x as usize).min(n - 1)
+}
+
+/// `x.round()` (half away from zero) clamped to `0..n` (NaN: 0), as an
+/// index, without the library call `f64::round` is on the default x86-64
+/// target: below 0 (and NaN) it is 0; otherwise the integer part plus one
+/// when the fraction, which `x − trunc(x)` gives exactly, is at least ½.
+#[inline]
+fn round_index(x: f64, n: usize) -> usize {
+    if !(x > 0.0) {
+        return 0;
+    }
+    let x = x.min(n as f64);
+    let whole = x as usize;
+    (whole + usize::from(x - whole as f64 >= 0.5)).min(n - 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{floor_index, round_index};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The cast-based index helpers give what the float functions give.
+    #[test]
+    fn index_helpers_match_floor_and_round() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            0.49999999999999994,
+            1.5,
+            2.5,
+            -1e-300,
+            1e-300,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e30,
+            -1e30,
+        ];
+        for k in 0..40 {
+            let k = k as f64;
+            xs.extend([k, k + 0.5, k - 0.5, k + 0.5 - 1e-12, k.next_up(), k.next_down()]);
+            xs.extend([(k + 0.5).next_up(), (k + 0.5).next_down()]);
+        }
+        xs.extend((0..20_000).map(|_| rng.random_range(-5.0..45.0)));
+        for n in [1, 2, 3, 12, 37] {
+            for &x in &xs {
+                let floor = (x.floor().max(0.0) as usize).min(n - 1);
+                let round = x.round().clamp(0.0, n as f64 - 1.0) as usize;
+                assert_eq!(floor_index(x, n), floor, "floor {x:e}, n = {n}");
+                assert_eq!(round_index(x, n), round, "round {x:e}, n = {n}");
             }
         }
     }
