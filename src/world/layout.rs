@@ -787,7 +787,14 @@ mod tests {
         ];
         for k in 0..40 {
             let k = k as f64;
-            xs.extend([k, k + 0.5, k - 0.5, k + 0.5 - 1e-12, k.next_up(), k.next_down()]);
+            xs.extend([
+                k,
+                k + 0.5,
+                k - 0.5,
+                k + 0.5 - 1e-12,
+                k.next_up(),
+                k.next_down(),
+            ]);
             xs.extend([(k + 0.5).next_up(), (k + 0.5).next_down()]);
         }
         xs.extend((0..20_000).map(|_| rng.random_range(-5.0..45.0)));
