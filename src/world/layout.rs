@@ -751,7 +751,7 @@ fn floor_index(x: f64, n: usize) -> usize {
 /// when the fraction, which `x − trunc(x)` gives exactly, is at least ½.
 #[inline]
 fn round_index(x: f64, n: usize) -> usize {
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return 0;
     }
     let x = x.min(n as f64);
