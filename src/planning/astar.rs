@@ -246,9 +246,11 @@ impl Planner {
                 relax!(v, cost);
             }
             // A record with fewer than MAX_OUT edges has none beyond them.
-            for k in (more..more + n_more).filter(|_| MORE) {
-                let (v, cost) = self.extra[k as usize];
-                relax!(v, cost);
+            if MORE {
+                for k in more..more + n_more {
+                    let (v, cost) = self.extra[k as usize];
+                    relax!(v, cost);
+                }
             }
         }
         None
