@@ -138,7 +138,7 @@ impl Environment {
     }
 
     /// Runs to the end, calling `progress(steps_done)` now and then.
-    pub fn run(&mut self, progress: impl FnMut(u64)) {
+    pub fn run(&mut self, progress: impl FnMut(u64) + Send) {
         each!(self, x => x.run(progress))
     }
 }

@@ -55,7 +55,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use sense::Spatial;
 use stations::{ServiceTimes, Timers};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// Robots per parallel task of the decide phase.
 const CHUNK: usize = 64;
@@ -98,7 +98,9 @@ pub struct Simulation {
     /// One intent per robot, reused from step to step.
     intents: Vec<Intent>,
     /// The threads of the decide phase (None: the calling thread only).
-    pool: Option<rayon::ThreadPool>,
+    /// Shared so that [`Simulation::run`] can run the whole loop on one of
+    /// them while the simulation is borrowed.
+    pool: Option<Arc<rayon::ThreadPool>>,
     rng_words: ChaCha8Rng,
     rng_methods: Vec<ChaCha8Rng>,
     rng_learners: Vec<ChaCha8Rng>,
@@ -237,12 +239,12 @@ impl Simulation {
         self.pool = if threads == 1 {
             None
         } else {
-            Some(
+            Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
                     .map_err(|e| format!("cannot start {threads} threads: {e}"))?,
-            )
+            ))
         };
         let first = self.workspaces[0]
             .get_mut()
@@ -264,7 +266,19 @@ impl Simulation {
     }
 
     /// Runs to the end, calling `progress(steps_done)` now and then.
-    pub fn run(&mut self, mut progress: impl FnMut(u64)) {
+    ///
+    /// With threads, the whole loop runs on one of the pool's threads, which
+    /// takes its share of every decide phase and runs the sequential phases
+    /// between them: as many busy threads as the run was given, instead of
+    /// the pool's plus a calling thread that sleeps and wakes at every step.
+    pub fn run(&mut self, progress: impl FnMut(u64) + Send) {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| self.run_here(progress)),
+            None => self.run_here(progress),
+        }
+    }
+
+    fn run_here(&mut self, mut progress: impl FnMut(u64)) {
         while !self.finished() {
             self.step();
             if self.steps.is_multiple_of(1000) {

@@ -1,12 +1,25 @@
 //! Letters (character and colour), the shipped dictionary and word drawing.
 
 use rand::Rng;
+use std::sync::LazyLock;
 
 /// The word list shipped in the repository (Debian's wamerican 2020.12.07-2,
 /// SCOWL size 50; see `data/WORDS-README.md` and `data/WORDS-LICENSE.txt`):
 /// every word of the list made only of lower-case a–z, 63,875 words of 1–22
 /// letters, mean length 8.28.
 const WORDS: &str = include_str!("../../data/words.txt");
+
+/// The dictionary's words, split out of [`WORDS`] once per process: a sweep
+/// builds thousands of worlds, and splitting 64 thousand lines cost each
+/// of them about 19 M instructions (1 % of a 40-robot Figure 6 run).
+static WORD_LIST: LazyLock<Vec<&'static [u8]>> = LazyLock::new(|| {
+    WORDS
+        .lines()
+        .map(str::trim)
+        .filter(|w| !w.is_empty() && w.bytes().all(|b| b.is_ascii_lowercase()))
+        .map(str::as_bytes)
+        .collect()
+});
 
 /// A kind of letter: character and colour packed as `ch * colors + colour`.
 /// Two letters are interchangeable exactly when their types are equal.
@@ -17,7 +30,7 @@ pub struct LetterType(pub u16);
 /// Draws letters and words: the dictionary and the colour distribution.
 #[derive(Debug, Clone)]
 pub struct Alphabet {
-    words: Vec<&'static [u8]>,
+    words: &'static [&'static [u8]],
     /// Cumulative colour weights ∝ 1/k, k = 1..=colors, normalised to 1.
     color_cdf: Vec<f64>,
     colors: u16,
@@ -26,12 +39,7 @@ pub struct Alphabet {
 impl Alphabet {
     /// The shipped dictionary with `colors` colours.
     pub fn new(colors: u32) -> Self {
-        let words: Vec<&'static [u8]> = WORDS
-            .lines()
-            .map(str::trim)
-            .filter(|w| !w.is_empty() && w.bytes().all(|b| b.is_ascii_lowercase()))
-            .map(str::as_bytes)
-            .collect();
+        let words = WORD_LIST.as_slice();
         assert!(!words.is_empty(), "the shipped dictionary is empty");
         let total: f64 = (1..=colors).map(|k| 1.0 / k as f64).sum();
         let mut acc = 0.0;
