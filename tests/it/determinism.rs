@@ -168,28 +168,37 @@ fn crowd() -> broth::scenario::Scenario {
     ])
 }
 
-fn tables_on(threads: usize) -> (RunTables, Vec<broth::sim::Cycle>, u64) {
+/// The crowd's tables on `threads` threads: by `Simulation::run` (whose loop
+/// runs inside the pool), or `stepped`, by calling `step` from this thread.
+fn tables_on(threads: usize, stepped: bool) -> (RunTables, Vec<broth::sim::Cycle>, u64) {
     let mut sim = broth::sim::Simulation::new(&crowd());
     sim.check_invariants = false;
     sim.keep_cycles = true;
     sim.set_threads(threads).unwrap();
     assert_eq!(sim.threads(), threads);
-    sim.run(|_| {});
+    if stepped {
+        while !sim.finished() {
+            sim.step();
+        }
+    } else {
+        sim.run(|_| {});
+    }
     let log = sim.cycle_log.clone();
     (run_tables(&sim, 1.0).unwrap(), log, sim.metrics.conflicts)
 }
 
 /// The same tables, bit for bit, and the same cycle log, on 1, 2 and 4
-/// threads (in the manner of rapier's thread-count determinism test).
+/// threads (in the manner of rapier's thread-count determinism test), and
+/// on 2 threads stepped from outside the pool.
 #[test]
 fn thread_count_does_not_change_a_bit() {
-    let (one, log1, conflicts) = tables_on(1);
+    let (one, log1, conflicts) = tables_on(1, false);
     assert!(
         conflicts > 100,
         "the crowd had too few conflicts to test anything: {conflicts}"
     );
-    for threads in [2, 4] {
-        let (t, log, _) = tables_on(threads);
+    for (threads, stepped) in [(2, false), (4, false), (2, true)] {
+        let (t, log, _) = tables_on(threads, stepped);
         assert_same(
             &one.runs,
             &t.runs,
