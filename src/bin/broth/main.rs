@@ -150,7 +150,7 @@ fn main() -> ExitCode {
         eprintln!(
             "error: this broth was built for x86-64-v3 CPUs (the project's .cargo/config.toml), \
              and this CPU lacks {missing}. Build it for any x86-64 CPU instead (the same \
-             results, about 9 % slower):\n  RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release"
+             results, a little slower):\n  RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release"
         );
         return ExitCode::from(1);
     }
