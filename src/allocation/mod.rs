@@ -78,6 +78,9 @@ impl Estimates {
 pub struct Allocator {
     pub stock: Stock,
     pub est: Estimates,
+    /// The searches' lists, kept between assignments so that a search
+    /// does not grow them again.
+    scratch: Scratch,
 }
 
 /// A ranked candidate: estimated time and the task it would be.
@@ -163,6 +166,7 @@ fn cost_candidate(
 }
 
 /// A station a search may send the robot to.
+#[derive(Debug, Clone, Copy)]
 struct Site {
     /// The least cost any task there can have, s: its wait, or the
     /// straight line robot → station (less the rounding margin).
@@ -188,6 +192,7 @@ impl Site {
 }
 
 /// An available bucket a search may use.
+#[derive(Debug, Clone, Copy)]
 struct Near {
     /// Straight-line distance from the robot, u.
     dist: f64,
@@ -207,16 +212,66 @@ impl Near {
     }
 }
 
-/// Stations by least possible cost, buckets by distance (ties by id): the
-/// order in which the searches can stop early. The result never depends on
-/// it; ties between candidates are decided by their keys.
-fn sort_candidates(sites: &mut [Site], near: &mut [Near]) {
+/// Stations by least possible cost (ties by id): the order in which the
+/// searches can stop early. The result never depends on it; ties between
+/// candidates are decided by their keys.
+fn sort_sites(sites: &mut [Site]) {
     sites.sort_unstable_by(|a, b| a.bound.total_cmp(&b.bound).then(a.s.cmp(&b.s)));
-    near.sort_unstable_by(|a, b| a.dist.total_cmp(&b.dist).then(a.b.cmp(&b.b)));
+}
+
+/// A search's buckets nearest the robot first (ties by id), put in order
+/// only as far as the search reads them.
+///
+/// A search nearly always stops within the first few buckets, but a wide
+/// window holds thousands, and sorting them all was most of the
+/// allocator's time in big worlds. The order is total, so the buckets come
+/// out in exactly the order a full sort gives.
+struct ByDistance<'a> {
+    near: &'a mut [Near],
+    /// `near[..sorted]` is in order and holds the least of them all.
+    sorted: usize,
+}
+
+impl<'a> ByDistance<'a> {
+    /// Fewest buckets put in order at a time.
+    const FIRST: usize = 16;
+
+    fn new(near: &'a mut [Near]) -> Self {
+        ByDistance { near, sorted: 0 }
+    }
+
+    /// The `i`-th nearest bucket, if there are more than `i`.
+    #[inline]
+    fn get(&mut self, i: usize) -> Option<Near> {
+        if i >= self.sorted {
+            if i >= self.near.len() {
+                return None;
+            }
+            self.extend(i);
+        }
+        Some(self.near[i])
+    }
+
+    /// Puts at least the buckets up to `i` in order, doubling the ordered
+    /// part each time.
+    #[cold]
+    fn extend(&mut self, i: usize) {
+        let order = |a: &Near, b: &Near| a.dist.total_cmp(&b.dist).then(a.b.cmp(&b.b));
+        let rest = &mut self.near[self.sorted..];
+        let want = (i + 1 - self.sorted)
+            .max(self.sorted)
+            .max(Self::FIRST)
+            .min(rest.len());
+        if want < rest.len() {
+            rest.select_nth_unstable_by(want - 1, order);
+        }
+        rest[..want].sort_unstable_by(order);
+        self.sorted += want;
+    }
 }
 
 /// Reused lists of one search.
-#[derive(Default)]
+#[derive(Debug, Clone, Default)]
 struct Scratch {
     near_robot: Vec<std::ops::RangeInclusive<u32>>,
     reach: Vec<std::ops::RangeInclusive<u32>>,
@@ -246,6 +301,7 @@ impl Allocator {
         Allocator {
             stock: Stock::new(world, w),
             est: Estimates::new(w),
+            scratch: Scratch::default(),
         }
     }
 
@@ -286,39 +342,48 @@ impl Allocator {
     pub fn assign(&mut self, world: &mut World, load: NodeLoad<'_>, r: RobotId) -> Task {
         let robot = &world.robots[r.idx()];
         let (pos, carried, duty) = (robot.pos, robot.carrying, robot.duty);
+        let mut scratch = std::mem::take(&mut self.scratch);
         let pick = match (duty, carried) {
             (Duty::Deliver, Some(_)) => self
-                .best_deliver(world, load, r, pos, carried)
+                .best_deliver(world, load, r, pos, carried, &mut scratch)
                 .map(|c| (c, true)),
-            (Duty::Deliver, None) => match self.best_deliver(world, load, r, pos, None) {
-                Some(c) => Some((c, true)),
-                // Refill only when no stored bucket, reserved or not, holds a
-                // requested letter; while some robot is bringing such a
-                // bucket, the others wait for the next delivery instead.
-                None if self.stored_holds_requested() => None,
-                None => self.best_refill(world, load, r, pos, None).map(|c| {
-                    world.robots[r.idx()].duty = Duty::Refill;
-                    (c, false)
-                }),
-            },
+            (Duty::Deliver, None) => {
+                match self.best_deliver(world, load, r, pos, None, &mut scratch) {
+                    Some(c) => Some((c, true)),
+                    // Refill only when no stored bucket, reserved or not, holds a
+                    // requested letter; while some robot is bringing such a
+                    // bucket, the others wait for the next delivery instead.
+                    None if self.stored_holds_requested() => None,
+                    None => self
+                        .best_refill(world, load, r, pos, None, &mut scratch)
+                        .map(|c| {
+                            world.robots[r.idx()].duty = Duty::Refill;
+                            (c, false)
+                        }),
+                }
+            }
             (Duty::Refill, Some(_)) => {
                 if !self.stock.bundle_stations.is_empty() {
-                    self.best_refill(world, load, r, pos, carried)
+                    self.best_refill(world, load, r, pos, carried, &mut scratch)
                         .map(|c| (c, false))
                 } else {
                     world.robots[r.idx()].duty = Duty::Deliver;
-                    self.best_deliver(world, load, r, pos, carried)
+                    self.best_deliver(world, load, r, pos, carried, &mut scratch)
                         .map(|c| (c, true))
                 }
             }
-            (Duty::Refill, None) => match self.best_refill(world, load, r, pos, None) {
+            (Duty::Refill, None) => match self.best_refill(world, load, r, pos, None, &mut scratch)
+            {
                 Some(c) => Some((c, false)),
-                None => self.best_deliver(world, load, r, pos, None).map(|c| {
-                    world.robots[r.idx()].duty = Duty::Deliver;
-                    (c, true)
-                }),
+                None => self
+                    .best_deliver(world, load, r, pos, None, &mut scratch)
+                    .map(|c| {
+                        world.robots[r.idx()].duty = Duty::Deliver;
+                        (c, true)
+                    }),
             },
         };
+        self.scratch = scratch;
         let Some((c, is_deliver)) = pick else {
             return Task::Idle;
         };
@@ -389,18 +454,18 @@ impl Allocator {
         r: RobotId,
         pos: DVec2,
         carried: Option<BucketId>,
+        scratch: &mut Scratch,
     ) -> Option<Candidate> {
         let layout = &world.layout;
         let home = layout.tile_xy(pos);
-        let mut scratch = Scratch::default();
         let mut k = 1;
         loop {
             let covers_all = tiles::window(layout, home, k, &mut scratch.near_robot);
             let best = match carried {
-                Some(b) => self.deliver_carried(world, load, r, pos, b, &mut scratch),
+                Some(b) => self.deliver_carried(world, load, r, pos, b, scratch),
                 None => {
                     tiles::window(layout, home, 2 * k, &mut scratch.reach);
-                    self.deliver_stored(world, load, r, pos, k, covers_all, &mut scratch)
+                    self.deliver_stored(world, load, r, pos, k, covers_all, scratch)
                 }
             };
             if best.cand.is_some() || covers_all {
@@ -483,13 +548,15 @@ impl Allocator {
                     .push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
             }
         }
-        sort_candidates(&mut scratch.sites, &mut scratch.near);
+        sort_sites(&mut scratch.sites);
+        let mut near = ByDistance::new(&mut scratch.near);
         for site in &scratch.sites {
             if site.bound > best.bound() {
                 break;
             }
             let wanted = stock.station_types.row(site.s.idx());
-            for c in &scratch.near {
+            for i in 0.. {
+                let Some(c) = near.get(i) else { break };
                 if !best.reachable(c.dist, v) {
                     break;
                 }
@@ -524,6 +591,7 @@ impl Allocator {
         r: RobotId,
         pos: DVec2,
         carried: Option<BucketId>,
+        scratch: &mut Scratch,
     ) -> Option<Candidate> {
         let layout = &world.layout;
         let v = self.est.v_max;
@@ -540,7 +608,6 @@ impl Allocator {
         let per = (layout.size.letter_stations / layout.size.tiles()) as u32;
         let first_letter = layout.size.word_stations as u32;
         let home = layout.tile_xy(pos);
-        let mut scratch = Scratch::default();
         let mut k = 1;
         loop {
             let mut best: Best<(StationId, BucketId)> = Best::new();
@@ -571,12 +638,14 @@ impl Allocator {
                             .near
                             .push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
                     }
-                    sort_candidates(&mut scratch.sites, &mut scratch.near);
+                    sort_sites(&mut scratch.sites);
+                    let mut near = ByDistance::new(&mut scratch.near);
                     for site in &scratch.sites {
                         if site.bound > best.bound() {
                             break;
                         }
-                        for c in &scratch.near {
+                        for i in 0.. {
+                            let Some(c) = near.get(i) else { break };
                             if !best.reachable(c.dist, v) {
                                 break;
                             }
