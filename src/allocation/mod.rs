@@ -38,6 +38,7 @@ use crate::world::{
     Task, World,
 };
 use glam::DVec2;
+use std::cmp::Ordering;
 
 /// Estimates of travel and waiting used to rank candidate tasks.
 #[derive(Debug, Clone, Copy)]
@@ -212,62 +213,135 @@ impl Near {
     }
 }
 
-/// Stations by least possible cost (ties by id): the order in which the
-/// searches can stop early. The result never depends on it; ties between
-/// candidates are decided by their keys.
-fn sort_sites(sites: &mut [Site]) {
-    sites.sort_unstable_by(|a, b| a.bound.total_cmp(&b.bound).then(a.s.cmp(&b.s)));
-}
-
-/// A search's buckets nearest the robot first (ties by id), put in order
-/// only as far as the search reads them.
+/// A search's buckets, nearest the robot first, gathered tile by tile and
+/// put in order only as far as the search reads them.
 ///
-/// A search nearly always stops within the first few buckets, but a wide
-/// window holds thousands, and sorting them all was most of the
-/// allocator's time in big worlds. The order is total, so the buckets come
-/// out in exactly the order a full sort gives.
-struct ByDistance<'a> {
-    near: &'a mut [Near],
-    /// `near[..sorted]` is in order and holds the least of them all.
+/// A search nearly always stops within the first few buckets, but a
+/// window holds hundreds or thousands: gathering and sorting them all was
+/// most of the allocator's time in big worlds. The window's tiles are
+/// opened in order of their least distance from the robot
+/// ([`tiles::tile_gap`]), and only while one of them could still hold a
+/// bucket nearer than those read so far. The buckets come out in order of
+/// distance (equal distances in any order: the searches' results do not
+/// depend on it, as ties between candidates go by key).
+struct Nearest<'s, F> {
+    /// Gathered buckets; `pool[..sorted]` is in order, and none of the rest
+    /// nor of the unopened tiles is nearer than its last.
+    pool: &'s mut Vec<Near>,
     sorted: usize,
+    /// The window's tiles by their least distance, ascending; those from
+    /// `opened` on are still to be gathered.
+    tiles: &'s [(f64, u32)],
+    opened: usize,
+    /// Gathers the buckets of a tile into the pool.
+    gather: F,
 }
 
-impl<'a> ByDistance<'a> {
+impl<'s, F: FnMut(u32, &mut Vec<Near>)> Nearest<'s, F> {
     /// Fewest buckets put in order at a time.
     const FIRST: usize = 16;
 
-    fn new(near: &'a mut [Near]) -> Self {
-        ByDistance { near, sorted: 0 }
+    fn new(pool: &'s mut Vec<Near>, tiles: &'s [(f64, u32)], gather: F) -> Self {
+        pool.clear();
+        Nearest {
+            pool,
+            sorted: 0,
+            tiles,
+            opened: 0,
+            gather,
+        }
     }
 
     /// The `i`-th nearest bucket, if there are more than `i`.
     #[inline]
     fn get(&mut self, i: usize) -> Option<Near> {
         if i >= self.sorted {
-            if i >= self.near.len() {
-                return None;
-            }
             self.extend(i);
         }
-        Some(self.near[i])
+        self.pool.get(i).copied()
     }
 
-    /// Puts at least the buckets up to `i` in order, doubling the ordered
-    /// part each time.
+    /// Puts at least the buckets up to `i` in order (if there are that
+    /// many), doubling the ordered part each time.
     #[cold]
     fn extend(&mut self, i: usize) {
-        let order = |a: &Near, b: &Near| a.dist.total_cmp(&b.dist).then(a.b.cmp(&b.b));
-        let rest = &mut self.near[self.sorted..];
-        let want = (i + 1 - self.sorted)
-            .max(self.sorted)
-            .max(Self::FIRST)
-            .min(rest.len());
-        if want < rest.len() {
-            rest.select_nth_unstable_by(want - 1, order);
+        let want = (i + 1 - self.sorted).max(self.sorted).max(Self::FIRST);
+        loop {
+            let next_gap = self.tiles.get(self.opened).map_or(f64::INFINITY, |t| t.0);
+            // The buckets no farther than any of an unopened tile can be go
+            // to the front; the least of them are the next in order.
+            let rest = &mut self.pool[self.sorted..];
+            let mut sure = 0;
+            for j in 0..rest.len() {
+                if rest[j].dist <= next_gap {
+                    rest.swap(sure, j);
+                    sure += 1;
+                }
+            }
+            if sure >= want || self.opened == self.tiles.len() {
+                let take = want.min(sure);
+                self.sorted += put_first(&mut rest[..sure], take, |a: &Near, b: &Near| {
+                    a.dist.total_cmp(&b.dist).then(a.b.cmp(&b.b))
+                });
+                return;
+            }
+            (self.gather)(self.tiles[self.opened].1, self.pool);
+            self.opened += 1;
         }
-        rest[..want].sort_unstable_by(order);
-        self.sorted += want;
     }
+}
+
+/// Puts the least `take` of `items` (all of them, if fewer) first, in
+/// order; returns how many that is.
+fn put_first<T>(items: &mut [T], take: usize, order: impl Fn(&T, &T) -> Ordering) -> usize {
+    let take = take.min(items.len());
+    if take > 0 && take < items.len() {
+        items.select_nth_unstable_by(take - 1, &order);
+    }
+    items[..take].sort_unstable_by(&order);
+    take
+}
+
+/// A search's stations, by the least cost a task there can have (ties by
+/// id), put in order only as far as the search reads them: it nearly
+/// always stops within the first few of the hundreds in a window.
+struct Sites<'s> {
+    sites: &'s mut [Site],
+    sorted: usize,
+}
+
+impl<'s> Sites<'s> {
+    fn new(sites: &'s mut [Site]) -> Self {
+        Sites { sites, sorted: 0 }
+    }
+
+    /// The `i`-th in order, if there are more than `i`.
+    #[inline]
+    fn get(&mut self, i: usize) -> Option<Site> {
+        if i >= self.sorted && i < self.sites.len() {
+            let want = (i + 1 - self.sorted).max(self.sorted).max(8);
+            self.sorted += put_first(
+                &mut self.sites[self.sorted..],
+                want,
+                |a: &Site, b: &Site| a.bound.total_cmp(&b.bound).then(a.s.cmp(&b.s)),
+            );
+        }
+        self.sites.get(i).copied()
+    }
+}
+
+/// The tiles of `ranges` by their least distance from `pos`, into `out`.
+fn tiles_by_gap(
+    layout: &crate::world::Layout,
+    pos: DVec2,
+    ranges: &[std::ops::RangeInclusive<u32>],
+    out: &mut Vec<(f64, u32)>,
+) {
+    out.clear();
+    for r in ranges {
+        out.extend(r.clone().map(|t| (tiles::tile_gap(layout, pos, t), t)));
+    }
+    out.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
 }
 
 /// Reused lists of one search.
@@ -277,6 +351,8 @@ struct Scratch {
     reach: Vec<std::ops::RangeInclusive<u32>>,
     sites: Vec<Site>,
     near: Vec<Near>,
+    /// The tiles the buckets are gathered from, by their least distance.
+    tiles: Vec<(f64, u32)>,
 }
 
 /// The word stations of the given tile ranges: those of a tile have
@@ -540,17 +616,17 @@ impl Allocator {
         if scratch.sites.is_empty() {
             return best;
         }
-        scratch.near.clear();
-        for b in stock.avail.in_ranges(&scratch.near_robot) {
-            if types::meet(stock.bucket_types.row(b.idx()), demand) {
-                scratch
-                    .near
-                    .push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
+        let mut sites = Sites::new(&mut scratch.sites);
+        tiles_by_gap(layout, pos, &scratch.near_robot, &mut scratch.tiles);
+        let mut near = Nearest::new(&mut scratch.near, &scratch.tiles, |t, pool| {
+            for b in stock.avail.in_tile(t) {
+                if types::meet(stock.bucket_types.row(b.idx()), demand) {
+                    pool.push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
+                }
             }
-        }
-        sort_sites(&mut scratch.sites);
-        let mut near = ByDistance::new(&mut scratch.near);
-        for site in &scratch.sites {
+        });
+        for j in 0.. {
+            let Some(site) = sites.get(j) else { break };
             if site.bound > best.bound() {
                 break;
             }
@@ -632,15 +708,16 @@ impl Allocator {
                     }
                 }
                 None if !scratch.sites.is_empty() => {
-                    scratch.near.clear();
-                    for b in self.stock.avail_room.in_ranges(&scratch.near_robot) {
-                        scratch
-                            .near
-                            .push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
-                    }
-                    sort_sites(&mut scratch.sites);
-                    let mut near = ByDistance::new(&mut scratch.near);
-                    for site in &scratch.sites {
+                    let mut sites = Sites::new(&mut scratch.sites);
+                    tiles_by_gap(layout, pos, &scratch.near_robot, &mut scratch.tiles);
+                    let room = &self.stock.avail_room;
+                    let mut near = Nearest::new(&mut scratch.near, &scratch.tiles, |t, pool| {
+                        for b in room.in_tile(t) {
+                            pool.push(Near::new(layout, pos, b, world.buckets[b.idx()].pos));
+                        }
+                    });
+                    for j in 0.. {
+                        let Some(site) = sites.get(j) else { break };
                         if site.bound > best.bound() {
                             break;
                         }

@@ -219,6 +219,8 @@ fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
     let mut sim = Simulation::new(&builtin(&overrides).expect("scenario"));
     sim.check_invariants = false;
     let (mut found, mut empty) = (0, 0);
+    // One set of lists for every search, as the allocator keeps its own.
+    let mut scratch = Scratch::default();
     for step in 0..=steps {
         if step % every == 0 {
             let (a, world, load) = (&sim.alloc, &sim.world, sim.node_load());
@@ -228,13 +230,13 @@ fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
                 let pos = world.robots[i].pos;
                 let carrying = world.robots[i].carrying;
                 for carried in [None, carrying].into_iter().collect::<BTreeSet<_>>() {
-                    let got = pick(a.best_deliver(world, load, r, pos, carried));
+                    let got = pick(a.best_deliver(world, load, r, pos, carried, &mut scratch));
                     let want = deliver_oracle(a, world, load, r, carried);
                     assert_eq!(
                         got, want,
                         "deliver, step {step}, robot {i}, carried {carried:?}"
                     );
-                    let got_r = pick(a.best_refill(world, load, r, pos, carried));
+                    let got_r = pick(a.best_refill(world, load, r, pos, carried, &mut scratch));
                     let want_r = refill_oracle(a, world, load, r, carried);
                     assert_eq!(
                         got_r, want_r,

@@ -73,6 +73,32 @@ pub fn window(
     (x0, x1, y0, y1) == (0, nx - 1, 0, ny - 1)
 }
 
+/// A lower bound, u, on the distance from `p` to any point filed under
+/// tile number `t` (`Layout::tile_of`): the distance to the tile's
+/// rectangle, whose sides on the layout's edge reach out to infinity (a
+/// point beyond the edge is filed under the edge tile), less the rounding
+/// margin.
+pub fn tile_gap(layout: &Layout, p: DVec2, t: u32) -> f64 {
+    let (nx, ny) = (layout.size.tiles_x, layout.size.tiles_y);
+    let (tx, ty) = (t as usize % nx, t as usize / nx);
+    let side = |v: f64, i: usize, n: usize, len: f64| {
+        let lo = if i == 0 {
+            f64::NEG_INFINITY
+        } else {
+            i as f64 * len
+        };
+        let hi = if i + 1 == n {
+            f64::INFINITY
+        } else {
+            (i + 1) as f64 * len
+        };
+        (lo - v).max(v - hi).max(0.0)
+    };
+    let dx = side(p.x, tx, nx, layout.size.tile.x);
+    let dy = side(p.y, ty, ny, layout.size.tile.y);
+    (dx.hypot(dy) - BOUND_SLACK).max(0.0)
+}
+
 /// Chebyshev distance between two tiles, in tiles.
 pub fn tile_distance(a: (usize, usize), b: (usize, usize)) -> usize {
     a.0.abs_diff(b.0).max(a.1.abs_diff(b.1))
@@ -180,6 +206,13 @@ impl<T: Dense> TileSet<T> {
 
     pub fn is_empty(&self) -> bool {
         self.len == 0
+    }
+
+    /// Members filed under tile `t`.
+    pub fn in_tile(&self, t: u32) -> impl Iterator<Item = T> + '_ {
+        self.by_tile
+            .range((t, T::MIN)..=(t, T::MAX))
+            .map(|&(_, id)| id)
     }
 
     /// Members in the given tile ranges.

@@ -91,6 +91,9 @@ pub struct Simulation {
     spatial: Spatial,
     /// Robot positions as moves are applied.
     cur_pos: Vec<DVec2>,
+    /// The robot grid already holds `cur_pos` (built at the end of the
+    /// last step, beside the allocate and record phases).
+    grid_fresh: bool,
     loads: NodeLoads,
     /// The decisions' scratch space (planner arrays, sensed lists), one per
     /// thread.
@@ -200,6 +203,7 @@ impl Simulation {
             times,
             spatial,
             cur_pos,
+            grid_fresh: false,
             loads,
             workspaces: vec![Mutex::new(Workspace {
                 planner,
@@ -312,7 +316,8 @@ impl Simulation {
         }
         // 2. Sense: after the stations, so that a bucket picked up or set
         // down in phase 1 is where the decisions see it.
-        self.spatial.rebuild(&self.cur_pos);
+        self.spatial.rebuild(&self.cur_pos, !self.grid_fresh);
+        self.grid_fresh = false;
         let reset = (self.params.horizon).reset_radius(self.params.conflict.evade_distance);
         (self.spatial).reset_horizons(&mut self.world.robots, reset);
         // 3. Decide.
@@ -342,19 +347,44 @@ impl Simulation {
             events: &mut self.events,
         }
         .run(&self.intents, &self.scenario.world, t);
-        // 6. Allocate.
-        for i in 0..self.world.robots.len() {
-            if allocate::wants(&self.world.robots[i], t) {
-                allocate::robot(&mut self.world, &mut self.alloc, &self.loads, i, t);
+        // 6. Allocate and 7. record. They read no robot position, so with
+        // threads the robot grid of the next step's sense phase is built
+        // from the positions they leave alone, on another thread meanwhile.
+        let Simulation {
+            world,
+            alloc,
+            loads,
+            metrics,
+            events,
+            cycle_log,
+            keep_cycles,
+            params,
+            spatial,
+            cur_pos,
+            pool,
+            ..
+        } = self;
+        let (keep_cycles, dt) = (*keep_cycles, params.kin.dt);
+        let mut allocate_and_record = || {
+            for i in 0..world.robots.len() {
+                if allocate::wants(&world.robots[i], t) {
+                    allocate::robot(world, alloc, loads, i, t);
+                }
             }
-        }
-        // 7. Record.
-        self.metrics.on_step(&self.world, t, self.params.kin.dt);
-        for e in self.events.drain(..) {
-            self.metrics.on_event(&e);
-            if let (true, Event::CycleEnd(c)) = (self.keep_cycles, &e) {
-                self.cycle_log.push(*c);
+            metrics.on_step(world, t, dt);
+            for e in events.drain(..) {
+                metrics.on_event(&e);
+                if let (true, Event::CycleEnd(c)) = (keep_cycles, &e) {
+                    cycle_log.push(*c);
+                }
             }
+        };
+        match pool {
+            Some(pool) if cur_pos.len() > CHUNK => {
+                pool.install(|| rayon::join(allocate_and_record, || spatial.build_grid(cur_pos)));
+                self.grid_fresh = true;
+            }
+            _ => allocate_and_record(),
         }
         self.steps += 1;
         self.t = self.steps as f64 * self.params.kin.dt;

@@ -95,10 +95,19 @@ impl Spatial {
         }
     }
 
-    /// Takes the snapshot of robot positions `cur`.
-    pub fn rebuild(&mut self, cur: &[DVec2]) {
+    /// Takes the snapshot of robot positions `cur`, and builds the robot
+    /// grid of them unless `grid` is false (it was built already).
+    pub fn rebuild(&mut self, cur: &[DVec2], grid: bool) {
         self.snapshot.copy_from_slice(cur);
-        self.robot_grid.rebuild(self.snapshot.iter().copied());
+        if grid {
+            self.build_grid(cur);
+        }
+    }
+
+    /// Builds the robot grid of positions `cur` (those the next
+    /// [`Self::rebuild`] takes, which then need not build it).
+    pub fn build_grid(&mut self, cur: &[DVec2]) {
+        self.robot_grid.rebuild(cur.iter().copied());
     }
 
     /// After [`Self::rebuild`]: the robots within `radius` of a bucket set
@@ -156,7 +165,7 @@ mod tests {
             r.clear_until = 100;
         }
         let mut sp = Spatial::new(200.0, 300.0, 20.0, pos.to_vec(), &[]);
-        sp.rebuild(&pos);
+        sp.rebuild(&pos, true);
         sp.set_downs.push(DVec2::new(24.0, 20.0));
         sp.reset_horizons(&mut robots, 10.0);
         let left: Vec<u64> = robots.iter().map(|r| r.clear_until).collect();
