@@ -350,41 +350,23 @@ impl Simulation {
         // 6. Allocate and 7. record. They read no robot position, so with
         // threads the robot grid of the next step's sense phase is built
         // from the positions they leave alone, on another thread meanwhile.
-        let Simulation {
-            world,
-            alloc,
-            loads,
-            metrics,
-            events,
-            cycle_log,
-            keep_cycles,
-            params,
-            spatial,
-            cur_pos,
-            pool,
-            ..
-        } = self;
-        let (keep_cycles, dt) = (*keep_cycles, params.kin.dt);
-        let mut allocate_and_record = || {
-            for i in 0..world.robots.len() {
-                if allocate::wants(&world.robots[i], t) {
-                    allocate::robot(world, alloc, loads, i, t);
-                }
-            }
-            metrics.on_step(world, t, dt);
-            for e in events.drain(..) {
-                metrics.on_event(&e);
-                if let (true, Event::CycleEnd(c)) = (keep_cycles, &e) {
-                    cycle_log.push(*c);
-                }
-            }
+        let closing = Closing {
+            world: &mut self.world,
+            alloc: &mut self.alloc,
+            loads: &self.loads,
+            metrics: &mut self.metrics,
+            events: &mut self.events,
+            cycle_log: &mut self.cycle_log,
+            keep_cycles: self.keep_cycles,
         };
-        match pool {
-            Some(pool) if cur_pos.len() > CHUNK => {
-                pool.install(|| rayon::join(allocate_and_record, || spatial.build_grid(cur_pos)));
+        let dt = self.params.kin.dt;
+        match &self.pool {
+            Some(pool) if self.cur_pos.len() > CHUNK => {
+                let (spatial, cur_pos) = (&mut self.spatial, &self.cur_pos);
+                pool.install(|| rayon::join(|| closing.run(t, dt), || spatial.build_grid(cur_pos)));
                 self.grid_fresh = true;
             }
-            _ => allocate_and_record(),
+            _ => closing.run(t, dt),
         }
         self.steps += 1;
         self.t = self.steps as f64 * self.params.kin.dt;
@@ -495,6 +477,38 @@ impl Simulation {
             events: &mut self.events,
         }
         .preempt(i, t);
+    }
+}
+
+/// Phases 6 (allocate) and 7 (record) of a step: what they change.
+struct Closing<'a> {
+    world: &'a mut World,
+    alloc: &'a mut Allocator,
+    loads: &'a NodeLoads,
+    metrics: &'a mut Collector,
+    events: &'a mut Vec<Event>,
+    cycle_log: &'a mut Vec<Cycle>,
+    keep_cycles: bool,
+}
+
+impl Closing<'_> {
+    /// Gives the robots that want one a task, then accounts the step's
+    /// time (step length `dt`) and its events.
+    #[inline(always)]
+    fn run(self, t: f64, dt: f64) {
+        let world = self.world;
+        for i in 0..world.robots.len() {
+            if allocate::wants(&world.robots[i], t) {
+                allocate::robot(world, self.alloc, self.loads, i, t);
+            }
+        }
+        self.metrics.on_step(world, t, dt);
+        for e in self.events.drain(..) {
+            self.metrics.on_event(&e);
+            if let (true, Event::CycleEnd(c)) = (self.keep_cycles, &e) {
+                self.cycle_log.push(*c);
+            }
+        }
     }
 }
 
