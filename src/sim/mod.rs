@@ -23,6 +23,9 @@
 //! 7. **record** — time accounting and events into the metrics collector;
 //!    invariants checked when enabled (always in debug builds).
 //!
+//! With threads, phases 6 and 7 run beside the building of the next step's
+//! robot grid (phase 2's), which reads only the positions they leave alone.
+//!
 //! Because no decision reads what another wrote in the same step, the
 //! result is the same bits for any number of threads.
 
