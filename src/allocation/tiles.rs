@@ -109,10 +109,16 @@ pub fn in_ranges<'a, T: Copy + Ord + Bounded>(
     set: &'a BTreeSet<(u32, T)>,
     ranges: &'a [RangeInclusive<u32>],
 ) -> impl Iterator<Item = T> + 'a {
-    ranges.iter().flat_map(move |r| {
-        set.range((*r.start(), T::MIN)..=(*r.end(), T::MAX))
-            .map(|&(_, id)| id)
-    })
+    ranges.iter().flat_map(move |r| in_range(set, r.clone()))
+}
+
+/// Members of a tile-filed set `(tile, id)` in one range of tiles.
+fn in_range<'a, T: Copy + Ord + Bounded>(
+    set: &'a BTreeSet<(u32, T)>,
+    r: RangeInclusive<u32>,
+) -> impl Iterator<Item = T> + 'a {
+    set.range((*r.start(), T::MIN)..=(*r.end(), T::MAX))
+        .map(|&(_, id)| id)
 }
 
 /// Ids with a least and a greatest value, for range bounds.
@@ -210,9 +216,7 @@ impl<T: Dense> TileSet<T> {
 
     /// Members filed under tile `t`.
     pub fn in_tile(&self, t: u32) -> impl Iterator<Item = T> + '_ {
-        self.by_tile
-            .range((t, T::MIN)..=(t, T::MAX))
-            .map(|&(_, id)| id)
+        in_range(&self.by_tile, t..=t)
     }
 
     /// Members in the given tile ranges.
