@@ -117,9 +117,10 @@ impl Environment {
         each!(self, x => x.metrics.keep_series(width))
     }
 
-    /// Steps in the whole run.
-    pub fn total_steps(&self) -> u64 {
-        each!(self, x => x.total_steps)
+    /// The run's length in the units [`Environment::run`] reports progress
+    /// in: milliseconds of simulated time.
+    pub fn progress_total(&self) -> u64 {
+        (self.scenario().duration * 1000.0).round() as u64
     }
 
     /// Steps taken.
@@ -137,9 +138,16 @@ impl Environment {
         each!(self, x => x.step())
     }
 
-    /// Runs to the end, calling `progress(steps_done)` now and then.
-    pub fn run(&mut self, progress: impl FnMut(u64) + Send) {
-        each!(self, x => x.run(progress))
+    /// Runs to the end, calling `progress(ms_done)` (milliseconds of
+    /// simulated time) now and then.
+    pub fn run(&mut self, mut progress: impl FnMut(u64) + Send) {
+        match self {
+            Environment::Warehouse(x) => x.run(progress),
+            Environment::Foraging(x) => {
+                let dt = x.scenario.dt;
+                x.run(|steps| progress((steps as f64 * dt * 1000.0) as u64))
+            }
+        }
     }
 }
 

@@ -383,9 +383,10 @@ impl Allocator {
 
     /// Expected wait at station `s` for robot `r`, as the original
     /// estimates it: (item time + 10 robot radii of driving) / v_max · n²,
-    /// n counting the robots at or heading to the service point, the asker
-    /// included. None when the station already has its limit of robots.
-    fn wait(&self, world: &World, load: NodeLoad<'_>, s: StationId, r: RobotId) -> Option<f64> {
+    /// n counting the robots at or heading to the service point; the asker
+    /// counts only where it already stands or is heading (it is not added).
+    /// None when the station already has its limit of robots.
+    fn wait(&self, world: &World, load: NodeLoad<'_>, s: StationId) -> Option<f64> {
         let st = &world.stations[s.idx()];
         if self.est.station_robots > 0 && st.assigned >= self.est.station_robots {
             return None;
@@ -396,9 +397,7 @@ impl Allocator {
             self.est.bundle
         };
         let service = world.layout.stations[s.idx()].service;
-        let robot = &world.robots[r.idx()];
-        let own = robot.last == service || robot.next == Some(service);
-        let n = load[service.idx()] as f64 + if own { 0.0 } else { 1.0 };
+        let n = load[service.idx()] as f64;
         Some((per + 10.0 * self.est.robot_radius) / self.est.v_max * n * n)
     }
 
@@ -421,17 +420,17 @@ impl Allocator {
         let mut scratch = std::mem::take(&mut self.scratch);
         let pick = match (duty, carried) {
             (Duty::Deliver, Some(_)) => self
-                .best_deliver(world, load, r, pos, carried, &mut scratch)
+                .best_deliver(world, load, pos, carried, &mut scratch)
                 .map(|c| (c, true)),
             (Duty::Deliver, None) => {
-                match self.best_deliver(world, load, r, pos, None, &mut scratch) {
+                match self.best_deliver(world, load, pos, None, &mut scratch) {
                     Some(c) => Some((c, true)),
                     // Refill only when no stored bucket, reserved or not, holds a
                     // requested letter; while some robot is bringing such a
                     // bucket, the others wait for the next delivery instead.
                     None if self.stored_holds_requested() => None,
                     None => self
-                        .best_refill(world, load, r, pos, None, &mut scratch)
+                        .best_refill(world, load, pos, None, &mut scratch)
                         .map(|c| {
                             world.robots[r.idx()].duty = Duty::Refill;
                             (c, false)
@@ -440,19 +439,19 @@ impl Allocator {
             }
             (Duty::Refill, Some(_)) => {
                 if !self.stock.bundle_stations.is_empty() {
-                    self.best_refill(world, load, r, pos, carried, &mut scratch)
+                    self.best_refill(world, load, pos, carried, &mut scratch)
                         .map(|c| (c, false))
                 } else {
                     world.robots[r.idx()].duty = Duty::Deliver;
-                    self.best_deliver(world, load, r, pos, carried, &mut scratch)
+                    self.best_deliver(world, load, pos, carried, &mut scratch)
                         .map(|c| (c, true))
                 }
             }
-            (Duty::Refill, None) => match self.best_refill(world, load, r, pos, None, &mut scratch)
+            (Duty::Refill, None) => match self.best_refill(world, load, pos, None, &mut scratch)
             {
                 Some(c) => Some((c, false)),
                 None => self
-                    .best_deliver(world, load, r, pos, None, &mut scratch)
+                    .best_deliver(world, load, pos, None, &mut scratch)
                     .map(|c| {
                         world.robots[r.idx()].duty = Duty::Deliver;
                         (c, true)
@@ -527,7 +526,6 @@ impl Allocator {
         &self,
         world: &World,
         load: NodeLoad<'_>,
-        r: RobotId,
         pos: DVec2,
         carried: Option<BucketId>,
         scratch: &mut Scratch,
@@ -538,10 +536,10 @@ impl Allocator {
         loop {
             let covers_all = tiles::window(layout, home, k, &mut scratch.near_robot);
             let best = match carried {
-                Some(b) => self.deliver_carried(world, load, r, pos, b, scratch),
+                Some(b) => self.deliver_carried(world, load, pos, b, scratch),
                 None => {
                     tiles::window(layout, home, 2 * k, &mut scratch.reach);
-                    self.deliver_stored(world, load, r, pos, k, covers_all, scratch)
+                    self.deliver_stored(world, load, pos, k, covers_all, scratch)
                 }
             };
             if best.cand.is_some() || covers_all {
@@ -556,7 +554,6 @@ impl Allocator {
         &self,
         world: &World,
         load: NodeLoad<'_>,
-        r: RobotId,
         pos: DVec2,
         b: BucketId,
         scratch: &mut Scratch,
@@ -575,7 +572,7 @@ impl Allocator {
             if !best.reachable(pos.distance(spos), v) {
                 continue;
             }
-            if let Some(wait) = self.wait(world, load, s, r) {
+            if let Some(wait) = self.wait(world, load, s) {
                 let cost = self.est.travel(&[pos, spos]).max(wait);
                 if best.could_take(cost, (t, b)) {
                     let q = self.stock.first_open(s, t).expect("a type of the station");
@@ -593,7 +590,6 @@ impl Allocator {
         &self,
         world: &World,
         load: NodeLoad<'_>,
-        r: RobotId,
         pos: DVec2,
         k: usize,
         covers_all: bool,
@@ -609,7 +605,7 @@ impl Allocator {
             if stock.station_types.is_empty(s.idx()) {
                 continue;
             }
-            if let Some(wait) = self.wait(world, load, s, r) {
+            if let Some(wait) = self.wait(world, load, s) {
                 scratch.sites.push(Site::new(layout, pos, s, wait, v));
             }
         }
@@ -664,7 +660,6 @@ impl Allocator {
         &self,
         world: &World,
         load: NodeLoad<'_>,
-        r: RobotId,
         pos: DVec2,
         carried: Option<BucketId>,
         scratch: &mut Scratch,
@@ -695,7 +690,7 @@ impl Allocator {
                 let ids = StationId(first_letter + *tiles.start() * per)
                     ..StationId(first_letter + (*tiles.end() + 1) * per);
                 for &s in self.stock.bundle_stations.range(ids) {
-                    if let Some(wait) = self.wait(world, load, s, r) {
+                    if let Some(wait) = self.wait(world, load, s) {
                         scratch.sites.push(Site::new(layout, pos, s, wait, v));
                     }
                 }

@@ -76,7 +76,7 @@ fn deliver_oracle(
                         Some(_) => tiles::tile_distance(st, home) <= k,
                         None => all || tiles::tile_distance(st, layout.tile_xy(bpos)) <= k,
                     };
-                    let Some(wait) = a.wait(world, load, s, r).filter(|_| allowed) else {
+                    let Some(wait) = a.wait(world, load, s).filter(|_| allowed) else {
                         continue;
                     };
                     let travel = match carried {
@@ -146,7 +146,7 @@ fn refill_oracle(
                     && (carried.is_some()
                         || all
                         || tiles::tile_distance(st, layout.tile_xy(bpos)) <= k);
-                let Some(wait) = a.wait(world, load, s, r).filter(|_| allowed) else {
+                let Some(wait) = a.wait(world, load, s).filter(|_| allowed) else {
                     continue;
                 };
                 let travel = match carried {
@@ -230,13 +230,13 @@ fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
                 let pos = world.robots[i].pos;
                 let carrying = world.robots[i].carrying;
                 for carried in [None, carrying].into_iter().collect::<BTreeSet<_>>() {
-                    let got = pick(a.best_deliver(world, load, r, pos, carried, &mut scratch));
+                    let got = pick(a.best_deliver(world, load, pos, carried, &mut scratch));
                     let want = deliver_oracle(a, world, load, r, carried);
                     assert_eq!(
                         got, want,
                         "deliver, step {step}, robot {i}, carried {carried:?}"
                     );
-                    let got_r = pick(a.best_refill(world, load, r, pos, carried, &mut scratch));
+                    let got_r = pick(a.best_refill(world, load, pos, carried, &mut scratch));
                     let want_r = refill_oracle(a, world, load, r, carried);
                     assert_eq!(
                         got_r, want_r,

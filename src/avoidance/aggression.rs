@@ -20,6 +20,7 @@ pub fn start(action: u16, wait: f64, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Act
             phase: Phase::Hold,
             until: s.t + wait,
             dir: s.heading,
+            frozen: false,
         }
     }
 }

@@ -38,6 +38,46 @@ pub enum Method {
     DynamicWindow { duration: f64 },
 }
 
+/// What a physical collision does to a running method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CollisionRule {
+    /// The original simulator's: the robot's velocity and the method's
+    /// drive drop to zero and the method's timer runs on, so the robot
+    /// stands still until the method's current phase is over.
+    Freeze,
+    /// The paper's (§4.2, "colliding again"): the cycle closes with A = the
+    /// whole cycle and a new conflict is declared at once; the selector
+    /// chooses again and the new method starts when the penalty ends.
+    Redeclare,
+}
+
+impl CollisionRule {
+    /// Every rule, in the order of `NAMES`.
+    pub const ALL: [CollisionRule; 2] = [CollisionRule::Freeze, CollisionRule::Redeclare];
+    /// The names `avoidance.collision_rule` accepts, in the order of `ALL`.
+    pub const NAMES: [&'static str; 2] = ["freeze", "redeclare"];
+
+    /// The rule's scenario name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The rule with this scenario name, if there is one.
+    pub fn from_name(s: &str) -> Option<CollisionRule> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
+    }
+}
+
+/// A rule serialises as its scenario name.
+impl serde::Serialize for CollisionRule {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// Longest duration a method string may give, s.
 pub const MAX_DURATION: f64 = 3600.0;
 
@@ -187,8 +227,19 @@ impl Method {
         }
     }
 
-    /// One decision of a running method.
+    /// One decision of a running method. A method whose drive a collision
+    /// zeroed (`Active::frozen`, the original's rule) stands still until
+    /// its current phase ends: its commands to move become `Stop` (a new
+    /// cruise of `original` drives again).
     pub fn step(&self, a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
+        let cmd = self.step_unfrozen(a, s, rng);
+        match cmd {
+            Command::Move(_) | Command::Steer(_) if a.frozen => Command::Stop,
+            cmd => cmd,
+        }
+    }
+
+    fn step_unfrozen(&self, a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
         match *self {
             Method::Repel { .. } | Method::Noise { .. } | Method::BestEvade { .. } => {
                 timed_cruise(a, s)
@@ -252,6 +303,9 @@ pub struct Sense<'a> {
     pub cone_cos: f64,
     /// Robot radius, u; caps, u/s and u/s².
     pub robot_radius: f64,
+    /// Radius of the discs in `buckets` (stored buckets; the arena's
+    /// stations), u.
+    pub obstacle_radius: f64,
     pub v_max: f64,
     pub a_max: f64,
 }
@@ -277,6 +331,7 @@ impl Active {
             phase: Phase::Cruise,
             until: t + duration,
             dir,
+            frozen: false,
         }
     }
 }
@@ -326,6 +381,7 @@ mod tests {
             evade_distance: 9.2,
             cone_cos: 1.2853981633974483_f64.cos(),
             robot_radius: 4.0,
+            obstacle_radius: 4.0,
             v_max: 50.0,
             a_max: 100.0,
         }

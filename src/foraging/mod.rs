@@ -624,6 +624,7 @@ impl Arena {
             evade_distance: self.conflict.evade_distance,
             cone_cos: self.conflict.cone_cos,
             robot_radius: f.robot_radius,
+            obstacle_radius: f.station_radius,
             v_max: f.max_velocity,
             a_max: f.max_acceleration,
         }

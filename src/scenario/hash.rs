@@ -21,9 +21,14 @@ fn to_table(s: &Scenario) -> toml::Table {
     };
     table.insert("seeds".into(), seeds);
     if s.foraging.is_some() {
-        // The arena reads neither: they would only be noise in its columns.
+        // The arena reads none of these (it steps at a fixed dt and keeps
+        // its own collision rule): they would only be noise in its columns.
         table.remove("world");
         table.remove("planning");
+        table.remove("clock");
+        if let Some(toml::Value::Table(avoidance)) = table.get_mut("avoidance") {
+            avoidance.remove("collision_rule");
+        }
     }
     table
 }

@@ -12,7 +12,7 @@
 //! `A0Estimator`. Fields are public for reading; a changed scenario goes
 //! through `scenario::with_value`, which validates it again.
 
-use crate::avoidance::Method;
+use crate::avoidance::{CollisionRule, Method};
 pub use crate::learning::LearningParams;
 use crate::learning::SelectorSpec;
 pub use crate::world::WorldParams;
@@ -30,6 +30,8 @@ pub struct Scenario {
     pub warmup: f64,
     /// `dt` in `PARAMS`.
     pub dt: f64,
+    /// `clock` in `PARAMS`.
+    pub clock: Clock,
     /// `seed` in `PARAMS`.
     pub seed: u64,
     /// `seeds` in `PARAMS`.
@@ -48,6 +50,44 @@ pub struct Scenario {
     pub foraging: Option<crate::arena::ForagingParams>,
     /// The `[sweep]` table: dotted scalar key -> its checked values to cross (default empty).
     pub sweep: BTreeMap<String, Vec<toml::Value>>,
+}
+
+/// How the warehouse's time advances (`clock`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clock {
+    /// The original simulator's: a variable step from one update to the
+    /// next, to the earliest pending event of any robot or station, never
+    /// shorter than (tolerance / 3) / v_max nor longer than 1.8 robot radii
+    /// at top speed.
+    Events,
+    /// A fixed step of `dt` s.
+    Fixed,
+}
+
+impl Clock {
+    /// Every clock, in the order of `NAMES`.
+    pub const ALL: [Clock; 2] = [Clock::Events, Clock::Fixed];
+    /// The names `clock` accepts, in the order of `ALL`.
+    pub const NAMES: [&'static str; 2] = ["events", "fixed"];
+
+    /// The clock's scenario name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The clock with this scenario name, if there is one.
+    pub fn from_name(s: &str) -> Option<Clock> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
+    }
+}
+
+impl Serialize for Clock {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
 }
 
 /// Seeds of a sweep: a count (0..n) or an explicit list.
@@ -87,6 +127,8 @@ pub struct AvoidanceParams {
     pub vicinity: f64,
     /// `avoidance.stuck_decisions` in `PARAMS`.
     pub stuck_decisions: u32,
+    /// `avoidance.collision_rule` in `PARAMS`.
+    pub collision_rule: CollisionRule,
     /// `avoidance.actions` in `PARAMS`.
     pub actions: Vec<Method>,
     /// `avoidance.selector` in `PARAMS`.
@@ -121,6 +163,7 @@ impl Default for Scenario {
             duration: 600.0,
             warmup: 0.0,
             dt: 0.01,
+            clock: Clock::Events,
             seed: 0,
             seeds: Seeds::List(vec![0]),
             world: WorldParams::default(),
@@ -148,6 +191,7 @@ impl Default for AvoidanceParams {
             cone_half_angle: std::f64::consts::FRAC_PI_4 + 0.5,
             vicinity: 3.0,
             stuck_decisions: 3,
+            collision_rule: CollisionRule::Freeze,
             actions: vec![Method::Original],
             selector: SelectorSpec::default(),
             groups: Vec::new(),

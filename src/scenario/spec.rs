@@ -1,6 +1,8 @@
 //! The parameter table: one spec per leaf key (unit, doc, allowed values) and the commented defaults file.
 
+use crate::avoidance::CollisionRule;
 use crate::learning::{A0Estimator, RewardKind};
+use crate::scenario::params::Clock;
 
 /// One end of an allowed float interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -226,11 +228,17 @@ pub const PARAMS: &[ParamSpec] = &[
     p(
         "dt",
         "s",
-        "Fixed time step.",
+        "Time step of the fixed clock (clock = \"fixed\"); also the time step of the foraging arena.",
         Kind::Float {
             lo: Bound::Excl(0.0),
             hi: Bound::Incl(0.1),
         },
+    ),
+    p(
+        "clock",
+        "",
+        "How the warehouse's time advances: \"events\" (the original's variable step, from one pending event to the next, within (tolerance/3)/max_velocity and 1.8 robot radii at max_velocity) or \"fixed\" (steps of dt).",
+        Kind::Choice(&Clock::NAMES),
     ),
     p(
         "seed",
@@ -435,6 +443,12 @@ pub const PARAMS: &[ParamSpec] = &[
         "count",
         "Consecutive refused decisions after which a robot is stuck.",
         int(1, 1000),
+    ),
+    p(
+        "avoidance.collision_rule",
+        "",
+        "What a physical collision does to a running method: \"freeze\" (the original's: the robot stands still until the method's time is up) or \"redeclare\" (the paper's: the cycle closes and a new conflict is declared at once).",
+        Kind::Choice(&CollisionRule::NAMES),
     ),
     p(
         "avoidance.actions",

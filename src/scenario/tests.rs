@@ -817,5 +817,5 @@ fn validation_refuses_what_the_simulation_could_not_build() {
 fn simulation_new_cannot_fail() {
     let new: fn(&Scenario) -> crate::sim::Simulation = crate::sim::Simulation::new;
     let sim = new(&builtin(&set(&["duration=0.1"])).expect("loads"));
-    assert_eq!(sim.total_steps, 10);
+    assert_eq!(sim.progress_total(), 100);
 }

@@ -11,7 +11,9 @@ use super::raw::Leaf;
 use super::relations::Pending;
 use super::spec::{self, Kind, MAX_SEED, MAX_SEED_COUNT, ParamSpec};
 use crate::avoidance::Method;
+use crate::avoidance::CollisionRule;
 use crate::learning::{A0Estimator, RewardKind};
+use crate::scenario::params::Clock;
 use std::collections::{BTreeMap, BTreeSet};
 use toml::Value;
 
@@ -386,6 +388,7 @@ fn assign(
         "duration" => s.duration = float(),
         "warmup" => s.warmup = float(),
         "dt" => s.dt = float(),
+        "clock" => s.clock = Clock::from_name(text()).expect("checked against Clock::NAMES"),
         "seed" => s.seed = int() as u64,
         "seeds" => {
             s.seeds = match &v {
@@ -403,6 +406,10 @@ fn assign(
         "avoidance.cone_half_angle" => s.avoidance.cone_half_angle = float(),
         "avoidance.vicinity" => s.avoidance.vicinity = float(),
         "avoidance.stuck_decisions" => s.avoidance.stuck_decisions = count(),
+        "avoidance.collision_rule" => {
+            s.avoidance.collision_rule = CollisionRule::from_name(text())
+                .expect("checked against CollisionRule::NAMES")
+        }
         "avoidance.selector" => pending.selector = text().to_string(),
         "avoidance.groups" => {
             pending.groups = v

@@ -8,28 +8,26 @@
 //! into its [`Intent`], which the step applies in robot-id order. So
 //! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
-use crate::avoidance::{Active, Command, Method, Sense, UNIT_MIN, unit_or};
+use crate::avoidance::{Active, CollisionRule, Command, Method, Phase, Sense, UNIT_MIN, unit_or};
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
 use crate::motion::{
-    Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, drive_speed, near_radius,
-    steer,
+    Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, near_radius, steer,
 };
 use crate::planning::Planner;
 use crate::world::robot::OpenCycle;
 use crate::world::{
-    BucketId, Layout, Mode, NodeId, ParkStage, Robot, RobotId, ServiceStage, StationId, StoreStage,
-    Task,
+    BucketId, Layout, Mode, NodeId, ParkStage, Plan, Robot, RobotId, ServiceStage, StationId,
+    StoreStage, Task,
 };
 use glam::DVec2;
 use rand_chacha::ChaCha8Rng;
 
-/// Speed below which a robot counts as stopped, u/s.
-const STOPPED: f64 = 1e-6;
-
 /// Parameters of the step, derived from the scenario once.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct StepParams {
+    /// The caps, and as `dt` the nominal step: the fixed clock's step, or
+    /// the events clock's floor (what `dynamic_window` samples over).
     pub kin: Kinematics,
     pub conflict: ConflictParams,
     /// Distance within which a waypoint is reached (a third of the
@@ -43,88 +41,106 @@ pub(super) struct StepParams {
     /// Time to pick up or set down a bucket, s.
     pub pickup_time: f64,
     pub horizon: Horizon,
+    /// What a collision does to a running method.
+    pub rule: CollisionRule,
 }
 
-/// How far ahead a conflict scan vouches for a robot's surroundings
-/// (`Robot::clear_until`), so that the steps after it can skip the scan.
+/// How far ahead in time a conflict scan vouches for a robot's
+/// surroundings (`Robot::clear_until`), so that the steps after it can
+/// skip the scan.
 ///
-/// Every robot moves at most `reach` a step. If a scan at step s finds no
-/// other robot within D of a robot, then at step s + m none is within
-/// D − 2·m·reach (both may close in); a stored bucket found no nearer than
-/// B stays at least B − m·reach away, as buckets only move when carried
-/// (a bucket set down later resets the horizons around it, see
-/// [`Horizon::reset_radius`]). While both bounds exceed the evade distance,
-/// the scan would find no conflict, so it is skipped. The same bounds
-/// stand for the move check's list of robots it could touch (when its
-/// radius is within the evade distance) and for its stored-bucket half
-/// (when the evade distance less one step's reach is at least two bucket
-/// radii); otherwise those are done in full.
+/// Every robot moves at most `v` u/s. If a scan at time s finds no other
+/// robot within D of a robot, then at time s + τ none is within D − 2·v·τ
+/// (both may close in); a stored bucket found no nearer than B stays at
+/// least B − v·τ away, as buckets only move when carried (a bucket set
+/// down later resets the horizons around it, see
+/// [`Horizon::reset_radius`]). While both bounds exceed the evade
+/// distance, the scan would find no conflict, so it is skipped. The same
+/// bounds stand for the move check's list of robots it could touch (when
+/// its radius for the step is within the evade distance) and for its
+/// stored-bucket half (when the evade distance less the step's reach is
+/// at least two bucket radii); otherwise those are done in full.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Horizon {
     /// Radius of the conflict scan, u (at least the evade distance).
     pub scan: f64,
-    /// Most a robot moves in one step, with a margin for rounding, u.
-    pub reach: f64,
-    /// Longest horizon, in steps from the scan's (included); 0 turns
-    /// horizons off.
-    pub max_steps: u64,
-    /// A horizon also stands for the move check's list of nearby robots.
-    pub covers_near: bool,
-    /// A horizon that vouches for stored buckets also stands for the move
-    /// check's stored-bucket half.
-    pub covers_buckets: bool,
+    /// Fastest a robot moves, with a margin for rounding, u/s.
+    pub speed: f64,
+    /// Longest horizon, s; 0 turns horizons off.
+    pub max_time: f64,
+    pub evade: f64,
+    pub robot_radius: f64,
+    pub bucket_radius: f64,
 }
 
 impl Horizon {
     /// The horizon for robots of radius `robot_radius` moving at most
-    /// `reach` a step, among buckets of radius `bucket_radius`, with the
-    /// scan radius `scan` (raised to the evade distance, and to what the
-    /// longest horizon needs at most).
-    pub fn new(scan: f64, evade: f64, reach: f64, robot_radius: f64, bucket_radius: f64) -> Self {
-        let margin = reach * (1.0 + 1e-6) + 1e-12;
-        let max_steps = MAX_HORIZON;
+    /// `v_max`, among buckets of radius `bucket_radius`, with the scan
+    /// radius `scan` (raised to the evade distance, and cut to what the
+    /// longest horizon, `max_time`, needs at most).
+    pub fn new(
+        scan: f64,
+        evade: f64,
+        v_max: f64,
+        max_time: f64,
+        robot_radius: f64,
+        bucket_radius: f64,
+    ) -> Self {
+        let speed = v_max * (1.0 + 1e-6) + 1e-12;
         Horizon {
-            scan: scan.min(evade + 2.0 * margin * max_steps as f64).max(evade),
-            reach: margin,
-            max_steps,
-            covers_near: near_radius(robot_radius, reach) <= evade,
-            covers_buckets: evade - margin >= 2.0 * bucket_radius * (1.0 + 1e-9),
+            scan: scan.min(evade + 2.0 * speed * max_time).max(evade),
+            speed,
+            max_time,
+            evade,
+            robot_radius,
+            bucket_radius,
         }
     }
 
-    /// Steps, from the scan's (included), during which `seen` keeps every
-    /// robot and stored bucket beyond `evade`; 0 when the scan's own step is
-    /// not covered.
-    pub fn steps(&self, seen: Clearance, evade: f64) -> u64 {
-        let slack = |d: f64| (d.min(self.scan) - evade) * (1.0 - 1e-9);
+    /// The most a robot moves in a step of `dt` s, u.
+    pub fn reach(&self, dt: f64) -> f64 {
+        self.speed * dt
+    }
+
+    /// Until when (exclusive), from a scan at time `t` that saw `seen`,
+    /// every robot and stored bucket stays beyond the evade distance; 0
+    /// when the scan's own step is not covered.
+    pub fn until(&self, t: f64, seen: Clearance) -> f64 {
+        let slack = |d: f64| (d.min(self.scan) - self.evade) * (1.0 - 1e-9);
         let robots = slack(seen.robot);
         let buckets = seen.bucket.map_or(f64::INFINITY, slack);
         let none = robots.is_nan() || buckets.is_nan() || robots <= 0.0 || buckets <= 0.0;
-        if none || self.max_steps == 0 {
-            return 0;
+        if none || self.max_time <= 0.0 {
+            return 0.0;
         }
-        // Both are positive here, so the cast's truncation is the floor.
-        let more = (robots / (2.0 * self.reach)).min(buckets / self.reach);
-        1 + (more as u64).min(self.max_steps - 1)
+        let more = (robots / (2.0 * self.speed)).min(buckets / self.speed);
+        t + more.min(self.max_time)
+    }
+
+    /// Does a horizon stand for the move check's list of nearby robots in
+    /// a step of `dt` s?
+    pub fn covers_near(&self, dt: f64) -> bool {
+        near_radius(self.robot_radius, self.reach(dt)) <= self.evade
+    }
+
+    /// Does a horizon that vouches for stored buckets stand for the move
+    /// check's stored-bucket half in a step of `dt` s?
+    pub fn covers_buckets(&self, dt: f64) -> bool {
+        self.evade - self.reach(dt) >= 2.0 * self.bucket_radius * (1.0 + 1e-9)
     }
 
     /// A bucket set down at some spot: the robots within this distance of
     /// it (at the start of the step it appears in) lose their horizons. A
-    /// robot farther away stays beyond the evade distance for `max_steps`.
-    pub fn reset_radius(&self, evade: f64) -> f64 {
-        evade + self.reach * self.max_steps as f64
+    /// robot farther away stays beyond the evade distance for `max_time`.
+    pub fn reset_radius(&self) -> f64 {
+        self.evade + self.speed * self.max_time
     }
 }
-
-/// The longest horizon a conflict scan gives, steps.
-const MAX_HORIZON: u64 = 16;
 
 /// What every decision of a step reads; fixed while decisions run.
 pub(super) struct Ctx<'a> {
     /// Simulated time at the start of the step, s.
     pub t: f64,
-    /// The step's number (steps taken before it).
-    pub step: u64,
     pub p: &'a StepParams,
     pub layout: &'a Layout,
     /// Bucket stored on each storage node.
@@ -180,72 +196,91 @@ pub(super) struct Decision<'c, 'a> {
     pub loads: &'a [u16],
     pub ws: &'a mut Workspace,
     pub out: &'a mut Intent,
-    /// `out.near` was filled this step (by the conflict scan).
-    pub listed: bool,
 }
 
+/// Slack on "a planned time has passed", s (times are sums of steps).
+const DUE: f64 = 1e-9;
+
 impl Decision<'_, '_> {
-    /// Decides the robot's velocity for this step.
+    /// The robot's update at this step: the running method, or (in program
+    /// mode) the conflict test along its current facing and then, when its
+    /// planned time has passed, the waypoint driver. The decision sets the
+    /// robot's heading and target velocity; the step's length is known only
+    /// once every robot has decided, and the velocity follows the target
+    /// within the momentum cap over it ([`prepare_move`]).
     ///
     /// Conflicts are tested only in program mode: a running method is not
-    /// re-triggered by the cone (only a physical collision cuts it short, in
-    /// the move phase), and a robot whose method ended this decision looks
-    /// for conflicts from its next decision on.
+    /// re-triggered by the cone. A robot whose method ends in this update
+    /// is back in its task at once and tests its cone along the direction
+    /// it still faces (the method's) before its driver turns it.
     pub fn run(&mut self) {
-        match self.a.robot.mode {
-            Mode::Avoidance(mut active) => match self.method_step(&mut active) {
-                Command::Done => {
-                    self.end_avoidance();
-                    self.navigate();
-                }
+        if let Mode::Avoidance(mut active) = self.a.robot.mode {
+            if active.phase == Phase::Pending {
+                self.begin_method(active.action);
+                return;
+            }
+            match self.method_step(&mut active) {
+                Command::Done => self.end_avoidance(),
                 cmd => {
                     self.a.robot.mode = Mode::Avoidance(active);
                     self.apply_command(cmd);
-                }
-            },
-            Mode::Program => {
-                let before = (self.a.robot.vel, self.a.robot.speed);
-                let moving = self.navigate();
-                if moving && let Some(cause) = self.detect() {
-                    // The method steers from this step's starting velocity:
-                    // one change of at most a_max·dt per step.
-                    let r = &mut *self.a.robot;
-                    (r.vel, r.speed) = before;
-                    self.start_avoidance(cause);
+                    return;
                 }
             }
         }
+        self.program();
     }
 
-    /// Conflict detection against the snapshot (docs/model.md).
-    /// The same scan lists the robots the move could touch, when the
-    /// evade distance covers that radius. A robot whose horizon covers the
-    /// step skips the scan: it would find nothing ([`Horizon`]).
+    /// Program mode: the conflict test along the current facing, then the
+    /// driver if its planned time has passed; a robot not driving a leg
+    /// (at a station, handling a bucket, parked or idle) brakes and tests
+    /// nothing.
+    fn program(&mut self) {
+        if !self.a.robot.task.driving() {
+            let r = &mut *self.a.robot;
+            r.target_vel = DVec2::ZERO;
+            r.plan = Plan::Now;
+            return;
+        }
+        if let Some(cause) = self.detect() {
+            self.start_avoidance(cause);
+            return;
+        }
+        let r = &*self.a.robot;
+        let due = match r.plan {
+            Plan::Now => true,
+            Plan::Until(u) => self.c.t + DUE >= u,
+            Plan::Stopped => r.speed == 0.0,
+        };
+        if due {
+            self.navigate();
+        }
+    }
+
+    /// Conflict detection against the snapshot (docs/model.md), along the
+    /// robot's current facing. A robot whose horizon covers the step skips
+    /// the scan: it would find nothing ([`Horizon`]).
     fn detect(&mut self) -> Option<Cause> {
-        let (c, step) = (self.c, self.c.step);
+        let (c, t) = (self.c, self.c.t);
         let r = &*self.a.robot;
         let p = &c.p.conflict;
         if r.stuck > p.stuck_decisions {
             return Some(Cause::Stuck);
         }
         let loaded = r.carrying.is_some();
-        if r.clear_until > step && (!loaded || r.clear_of_buckets) {
+        if r.clear_until > t && (!loaded || r.clear_of_buckets) {
             return None;
         }
-        let radius = c.check.near_radius();
-        self.listed = radius <= p.evade_distance;
-        let near = self.listed.then_some((&mut self.out.near, radius));
         let h = &c.p.horizon;
         let (cause, seen) = c
             .near
-            .find_conflict(self.a.i, r.heading, loaded, p, h.scan, near);
+            .find_conflict(self.a.i, r.heading, loaded, p, h.scan, None);
         let r = &mut *self.a.robot;
-        let steps = if cause.is_none() {
-            h.steps(seen, p.evade_distance)
+        r.clear_until = if cause.is_none() {
+            h.until(t, seen)
         } else {
-            0
+            0.0
         };
-        r.clear_until = if steps > 0 { step + steps } else { 0 };
         r.clear_of_buckets = loaded;
         cause
     }
@@ -258,8 +293,6 @@ impl Decision<'_, '_> {
         let conflict = &self.c.p.conflict;
         let pos = self.c.near.robot_pos[i];
         let r = &mut *self.a.robot;
-        r.stuck = 0;
-        r.frustration = 0.0;
         let (point, blocker) = match cause {
             Cause::Robot(j) => (self.c.near.robot_pos[j as usize], Some(RobotId(j))),
             Cause::Bucket(p) => (p, None),
@@ -271,6 +304,30 @@ impl Decision<'_, '_> {
             robot: RobotId(i as u32),
             t,
         });
+        self.a.robot.cycle = Some(OpenCycle {
+            start: t,
+            action,
+            n_a: 0,
+            avoid_end: None,
+        });
+        // n_a: the other robots within the vicinity radius, which the
+        // method's sense gathers (`Neighbourhood::count_within` would count
+        // the same).
+        let n_a = self.begin_method(action);
+        debug_assert_eq!(n_a, self.c.near.count_within(i, conflict.vicinity_radius));
+        if let Some(c) = &mut self.a.robot.cycle {
+            c.n_a = n_a;
+        }
+    }
+
+    /// Starts the method of `action` (at a conflict, or when the penalty of
+    /// a collision that declared a new conflict ends) and takes its first
+    /// step. Returns the number of robots its sense gathered (n_a).
+    fn begin_method(&mut self, action: u16) -> u32 {
+        let i = self.a.i;
+        let r = &mut *self.a.robot;
+        r.stuck = 0;
+        r.frustration = 0.0;
         let method = self.c.methods[action as usize];
         let (active, cmd) = {
             let sense = sense(self.c, i, self.a.robot, self.ws, true);
@@ -278,28 +335,28 @@ impl Decision<'_, '_> {
             let cmd = method.step(&mut active, &sense, self.a.rng_method);
             (active, cmd)
         };
-        // n_a: the other robots within the vicinity radius, which the sense
-        // above gathered (`Neighbourhood::count_within` would count the same).
         let n_a = self.ws.robots.len() as u32;
-        debug_assert_eq!(n_a, self.c.near.count_within(i, conflict.vicinity_radius));
-        self.a.robot.cycle = Some(OpenCycle {
-            start: t,
-            action,
-            n_a,
-            avoid_end: None,
-        });
         self.a.robot.mode = Mode::Avoidance(active);
         if cmd == Command::Done {
+            // Over at once: back to the program, whose driver decides in
+            // the same update (the cone, just tested, is not tested again).
             self.end_avoidance();
+            if self.a.robot.task.driving() {
+                self.navigate();
+            }
         } else {
             self.apply_command(cmd);
         }
+        n_a
     }
 
-    /// The method ended: back to the program; the cycle's A ends now.
+    /// The method ended: back to the program; the cycle's A ends now. The
+    /// robot takes the waypoint nearest to where it is as its last one and
+    /// its driver decides at once.
     fn end_avoidance(&mut self) {
         let r = &mut *self.a.robot;
         r.mode = Mode::Program;
+        r.plan = Plan::Now;
         if let Some(c) = &mut r.cycle {
             c.avoid_end = Some(self.c.t);
         }
@@ -317,134 +374,139 @@ impl Decision<'_, '_> {
         method.step(active, &sense, self.a.rng_method)
     }
 
-    /// Applies a method's command within the momentum cap.
+    /// A method's command: the robot faces its direction and targets its
+    /// velocity (reached within the momentum cap over the step).
     fn apply_command(&mut self, cmd: Command) {
-        let kin = self.c.p.kin;
-        let dv = kin.a_max * kin.dt;
+        let v_max = self.c.p.kin.v_max;
         let r = &mut *self.a.robot;
-        let desired = match cmd {
+        r.target_vel = match cmd {
             Command::Move(dir) => {
                 r.heading = dir;
-                dir * kin.v_max
+                dir * v_max
             }
             Command::Steer(v) => {
                 r.heading = unit_or(v, r.heading);
-                r.heading * v.length().min(kin.v_max)
+                r.heading * v.length().min(v_max)
             }
             Command::Stop | Command::Done => DVec2::ZERO,
         };
-        r.vel = steer(r.vel, desired, dv);
-        r.speed = r.vel.length();
     }
 
-    /// Brakes toward standstill (within the momentum cap).
-    fn brake(&mut self) {
-        let kin = self.c.p.kin;
-        let r = &mut *self.a.robot;
-        r.vel = steer(r.vel, DVec2::ZERO, kin.a_max * kin.dt);
-        r.speed = r.vel.length();
-    }
-
-    /// Program mode: drive toward the next waypoint, replanning at each one.
-    /// Returns whether the robot moves this step.
-    fn navigate(&mut self) -> bool {
-        let (c, kin) = (self.c, self.c.p.kin);
+    /// The waypoint driver's decision (its planned time has passed): the
+    /// original's rules (docs/model.md, section 5).
+    fn navigate(&mut self) {
+        let c = self.c;
         let tol = c.p.tol;
-        let stopped = kin.a_max * kin.dt + STOPPED;
-        // The goal is looked up only where it is used (planning, and on
-        // reaching a waypoint): at a station it is a station record, which in
-        // a big world is seldom in cache.
-        let task = &self.a.robot.task;
-        debug_assert_eq!(task.driving(), task.goal(c.layout).is_some());
-        if !task.driving() {
-            self.brake();
-            return false;
-        }
-        // Most decisions drive on toward a waypoint not yet reached.
-        let r = &*self.a.robot;
-        if r.next.is_some() {
-            let d = r.pos.distance(r.next_pos);
-            if !(d <= tol && r.speed <= stopped) {
-                return self.drive(d);
-            }
-        }
         let goal = |r: &Robot| r.task.goal(c.layout).expect("a driving task has a goal");
-        for _ in 0..3 {
-            let r = &*self.a.robot;
-            let next = match r.next {
-                Some(n) => n,
-                None => {
-                    let last = r.last;
-                    let at_last = r.pos.distance(c.layout.pos[last.idx()]) <= tol;
-                    let hop = if !at_last {
-                        Some(last)
-                    } else {
-                        self.plan(last, goal(r))
-                    };
-                    match hop {
-                        Some(n) => {
-                            self.a.robot.next = Some(n);
-                            self.a.robot.next_pos = c.layout.pos[n.idx()];
-                            n
-                        }
-                        None if at_last && last == goal(self.a.robot) => {
-                            self.arrive();
-                            return false;
-                        }
-                        None => {
-                            self.brake();
-                            return false;
-                        }
-                    }
-                }
-            };
-            let r = &*self.a.robot;
-            let target = r.next_pos;
-            let d = r.pos.distance(target);
-            if d <= tol && r.speed <= stopped {
-                // Arrived at the waypoint: replan from it.
-                let r = &mut *self.a.robot;
-                r.last = next;
-                r.next = None;
-                r.frustration = 0.0;
-                r.speed = 0.0;
-                r.vel = DVec2::ZERO;
-                if next == goal(r) {
+        let r = &*self.a.robot;
+        let next = match r.next {
+            Some(n) => n,
+            None => {
+                // After a rejoin, at the start, or after a waypoint: the last
+                // waypoint if the robot is not on it, else the next hop.
+                let last = r.last;
+                let on_last = r.pos.distance(c.layout.pos[last.idx()]) < tol && r.speed == 0.0;
+                if !on_last {
+                    self.set_next(last);
+                    last
+                } else if last == goal(r) {
+                    self.stand();
                     self.arrive();
-                    return false;
+                    return;
+                } else {
+                    match self.plan(last, goal(r)) {
+                        Some(n) => self.set_next(n),
+                        None => self.stand(),
+                    }
+                    // Taking the next waypoint is the whole decision.
+                    return;
                 }
-                continue;
             }
-            return self.drive(d);
+        };
+        let r = &*self.a.robot;
+        let target = r.next_pos;
+        let d = r.pos.distance(target);
+        if d < tol && r.speed == 0.0 {
+            // Arrived: the next waypoint, and nothing else in this update.
+            let r = &mut *self.a.robot;
+            r.last = next;
+            r.next = None;
+            r.frustration = 0.0;
+            self.stand();
+            let r = &*self.a.robot;
+            if next == goal(r) {
+                self.arrive();
+            } else if let Some(n) = self.plan(next, goal(r)) {
+                self.set_next(n);
+            }
+            return;
         }
-        false
+        self.drive(d);
     }
 
-    /// Drives toward the next waypoint, `d` u away: the desired heading
-    /// points at it at once; the velocity vector follows within the
-    /// momentum cap, and never carries the robot past it within a step.
-    /// Returns whether the robot moves this step. (`d` is the length of
-    /// `next_pos − pos`, and `speed` that of `vel`, bit for bit, so neither
-    /// is computed again.)
-    #[inline]
-    fn drive(&mut self, d: f64) -> bool {
-        let kin = self.c.p.kin;
+    /// Targets standstill and decides again at the next update.
+    fn stand(&mut self) {
         let r = &mut *self.a.robot;
-        debug_assert_eq!(d.to_bits(), r.pos.distance(r.next_pos).to_bits());
-        debug_assert_eq!(r.speed.to_bits(), r.vel.length().to_bits());
-        if d > UNIT_MIN {
-            r.heading = (r.next_pos - r.pos) / d;
+        r.target_vel = DVec2::ZERO;
+        r.plan = Plan::Now;
+    }
+
+    fn set_next(&mut self, n: NodeId) {
+        let r = &mut *self.a.robot;
+        r.next = Some(n);
+        r.next_pos = self.c.layout.pos[n.idx()];
+    }
+
+    /// The driver toward the next waypoint, `d` u away, as the original
+    /// drives: if the point `d` ahead along its facing misses the waypoint
+    /// (by the arrival distance or more) or leaves the map, it turns to face
+    /// the waypoint and, if moving, stops first; if it cannot stop within
+    /// `d` it stops and raises its frustration; otherwise it targets its top
+    /// speed, with a plan: cruise until the slow-down if the speed-up and
+    /// an equal slow-down fit in `d`, else accelerate blind for the time
+    /// that covers half of `d` toward +x or +y, and re-decide at every
+    /// update toward −x or −y.
+    fn drive(&mut self, d: f64) {
+        let c = self.c;
+        let (kin, tol, t) = (c.p.kin, c.p.tol, c.t);
+        let r = &mut *self.a.robot;
+        let ahead = r.pos + r.heading * d;
+        let off_map =
+            ahead.x < 0.0 || ahead.y < 0.0 || ahead.x > c.p.width || ahead.y > c.p.length;
+        if ahead.distance(r.next_pos) >= tol || off_map {
+            if d > UNIT_MIN {
+                r.heading = (r.next_pos - r.pos) / d;
+            }
+            if r.speed > 0.0 {
+                r.target_vel = DVec2::ZERO;
+                r.plan = Plan::Stopped;
+                return;
+            }
         }
-        let speed = drive_speed(r.speed, d, &mut r.frustration, &kin);
-        r.vel = steer(r.vel, r.heading * speed, kin.a_max * kin.dt);
-        let v = r.vel.length();
-        r.speed = if v * kin.dt > d {
-            r.vel *= d / (v * kin.dt);
-            r.vel.length()
+        let (v_cap, a_cap) = kin.caps(r.frustration);
+        let v = r.speed;
+        if v * v / (2.0 * a_cap) > d {
+            r.target_vel = DVec2::ZERO;
+            r.plan = Plan::Stopped;
+            r.frustration = (r.frustration + 1.0) / 2.0;
+            return;
+        }
+        r.target_vel = r.heading * v_cap;
+        let t_up = ((v_cap - v) / a_cap).max(0.0);
+        let d_up = v * t_up + 0.5 * a_cap * t_up * t_up;
+        let h = r.heading;
+        let positive = if h.x.abs() >= h.y.abs() {
+            h.x > 0.0
         } else {
-            v
+            h.y > 0.0
         };
-        r.speed > 0.0
+        r.plan = if 2.0 * d_up <= d {
+            Plan::Until(t + t_up + (d - 2.0 * d_up) / v_cap)
+        } else if positive {
+            Plan::Until(t + ((v * v + a_cap * d).sqrt() - v) / a_cap)
+        } else {
+            Plan::Now
+        };
     }
 
     /// The next waypoint from `from` toward `goal` (None when there or
@@ -530,8 +592,7 @@ pub(super) fn rejoin_node(layout: &Layout, stored_at: &[Option<BucketId>], r: &R
 }
 
 /// A robot's decision for the step: its intent records where it stood, a
-/// blocked robot stays put, any other decides; a robot that will move gets
-/// the snapshot half of its move check (`motion::collision`) in its intent.
+/// blocked robot stays put, any other decides.
 pub(super) fn decide_one(
     c: &Ctx<'_>,
     loads: &[u16],
@@ -548,40 +609,105 @@ pub(super) fn decide_one(
     }
     let before = (a.robot.last, a.robot.next);
     out.before = Some(before);
-    let i = a.i;
     let mut d = Decision {
         c,
         a,
         loads,
         ws,
         out,
-        listed: false,
     };
     d.run();
-    let (r, listed) = (&*d.a.robot, d.listed);
     // Waypoints unchanged: nothing for the apply phase to move.
-    if (r.last, r.next) == before {
+    if (d.a.robot.last, d.a.robot.next) == before {
         d.out.before = None;
     }
-    if r.vel != DVec2::ZERO {
-        let to = r.pos + r.vel * c.p.kin.dt;
-        let loaded = r.carrying.is_some();
-        let h = &c.p.horizon;
-        let clear_here = r.clear_until > c.step;
-        if !listed {
-            if clear_here && h.covers_near {
-                d.out.near.clear();
-            } else {
-                c.check.list_near(i, &mut d.out.near);
-            }
-        }
-        let clear = if clear_here && r.clear_of_buckets && h.covers_buckets {
-            clear_of_walls(to, loaded, &c.check)
-        } else {
-            clear_of_walls_and_buckets(to, loaded, &c.check)
-        };
-        d.out.step = Some((to, clear));
+}
+
+/// Once the step's length `dt` is known: robot `i`'s velocity follows its
+/// target within the momentum cap (a_max·dt), and a robot that will move
+/// gets the snapshot half of its move check (`motion::collision`) in its
+/// intent. A blocked robot stands still.
+pub(super) fn prepare_move(c: &Ctx<'_>, dt: f64, i: usize, r: &mut Robot, out: &mut Intent) {
+    out.step = None;
+    if c.t < r.blocked_until {
+        return;
     }
+    let kin = c.p.kin;
+    r.vel = steer(r.vel, r.target_vel, kin.a_max * dt);
+    r.speed = r.vel.length();
+    if r.vel == DVec2::ZERO {
+        return;
+    }
+    let to = r.pos + r.vel * dt;
+    let loaded = r.carrying.is_some();
+    let h = &c.p.horizon;
+    let clear_here = r.clear_until > c.t;
+    if clear_here && h.covers_near(dt) {
+        out.near.clear();
+    } else {
+        c.check.list_near(i, &mut out.near);
+    }
+    let clear = if clear_here && r.clear_of_buckets && h.covers_buckets(dt) {
+        clear_of_walls(to, loaded, &c.check)
+    } else {
+        clear_of_walls_and_buckets(to, loaded, &c.check)
+    };
+    out.step = Some((to, clear));
+}
+
+/// When robot `r` next has something due, from the state its decision at
+/// time `t` left (the original's events: a planned end of a drive or of
+/// its acceleration, a method's phase ending, a penalty's end, a pickup or
+/// set-down, a station's service, a retry of the allocator); `t` itself
+/// when it decides at every update.
+pub(super) fn next_event(
+    r: &Robot,
+    stations: &[crate::world::Station],
+    methods: &[Method],
+    t: f64,
+    a_max: f64,
+) -> f64 {
+    if r.blocked_until > t {
+        return r.blocked_until;
+    }
+    // The velocity reaching its target (the end of an acceleration).
+    let reached = |r: &Robot| {
+        let dv = (r.target_vel - r.vel).length();
+        if dv > 0.0 { t + dv / a_max } else { f64::INFINITY }
+    };
+    let later = |u: f64| if u > t { u } else { t };
+    match &r.task {
+        Task::Deliver { stage, station, .. } | Task::Refill { stage, station, .. } => match stage {
+            ServiceStage::PickingUp { until, .. } => return later(*until),
+            ServiceStage::Serving { item_until, .. } => {
+                return later(item_until.unwrap_or(stations[station.idx()].busy_until));
+            }
+            _ => {}
+        },
+        Task::Store {
+            stage: StoreStage::SettingDown { until },
+            ..
+        } => return later(*until),
+        Task::Idle
+        | Task::Park {
+            stage: ParkStage::Parked,
+            ..
+        } => return later(r.retry_at).min(reached(r)),
+        _ => {}
+    }
+    let own = match &r.mode {
+        Mode::Avoidance(a) => match (a.phase, methods[a.action as usize]) {
+            // Started at the next update; or decided at every update.
+            (Phase::Pending, _) | (_, Method::DynamicWindow { .. }) => t,
+            _ => a.until,
+        },
+        Mode::Program => match r.plan {
+            Plan::Now => t,
+            Plan::Until(u) => u,
+            Plan::Stopped => f64::INFINITY,
+        },
+    };
+    later(own).min(reached(r))
 }
 
 /// What robot `i`'s method sees: its neighbourhood from the snapshot
@@ -624,6 +750,7 @@ fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bo
         evade_distance: p.conflict.evade_distance,
         cone_cos: p.conflict.cone_cos,
         robot_radius: p.robot_radius,
+        obstacle_radius: c.check.bucket_radius,
         v_max: p.kin.v_max,
         a_max: p.kin.a_max,
     }

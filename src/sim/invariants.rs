@@ -119,38 +119,41 @@ impl Simulation {
         Ok(())
     }
 
-    /// No robot moved farther than one step's reach, and every
+    /// No robot moved farther than the last step's reach, and every
     /// conflict-scan horizon that covered the step just taken
     /// (`Robot::clear_until`) is still justified by the step's snapshot:
-    /// with m steps of it left after this one, no other robot stands within
-    /// the evade distance plus 2·m steps' reach of the robot, nor (when it
-    /// vouched for them) a stored bucket within the evade distance plus m
-    /// steps' reach. That is the step-by-step argument for horizons (see
-    /// `decide::Horizon`), so a bucket set down near a robot without
-    /// resetting its horizon is caught even when nothing comes of it.
+    /// with τ s of it left after the step's start, no other robot stands
+    /// within the evade distance plus 2·v·τ of the robot, nor (when it
+    /// vouched for them) a stored bucket within the evade distance plus v·τ.
+    /// That is the argument for horizons (see `decide::Horizon`), so a
+    /// bucket set down near a robot without resetting its horizon is caught
+    /// even when nothing comes of it.
     fn check_horizons(&self) -> Result<(), String> {
-        let Some(step) = self.steps.checked_sub(1) else {
+        if self.steps == 0 {
             return Ok(());
-        };
+        }
+        let start = self.t - self.last_dt;
         let evade = self.params.conflict.evade_distance;
-        let reach = self.params.horizon.reach;
+        let h = &self.params.horizon;
+        let reach = h.reach(self.last_dt) + 1e-9;
         let sp = &self.spatial;
         for (i, a) in self.world.robots.iter().enumerate() {
-            // The bound every horizon rests on: no robot moves farther than
-            // `reach` in a step.
+            // The bound every horizon rests on: no robot moves faster than
+            // v_max.
             let moved = a.pos.distance(sp.snapshot[i]);
             if moved > reach {
                 return Err(format!(
-                    "robot {i} moved {moved} u in step {step}, more than the {reach} u a step allows"
+                    "robot {i} moved {moved} u in the step at t = {start:.4} s, more than the {reach} u its {} s allow",
+                    self.last_dt
                 ));
             }
-            if a.clear_until <= step {
+            if a.clear_until <= start {
                 continue;
             }
-            let left = (a.clear_until - 1 - step) as f64;
+            let left = a.clear_until - start;
             let p = sp.snapshot[i];
             let mut bad = None;
-            let r = evade + 2.0 * reach * left;
+            let r = evade + 2.0 * h.speed * left;
             sp.robot_grid.for_each_near(p, r, |j| {
                 let d = sp.snapshot[j as usize].distance(p);
                 if j as usize != i && d < r - 1e-9 {
@@ -158,7 +161,7 @@ impl Simulation {
                 }
             });
             if a.carrying.is_some() && a.clear_of_buckets {
-                let r = evade + reach * left;
+                let r = evade + h.speed * left;
                 sp.stored.index.for_each_near(p, r, |b| {
                     let d = sp.stored.pos[b as usize].distance(p);
                     if d < r - 1e-9 {
@@ -168,7 +171,7 @@ impl Simulation {
             }
             if let Some((what, d, r)) = bad {
                 return Err(format!(
-                    "robot {i}'s conflict-scan horizon (to step {}) covers step {step}, but a {what} is {d:.4} u from it, within the {r:.4} u it needs",
+                    "robot {i}'s conflict-scan horizon (to t = {:.4} s) covers the step at t = {start:.4} s, but a {what} is {d:.4} u from it, within the {r:.4} u it needs",
                     a.clear_until
                 ));
             }

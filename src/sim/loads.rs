@@ -21,24 +21,6 @@ impl NodeLoads {
         NodeLoads(load)
     }
 
-    /// Sets the robot's next waypoint, keeping the loads in step.
-    pub fn set_next(&mut self, r: &mut Robot, next: Option<NodeId>) {
-        if let Some(n) = r.next {
-            self.0[n.idx()] -= 1;
-        }
-        if let Some(n) = next {
-            self.0[n.idx()] += 1;
-        }
-        r.next = next;
-    }
-
-    /// Sets the robot's last reached waypoint, keeping the loads in step.
-    pub fn set_last(&mut self, r: &mut Robot, last: NodeId) {
-        self.0[r.last.idx()] -= 1;
-        self.0[last.idx()] += 1;
-        r.last = last;
-    }
-
     /// Moves a robot's entries from its waypoints `before` to `after`
     /// (each a last and an optional next waypoint).
     pub fn moved(&mut self, before: (NodeId, Option<NodeId>), after: (NodeId, Option<NodeId>)) {

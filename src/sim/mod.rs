@@ -41,7 +41,7 @@ mod stations;
 pub use crate::events::{Cycle, Event};
 
 use crate::allocation::Allocator;
-use crate::avoidance::Method;
+use crate::avoidance::{CollisionRule, Method};
 use crate::avoidance::conflict::ConflictParams;
 use crate::learning::{Learner, RewardSpec, Selector};
 use crate::metrics::Collector;
@@ -49,7 +49,8 @@ use crate::motion::{Kinematics, MoveCheck};
 use crate::planning::Planner;
 use crate::scenario::Scenario;
 use crate::world::World;
-use decide::{Agent, Ctx, Horizon, Intent, StepParams, Workspace, decide_one};
+use crate::scenario::Clock;
+use decide::{Agent, Ctx, Horizon, Intent, StepParams, Workspace, decide_one, prepare_move};
 use glam::DVec2;
 use loads::NodeLoads;
 use moves::Moves;
@@ -62,6 +63,9 @@ use std::sync::{Arc, Mutex};
 
 /// Robots per parallel task of the decide phase.
 const CHUNK: usize = 64;
+
+/// The longest conflict-scan horizon, in nominal steps.
+const MAX_HORIZON_STEPS: f64 = 16.0;
 
 /// A run in progress.
 pub struct Simulation {
@@ -79,8 +83,8 @@ pub struct Simulation {
     pub t: f64,
     /// Steps taken.
     pub steps: u64,
-    /// Steps in the whole run.
-    pub total_steps: u64,
+    /// Length of the last step taken, s (0 before the first).
+    pub last_dt: f64,
     pub metrics: Collector,
     /// Events of the current step (drained into the metrics each step).
     pub events: Vec<Event>,
@@ -90,6 +94,9 @@ pub struct Simulation {
     /// Check invariants after every step (default: on in debug builds).
     pub check_invariants: bool,
     params: StepParams,
+    /// The events clock's shortest and longest step, s.
+    floor: f64,
+    cap: f64,
     times: ServiceTimes,
     spatial: Spatial,
     /// Robot positions as moves are applied.
@@ -140,17 +147,26 @@ impl Simulation {
             vicinity_radius: scenario.avoidance.vicinity * evade,
             stuck_decisions: scenario.avoidance.stuck_decisions,
         };
+        // The events clock's floor: the time to cover the arrival distance
+        // (a third of the tolerance) at top speed; its cap: 1.8 robot radii
+        // at top speed (so that no move can pass through another robot).
+        let floor = w.tolerance / 3.0 / w.max_velocity;
+        let cap = 1.8 * w.robot_radius / w.max_velocity;
+        let (nominal, longest) = match scenario.clock {
+            Clock::Fixed => (scenario.dt, scenario.dt),
+            Clock::Events => (floor, cap),
+        };
         let kin = Kinematics {
             v_max: w.max_velocity,
             a_max: w.max_acceleration,
-            dt: scenario.dt,
+            dt: nominal,
         };
         let size = world.layout.size;
         // Cells at least one conflict distance wide, and about two cells per
         // robot: few cells to clear and sum per rebuild, few items per query.
         let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
         let cell = evade
-            .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * scenario.dt)
+            .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * longest)
             .max(per_robot)
             .max(1.0);
         // A conflict scan out to half a cell costs about what one out to
@@ -158,7 +174,8 @@ impl Simulation {
         let horizon = Horizon::new(
             cell / 2.0,
             evade,
-            w.max_velocity * scenario.dt,
+            w.max_velocity,
+            MAX_HORIZON_STEPS * nominal,
             w.robot_radius,
             w.bucket_radius,
         );
@@ -171,12 +188,12 @@ impl Simulation {
             length: size.length,
             pickup_time: w.pickup_time,
             horizon,
+            rule: scenario.avoidance.collision_rule,
         };
         let times = ServiceTimes {
             letter: w.letter_time,
             bundle: w.bundle_time,
         };
-        let total_steps = (scenario.duration / scenario.dt).round() as u64;
         let loads = NodeLoads::count(world.layout.n_nodes(), &world.robots);
         let cur_pos: Vec<DVec2> = world.robots.iter().map(|r| r.pos).collect();
         let spatial = Spatial::new(
@@ -196,13 +213,15 @@ impl Simulation {
             groups,
             t: 0.0,
             steps: 0,
-            total_steps,
+            last_dt: 0.0,
             metrics,
             events: Vec::new(),
             cycle_log: Vec::new(),
             keep_cycles: false,
             check_invariants: cfg!(debug_assertions),
             params,
+            floor,
+            cap,
             times,
             spatial,
             cur_pos,
@@ -269,10 +288,17 @@ impl Simulation {
 
     /// Has the run reached its duration?
     pub fn finished(&self) -> bool {
-        self.steps >= self.total_steps
+        self.t >= self.scenario.duration
     }
 
-    /// Runs to the end, calling `progress(steps_done)` now and then.
+    /// The length of the run in the units [`Simulation::run`] reports
+    /// progress in: milliseconds of simulated time.
+    pub fn progress_total(&self) -> u64 {
+        (self.scenario.duration * 1000.0).round() as u64
+    }
+
+    /// Runs to the end, calling `progress(ms_done)` (milliseconds of
+    /// simulated time) now and then.
     ///
     /// With threads, the whole loop runs on one of the pool's threads, which
     /// takes its share of every decide phase and runs the sequential phases
@@ -289,13 +315,20 @@ impl Simulation {
         while !self.finished() {
             self.step();
             if self.steps.is_multiple_of(1000) {
-                progress(self.steps);
+                progress((self.t * 1000.0) as u64);
             }
         }
-        progress(self.steps);
+        progress(self.progress_total());
     }
 
-    /// One fixed time step; see the module docs for its phases.
+    /// Steps until simulated time `until` (or the end of the run).
+    pub fn run_until(&mut self, until: f64) {
+        while !self.finished() && self.t < until - 1e-9 {
+            self.step();
+        }
+    }
+
+    /// One step; see the module docs for its phases.
     pub fn step(&mut self) {
         let t = self.t;
         // 1. Stations.
@@ -321,7 +354,7 @@ impl Simulation {
         // down in phase 1 is where the decisions see it.
         self.spatial.rebuild(&self.cur_pos, !self.grid_fresh);
         self.grid_fresh = false;
-        let reset = (self.params.horizon).reset_radius(self.params.conflict.evade_distance);
+        let reset = self.params.horizon.reset_radius();
         (self.spatial).reset_horizons(&mut self.world.robots, reset);
         // 3. Decide.
         self.decide(t);
@@ -340,16 +373,24 @@ impl Simulation {
                 self.events.append(&mut it.events);
             }
         }
+        // The step's length: the clock's next update, now that every robot
+        // has decided; then each velocity follows its target over it.
+        let next = self.next_time(t);
+        let dt = next - t;
+        self.prepare_moves(t, dt);
         // 5. Move.
-        Moves {
+        let collided = Moves {
             world: &mut self.world,
             cur_pos: &mut self.cur_pos,
-            loads: &mut self.loads,
-            learners: &mut self.learners,
             metrics: &mut self.metrics,
             events: &mut self.events,
         }
         .run(&self.intents, &self.scenario.world, t);
+        if self.params.rule == CollisionRule::Redeclare {
+            for i in collided {
+                self.redeclare(i, t);
+            }
+        }
         // 6. Allocate and 7. record. They read no robot position, so with
         // threads the robot grid of the next step's sense phase is built
         // from the positions they leave alone, on another thread meanwhile.
@@ -362,7 +403,6 @@ impl Simulation {
             cycle_log: &mut self.cycle_log,
             keep_cycles: self.keep_cycles,
         };
-        let dt = self.params.kin.dt;
         match &self.pool {
             Some(pool) if self.cur_pos.len() > CHUNK => {
                 let (spatial, cur_pos) = (&mut self.spatial, &self.cur_pos);
@@ -372,7 +412,8 @@ impl Simulation {
             _ => closing.run(t, dt),
         }
         self.steps += 1;
-        self.t = self.steps as f64 * self.params.kin.dt;
+        self.t = next;
+        self.last_dt = dt;
         if self.check_invariants
             && let Err(e) = self.check()
         {
@@ -381,6 +422,115 @@ impl Simulation {
                 self.steps, self.t
             );
         }
+    }
+
+    /// The time of the next update after `t`: with the fixed clock, the
+    /// next multiple of `dt`; with the events clock, the earliest event any
+    /// robot has pending ([`decide::next_event`]), but at least the floor
+    /// and at most the cap after `t`. Never past the end of the run, nor
+    /// past the start of the measurement window when before it.
+    fn next_time(&self, t: f64) -> f64 {
+        let end = self.scenario.duration;
+        let next = match self.scenario.clock {
+            Clock::Fixed => (self.steps + 1) as f64 * self.scenario.dt,
+            Clock::Events => {
+                let a_max = self.params.kin.a_max;
+                let stations = &self.world.stations;
+                let methods = &self.methods;
+                let e = (self.world.robots.iter())
+                    .map(|r| decide::next_event(r, stations, methods, t, a_max))
+                    .fold(f64::INFINITY, f64::min);
+                let next = (t + self.floor).max(e.min(t + self.cap));
+                let w = self.scenario.warmup;
+                if t < w && next > w { w } else { next }
+            }
+        };
+        // A step that would end within rounding of the end ends there.
+        if next >= end - 1e-9 { end } else { next }
+    }
+
+    /// Once the step's length is known: every velocity follows its target,
+    /// and each moving robot's move is checked against the snapshot
+    /// (walls, stored buckets, the robots it could touch), on the run's
+    /// threads in chunks like the decide phase.
+    fn prepare_moves(&mut self, t: f64, dt: f64) {
+        let World {
+            layout,
+            robots,
+            stored_at,
+            ..
+        } = &mut self.world;
+        let reach = self.params.horizon.reach(dt);
+        let ctx = ctx(
+            t,
+            &self.params,
+            layout,
+            stored_at,
+            &self.spatial,
+            &self.scenario.world,
+            &self.methods,
+            reach,
+        );
+        let intents = &mut self.intents;
+        let chunk = |k: usize, robots: &mut [crate::world::Robot], intents: &mut [Intent]| {
+            for (j, (r, it)) in robots.iter_mut().zip(intents).enumerate() {
+                prepare_move(&ctx, dt, k * CHUNK + j, r, it);
+            }
+        };
+        match &self.pool {
+            Some(pool) if robots.len() > CHUNK => pool.install(|| {
+                (robots.par_chunks_mut(CHUNK), intents.par_chunks_mut(CHUNK))
+                    .into_par_iter()
+                    .enumerate()
+                    .for_each(|(k, (r, it))| chunk(k, r, it))
+            }),
+            _ => {
+                for (k, (r, it)) in robots
+                    .chunks_mut(CHUNK)
+                    .zip(intents.chunks_mut(CHUNK))
+                    .enumerate()
+                {
+                    chunk(k, r, it);
+                }
+            }
+        }
+    }
+
+    /// Robot `i` collided while running a method, under the paper's rule:
+    /// its cycle closes with A = the whole cycle, and a new conflict is
+    /// declared at once, with a fresh choice; the chosen method starts at
+    /// the robot's first decision after the penalty (`Phase::Pending`). The
+    /// conflict's point lies ahead of the robot (as for a stuck robot),
+    /// and n_a counts the robots within the vicinity radius at the start of
+    /// the step.
+    fn redeclare(&mut self, i: usize, t: f64) {
+        let r = &mut self.world.robots[i];
+        let learner = &mut self.learners[i];
+        decide::close_cycle(r, learner, t, &mut self.events);
+        let action = learner.choose(&mut self.rng_learners[i]);
+        let conflict = &self.params.conflict;
+        let n_a = self.spatial.view().count_within(i, conflict.vicinity_radius);
+        let r = &mut self.world.robots[i];
+        r.conflict_point = r.pos + r.heading * conflict.evade_distance;
+        r.blocker = None;
+        r.cycle = Some(crate::world::robot::OpenCycle {
+            start: t,
+            action,
+            n_a,
+            avoid_end: None,
+        });
+        r.mode = crate::world::Mode::Avoidance(crate::world::Active {
+            action,
+            started: t,
+            phase: crate::world::Phase::Pending,
+            until: t,
+            dir: r.heading,
+            frozen: false,
+        });
+        self.events.push(Event::Conflict {
+            robot: crate::world::RobotId(i as u32),
+            t,
+        });
     }
 
     /// Phase 3: every robot's decision, on the run's threads in chunks of
@@ -392,27 +542,17 @@ impl Simulation {
             stored_at,
             ..
         } = &mut self.world;
-        let w = &self.scenario.world;
-        let ctx = Ctx {
+        let reach = self.params.horizon.reach(self.params.kin.dt);
+        let ctx = ctx(
             t,
-            step: self.steps,
-            p: &self.params,
+            &self.params,
             layout,
             stored_at,
-            near: self.spatial.view(),
-            check: MoveCheck {
-                robot_grid: &self.spatial.robot_grid,
-                robot_pos: &self.spatial.snapshot,
-                bucket_grid: &self.spatial.stored.index,
-                stored_pos: &self.spatial.stored.pos,
-                robot_radius: w.robot_radius,
-                bucket_radius: w.bucket_radius,
-                width: self.params.width,
-                length: self.params.length,
-                reach: self.params.kin.v_max * self.params.kin.dt,
-            },
-            methods: &self.methods,
-        };
+            &self.spatial,
+            &self.scenario.world,
+            &self.methods,
+            reach,
+        );
         let loads = &self.loads.0[..];
         let workspaces = &self.workspaces;
         let chunk = |k: usize,
@@ -467,19 +607,39 @@ impl Simulation {
         }
     }
 
-    /// Robot `i` collides while avoiding: its method and cycle end (as in
-    /// the move phase).
-    #[cfg(test)]
-    fn preempt(&mut self, i: usize, t: f64) {
-        Moves {
-            world: &mut self.world,
-            cur_pos: &mut self.cur_pos,
-            loads: &mut self.loads,
-            learners: &mut self.learners,
-            metrics: &mut self.metrics,
-            events: &mut self.events,
-        }
-        .preempt(i, t);
+}
+
+/// What every decision and move check of the step at `t` reads, with the
+/// move check's reach `reach` (the most a robot moves in the step).
+#[allow(clippy::too_many_arguments)]
+fn ctx<'a>(
+    t: f64,
+    params: &'a StepParams,
+    layout: &'a crate::world::Layout,
+    stored_at: &'a [Option<crate::world::BucketId>],
+    spatial: &'a Spatial,
+    w: &crate::scenario::WorldParams,
+    methods: &'a [Method],
+    reach: f64,
+) -> Ctx<'a> {
+    Ctx {
+        t,
+        p: params,
+        layout,
+        stored_at,
+        near: spatial.view(),
+        check: MoveCheck {
+            robot_grid: &spatial.robot_grid,
+            robot_pos: &spatial.snapshot,
+            bucket_grid: &spatial.stored.index,
+            stored_pos: &spatial.stored.pos,
+            robot_radius: w.robot_radius,
+            bucket_radius: w.bucket_radius,
+            width: params.width,
+            length: params.length,
+            reach,
+        },
+        methods,
     }
 }
 

@@ -1,11 +1,9 @@
 //! Phase 5 (move): moves in robot-id order against the positions already
-//! updated; a refused move is a physical collision, which blocks the robot
-//! for the collision penalty and cuts a running avoidance method short.
+//! updated; a refused move is a physical collision, which stops the robot,
+//! zeroes its drive and blocks it for the collision penalty.
 
-use super::decide::{Intent, close_cycle, rejoin_node};
-use super::loads::NodeLoads;
+use super::decide::Intent;
 use crate::events::Event;
-use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::motion::hits_robot;
 use crate::scenario::WorldParams;
@@ -17,18 +15,24 @@ pub(super) struct Moves<'a> {
     pub world: &'a mut World,
     /// Robot positions as moves are applied (mirrors `Robot::pos`).
     pub cur_pos: &'a mut [DVec2],
-    pub loads: &'a mut NodeLoads,
-    pub learners: &'a mut [Learner],
     pub metrics: &'a mut Collector,
     pub events: &'a mut Vec<Event>,
 }
 
 impl Moves<'_> {
-    /// Applies every robot's decided move (`Intent::step`) at time `t`: the
-    /// walls and stored buckets were checked in the decide phase, the
+    /// Applies every robot's prepared move (`Intent::step`) at time `t`:
+    /// the walls and stored buckets were checked against the snapshot, the
     /// robots it could touch are checked here at their current positions.
-    pub fn run(&mut self, intents: &[Intent], w: &WorldParams, t: f64) {
-        let mut preempted = Vec::new();
+    ///
+    /// A refused move stops the robot: its velocity and its target velocity
+    /// (the driver's or the running method's drive) drop to zero, and it is
+    /// blocked for the collision penalty. A running method's timer runs on
+    /// with its drive zeroed (`Active::frozen`: the original's rule), so
+    /// the robot stands still until the method's phase is over. Returns the
+    /// robots that collided while running a method, in id order (for the
+    /// paper's rule, which the caller applies).
+    pub fn run(&mut self, intents: &[Intent], w: &WorldParams, t: f64) -> Vec<usize> {
+        let mut avoiding = Vec::new();
         for (i, it) in intents.iter().enumerate() {
             let Some((to, clear)) = it.step else {
                 continue;
@@ -46,10 +50,12 @@ impl Moves<'_> {
             } else {
                 r.speed = 0.0;
                 r.vel = DVec2::ZERO;
+                r.target_vel = DVec2::ZERO;
                 r.blocked_until = t + w.collision_penalty;
                 r.stuck += 1;
-                if r.avoiding() {
-                    preempted.push(i);
+                if let Mode::Avoidance(a) = &mut r.mode {
+                    a.frozen = true;
+                    avoiding.push(i);
                 }
                 self.events.push(Event::Collision {
                     robot: RobotId(i as u32),
@@ -57,26 +63,6 @@ impl Moves<'_> {
                 });
             }
         }
-        for i in preempted {
-            self.preempt(i, t);
-        }
-    }
-
-    /// A physical collision while a method runs (the paper's "colliding
-    /// again"): the method ends and so does the cycle, with A = the whole
-    /// cycle and P = 0; a new action is chosen at the next conflict.
-    pub fn preempt(&mut self, i: usize, t: f64) {
-        let World {
-            layout,
-            robots,
-            stored_at,
-            ..
-        } = &mut *self.world;
-        let r = &mut robots[i];
-        close_cycle(r, &mut self.learners[i], t, self.events);
-        r.mode = Mode::Program;
-        let n = rejoin_node(layout, stored_at, r);
-        self.loads.set_next(r, None);
-        self.loads.set_last(r, n);
+        avoiding
     }
 }

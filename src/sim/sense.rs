@@ -127,7 +127,7 @@ impl Spatial {
         for q in set_downs.drain(..) {
             robot_grid.for_each_near(q, radius, |j| {
                 if snapshot[j as usize].distance_squared(q) <= r2 {
-                    robots[j as usize].clear_until = 0;
+                    robots[j as usize].clear_until = 0.0;
                 }
             });
         }
@@ -162,14 +162,14 @@ mod tests {
             .map(|i| Robot::new(RobotId(i as u32), pos[i], NodeId(0)))
             .collect();
         for r in &mut robots {
-            r.clear_until = 100;
+            r.clear_until = 100.0;
         }
         let mut sp = Spatial::new(200.0, 300.0, 20.0, pos.to_vec(), &[]);
         sp.rebuild(&pos, true);
         sp.set_downs.push(DVec2::new(24.0, 20.0));
         sp.reset_horizons(&mut robots, 10.0);
-        let left: Vec<u64> = robots.iter().map(|r| r.clear_until).collect();
-        assert_eq!(left, [0, 0, 100]);
+        let left: Vec<f64> = robots.iter().map(|r| r.clear_until).collect();
+        assert_eq!(left, [0.0, 0.0, 100.0]);
         assert!(sp.set_downs.is_empty());
     }
 }

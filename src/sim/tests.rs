@@ -20,50 +20,52 @@ fn scenario(actions: &[&str], selector: &str, duration: f64) -> Scenario {
     scenario_with(actions, selector, duration, &[])
 }
 
-/// A physical collision during avoidance ends the method and the cycle,
-/// with P = 0 and A = the whole cycle, marked preempted; the robot is back
-/// in program mode and has no open cycle until its next conflict.
+/// The original's rule (the default): a collision during a method zeroes
+/// the robot's drive and the method's timer runs on, so the robot stands
+/// still until the method is over. No cycle is cut short: every BE2000
+/// cycle's A lasts at least the method's 2 s, and a frozen robot never
+/// moves.
 #[test]
-fn forced_preemption_gives_p_zero() {
-    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 600.0));
+fn freeze_lets_the_method_run_out_standing() {
+    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 120.0));
+    assert_eq!(sim.params.rule, CollisionRule::Freeze);
     sim.keep_cycles = true;
-    // Run until some robot is avoiding.
-    let i = loop {
+    let (mut cycles, mut frozen_steps) = (0, 0);
+    while !sim.finished() {
         sim.step();
-        if let Some(i) = sim.world.robots.iter().position(|r| r.avoiding()) {
-            break i;
+        for r in &sim.world.robots {
+            if let crate::world::Mode::Avoidance(a) = &r.mode
+                && a.frozen
+            {
+                frozen_steps += 1;
+                assert_eq!(r.speed, 0.0, "robot {} moves while frozen", r.id.0);
+            }
         }
-        assert!(!sim.finished(), "no robot ever avoided");
-    };
-    let start = sim.world.robots[i].cycle.expect("open cycle").start;
-    let t = sim.t;
-    sim.events.clear();
-    sim.preempt(i, t);
-    let c = sim.events.iter().rev().find_map(|e| match e {
-        Event::CycleEnd(c) if c.robot.idx() == i => Some(*c),
-        _ => None,
-    });
-    let c = c.expect("the preemption closed a cycle");
-    assert!(c.preempted);
-    assert_eq!(c.p, 0.0);
-    assert!(
-        (c.a - (t - start)).abs() < 1e-9,
-        "A = {} but the cycle lasted {}",
-        c.a,
-        t - start
-    );
-    assert_eq!(c.ei, 1.0);
-    assert!(!sim.world.robots[i].avoiding());
-    assert!(sim.world.robots[i].cycle.is_none());
+        for c in sim.cycle_log.drain(..) {
+            cycles += 1;
+            assert!(!c.preempted, "a cycle was cut short under the freeze rule");
+            assert!(c.a >= 2.0 - 1e-9, "a BE2000 cycle avoided only {} s", c.a);
+        }
+    }
+    assert!(cycles > 0 && frozen_steps > 0, "{cycles} cycles, {frozen_steps} frozen robot-steps");
 }
 
-/// In a whole run, every preempted cycle ends exactly when its robot
-/// collided (it is blocked for the penalty from that instant), with P = 0.
+/// The paper's rule: a collision during a method closes the cycle with P = 0
+/// and A = the whole cycle (marked preempted), and declares a new conflict
+/// at once: the robot's next cycle opens at the same instant, with a fresh
+/// choice, and its method starts when the penalty ends.
 #[test]
-fn preemption_comes_only_from_collisions() {
-    let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 120.0));
+fn redeclare_closes_the_cycle_and_opens_the_next_at_once() {
+    let s = scenario_with(
+        &["best_evade:0.02", "best_evade:2.0"],
+        "random",
+        120.0,
+        &["avoidance.collision_rule=redeclare"],
+    );
+    let mut sim = Simulation::new(&s);
     sim.keep_cycles = true;
     let penalty = sim.scenario.world.collision_penalty;
+    let mut log: Vec<Vec<Cycle>> = vec![Vec::new(); sim.world.robots.len()];
     let mut preempted = 0;
     while !sim.finished() {
         sim.step();
@@ -71,6 +73,8 @@ fn preemption_comes_only_from_collisions() {
             if c.preempted {
                 preempted += 1;
                 assert_eq!(c.p, 0.0);
+                // A = 0 when the method's first move was refused.
+                assert!(c.a == 0.0 || c.ei == 1.0, "EI {} with P = 0", c.ei);
                 let r = &sim.world.robots[c.robot.idx()];
                 assert!(
                     (r.blocked_until - (c.end + penalty)).abs() < 1e-9,
@@ -79,10 +83,20 @@ fn preemption_comes_only_from_collisions() {
                     c.end,
                     r.blocked_until
                 );
+                let next = r.cycle.expect("a new conflict was declared at once");
+                assert_eq!(next.start, c.end);
             }
+            log[c.robot.idx()].push(c);
         }
     }
     assert!(preempted > 0, "no cycle was preempted in 120 s");
+    for cycles in &log {
+        for w in cycles.windows(2) {
+            if w[0].preempted {
+                assert_eq!(w[1].start, w[0].end);
+            }
+        }
+    }
 }
 
 /// `population_mix:0.3` with 20 robots puts exactly 6 robots on action 0 for good.
@@ -287,12 +301,12 @@ fn horizons_change_nothing() {
             let mut sim = Simulation::new(&s);
             sim.check_invariants = true;
             if !horizons {
-                sim.params.horizon.max_steps = 0;
+                sim.params.horizon.max_time = 0.0;
             }
             let (mut covered, mut steps) = (0u64, 0u64);
             while !sim.finished() {
                 sim.step();
-                let next = sim.steps;
+                let next = sim.t;
                 covered += sim
                     .world
                     .robots
@@ -315,7 +329,7 @@ fn horizons_change_nothing() {
         assert_eq!(on.1, off.1, "{actions:?} {more:?}: metrics differ");
         assert_eq!(off.2, 0.0);
         assert!(
-            on.2 > 0.3,
+            on.2 > 0.2,
             "{actions:?} {more:?}: horizons covered only {:.3} of robot-steps",
             on.2
         );
@@ -344,7 +358,7 @@ fn a_false_horizon_breaks_the_invariants() {
             "no two robots ever came within the evade distance"
         );
     };
-    sim.world.robots[i].clear_until = sim.steps + 3;
+    sim.world.robots[i].clear_until = sim.t + 0.05;
     let e = sim
         .check()
         .expect_err("a false horizon passes the invariants");

@@ -16,7 +16,8 @@ pub use layout::{Layout, NodeKind, QueueRole, StationKind};
 pub use letters::{Alphabet, LetterType};
 pub use params::WorldParams;
 pub use robot::{
-    Active, Duty, Mode, ParkStage, Phase, Robot, ServiceStage, Stage, StoreStage, Task, TaskKind,
+    Active, Duty, Mode, ParkStage, Phase, Plan, Robot, ServiceStage, Stage, StoreStage, Task,
+    TaskKind,
 };
 pub use station::{ReqState, Request, Station, Word};
 

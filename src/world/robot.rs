@@ -241,6 +241,9 @@ pub enum Phase {
     Wait,
     /// Stopped until the blocker leaves the cone, at most until `Active::until`.
     Hold,
+    /// Chosen at a collision during a method (the paper's rule): the method
+    /// starts at the robot's first decision after the collision penalty.
+    Pending,
 }
 
 /// A running avoidance method: the robot's avoidance state (the methods
@@ -256,6 +259,21 @@ pub struct Active {
     pub until: f64,
     /// Unit direction of the current cruise.
     pub dir: DVec2,
+    /// A collision zeroed the method's drive (the original's rule): the
+    /// robot stands still until the current phase ends.
+    pub frozen: bool,
+}
+
+/// When the waypoint driver next decides (it keeps its target velocity in
+/// between, and only looks for conflicts).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Plan {
+    /// At the next update.
+    Now,
+    /// At the first update at or after this time, s.
+    Until(f64),
+    /// At the first update at which the robot has stopped.
+    Stopped,
 }
 
 /// The cycle a robot is in: opened at a conflict, closed at the next one.
@@ -284,6 +302,11 @@ pub struct Robot {
     pub speed: f64,
     /// Velocity, u/s (kept from step to step: momentum).
     pub vel: DVec2,
+    /// The velocity the driver or the running method drives toward, u/s:
+    /// each step the velocity approaches it by at most a_max·dt.
+    pub target_vel: DVec2,
+    /// When the waypoint driver next decides.
+    pub plan: Plan,
     /// Driver frustration f in [0, 1).
     pub frustration: f64,
     pub carrying: Option<BucketId>,
@@ -311,12 +334,12 @@ pub struct Robot {
     pub conflict_point: DVec2,
     /// The robot that set off the current avoidance, if one did.
     pub blocker: Option<RobotId>,
-    /// Until this step (exclusive), no other robot stands within the evade
-    /// distance of this robot at the start of a step, nor a stored bucket
-    /// when `clear_of_buckets`, as vouched for by the robot's last conflict
-    /// scan (the simulation's step pipeline keeps it; 0: nothing vouched
-    /// for). It only saves work: it never changes what happens.
-    pub clear_until: u64,
+    /// Until this time (exclusive), s, no other robot stands within the
+    /// evade distance of this robot at the start of a step, nor a stored
+    /// bucket when `clear_of_buckets`, as vouched for by the robot's last
+    /// conflict scan (the simulation's step pipeline keeps it; 0: nothing
+    /// vouched for). It only saves work: it never changes what happens.
+    pub clear_until: f64,
     /// `clear_until` vouches for the stored buckets too.
     pub clear_of_buckets: bool,
 }
@@ -329,6 +352,8 @@ impl Robot {
             heading: DVec2::Y,
             speed: 0.0,
             vel: DVec2::ZERO,
+            target_vel: DVec2::ZERO,
+            plan: Plan::Now,
             frustration: 0.0,
             carrying: None,
             duty: Duty::Deliver,
@@ -343,7 +368,7 @@ impl Robot {
             cycle: None,
             conflict_point: pos,
             blocker: None,
-            clear_until: 0,
+            clear_until: 0.0,
             clear_of_buckets: false,
         }
     }

@@ -131,15 +131,15 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 
 /// Steps the run until time `until` (or its end), calling `each` after every step.
 fn run_until(sim: &mut Simulation, until: f64, mut each: impl FnMut(&Simulation)) {
-    let target = ((until / sim.scenario.dt).round() as u64).min(sim.total_steps);
-    let bar = progress_bar(target);
-    while sim.steps < target {
+    let until = until.min(sim.scenario.duration);
+    let bar = progress_bar((until * 1000.0).round() as u64);
+    while !sim.finished() && sim.t < until - 1e-9 {
         sim.step();
         each(sim);
         if sim.steps.is_multiple_of(1000)
             && let Some(b) = &bar
         {
-            b.set_position(sim.steps);
+            b.set_position((sim.t * 1000.0) as u64);
         }
     }
     if let Some(b) = bar {

@@ -119,7 +119,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     if let Some(w) = series {
         sim.keep_series(w);
     }
-    let bar = progress_bar(sim.total_steps());
+    let bar = progress_bar(sim.progress_total());
     let clock = Instant::now();
     sim.run(|done| {
         if let Some(b) = &bar {
