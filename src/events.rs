@@ -4,7 +4,7 @@
 
 use crate::learning::Learner;
 use crate::world::robot::OpenCycle;
-use crate::world::{RobotId, StationId, TaskKind};
+use crate::world::{BucketId, RobotId, StationId, TaskKind};
 
 /// One closed avoidance cycle (docs/model.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,9 +67,14 @@ pub enum Event {
         t: f64,
     },
     CycleEnd(Cycle),
+    /// A refused move: the robot stands still for the collision penalty.
     Collision {
         robot: RobotId,
         t: f64,
+        /// The robot was in avoidance mode when it collided (read before the
+        /// collision preempts its method), so that the whole penalty can be
+        /// credited to evasion, as the original credits it.
+        avoiding: bool,
     },
     LetterPlaced {
         robot: RobotId,
@@ -83,6 +88,18 @@ pub enum Event {
     TaskDone {
         robot: RobotId,
         kind: TaskKind,
+        t: f64,
+    },
+    /// Warehouse: a robot finished lifting a bucket from its storage spot.
+    BucketPickedUp {
+        robot: RobotId,
+        bucket: BucketId,
+        t: f64,
+    },
+    /// Warehouse: a robot finished setting a bucket down on a storage spot.
+    BucketSetDown {
+        robot: RobotId,
+        bucket: BucketId,
         t: f64,
     },
     /// Foraging arena: a robot touched a station and took an item.

@@ -668,11 +668,14 @@ impl Arena {
             b.speed = 0.0;
             b.stuck += 1;
             b.blocked_until = t + f.collision_penalty;
+            // Read before the preemption below ends the method.
+            let avoiding = b.avoiding.is_some();
             self.events.push(Event::Collision {
                 robot: RobotId(i as u32),
                 t,
+                avoiding,
             });
-            if b.avoiding.is_some() {
+            if avoiding {
                 self.preempt(i, t);
             }
             return;

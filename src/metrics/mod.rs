@@ -12,11 +12,19 @@
 //! on the same random mix), 1 when every pair uses disjoint actions; a
 //! population mix of two fixed halves gives about 0.5. A cycle belongs to the window in which it closes; cycles still
 //! open at the end of the run are not counted.
+//!
+//! *Time evading share* credits evasion as the original Alphabet Soup
+//! simulator's "% in Evade" does: the robot-time in avoidance mode while not
+//! blocked, plus the whole collision penalty of every collision that started
+//! while the robot was avoiding (clipped to the window), over robots ×
+//! window length. A *station's idle share* is the part of the window in
+//! which no robot held its service point, accounted step by step with each
+//! step's own length.
 
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
 use crate::scenario::Scenario;
-use crate::world::{Mode, TaskKind, World};
+use crate::world::{Mode, Station, StationKind, TaskKind, World};
 
 mod value;
 
@@ -81,6 +89,14 @@ impl RobotStats {
     }
 }
 
+/// What is measured about one station.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StationStats {
+    pub kind: StationKind,
+    /// Time in the window with no robot at the service point, s.
+    pub idle: f64,
+}
+
 /// Counts in one bin of the optional time series.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SeriesBin {
@@ -106,7 +122,18 @@ pub struct Collector {
     /// Items brought home in the window: Some in the foraging arena, whose
     /// metrics then replace the warehouse's letters, words and tasks.
     pub items_collected: Option<u64>,
+    /// Buckets lifted and set down in the window (warehouse).
+    pub bucket_pickups: u64,
+    pub bucket_setdowns: u64,
+    /// The standstill after a collision, s: the world's `collision_penalty`,
+    /// or the arena's.
+    pub collision_penalty: f64,
+    /// Σ over collisions that started in avoidance mode of the part of
+    /// their penalty inside the window, s.
+    pub evading_penalty: f64,
     pub robots: Vec<RobotStats>,
+    /// One entry per station (none in the arena), in station-id order.
+    pub stations: Vec<StationStats>,
 }
 
 impl Collector {
@@ -125,8 +152,27 @@ impl Collector {
             collisions: 0,
             conflicts: 0,
             items_collected: None,
+            bucket_pickups: 0,
+            bucket_setdowns: 0,
+            collision_penalty: match &s.foraging {
+                Some(f) => f.collision_penalty,
+                None => s.world.collision_penalty,
+            },
+            evading_penalty: 0.0,
             robots: vec![robot; n_robots],
+            stations: Vec::new(),
         }
+    }
+
+    /// Measures the idle time of these stations (the warehouse's, in id order).
+    pub fn watch_stations(&mut self, stations: &[Station]) {
+        self.stations = stations
+            .iter()
+            .map(|st| StationStats {
+                kind: st.kind,
+                idle: 0.0,
+            })
+            .collect();
     }
 
     /// Keeps a time series of counts in bins of `interval` s.
@@ -172,7 +218,13 @@ impl Collector {
         }
     }
 
-    /// Per-step time accounting: each step goes to blocked, avoidance or program.
+    /// The overlap of [start, end) with the window, s.
+    fn clip(&self, start: f64, end: f64) -> f64 {
+        (end.min(self.duration) - start.max(self.warmup)).max(0.0)
+    }
+
+    /// Per-step time accounting: each robot's step goes to blocked,
+    /// avoidance or program, and each station's to idle or not.
     pub fn on_step(&mut self, world: &World, t: f64, dt: f64) {
         self.on_step_states(
             t,
@@ -182,6 +234,25 @@ impl Collector {
                 .iter()
                 .map(|r| (t < r.blocked_until, matches!(r.mode, Mode::Avoidance(_)))),
         );
+        self.on_step_stations(
+            t,
+            dt,
+            world.stations.iter().map(|st| st.service_holder.is_none()),
+        );
+    }
+
+    /// Per-step station accounting from whether each watched station, in
+    /// id order, has no robot at its service point during the step at `t`
+    /// of length `dt`.
+    pub fn on_step_stations(&mut self, t: f64, dt: f64, idle: impl Iterator<Item = bool>) {
+        if !self.in_window(t) {
+            return;
+        }
+        for (idle, st) in idle.zip(&mut self.stations) {
+            if idle {
+                st.idle += dt;
+            }
+        }
     }
 
     /// Per-step time accounting from each robot's (blocked, avoiding) state.
@@ -225,15 +296,25 @@ impl Collector {
                 self.conflicts += 1;
                 self.robots[robot.idx()].conflicts += 1;
             }
-            Event::Collision { robot, t } if self.in_window(t) => {
-                self.collisions += 1;
-                self.robots[robot.idx()].collisions += 1;
+            Event::Collision { robot, t, avoiding } => {
+                if self.in_window(t) {
+                    self.collisions += 1;
+                    self.robots[robot.idx()].collisions += 1;
+                }
+                // The whole penalty is evasion's, whatever the robot's
+                // mode while it stands still (the per-step accounting
+                // counts that time as blocked).
+                if avoiding {
+                    self.evading_penalty += self.clip(t, t + self.collision_penalty);
+                }
             }
             Event::LetterPlaced { robot, t, .. } if self.in_window(t) => {
                 self.letters_placed += 1;
                 self.robots[robot.idx()].letters_placed += 1;
             }
             Event::WordCompleted { t, .. } if self.in_window(t) => self.words_completed += 1,
+            Event::BucketPickedUp { t, .. } if self.in_window(t) => self.bucket_pickups += 1,
+            Event::BucketSetDown { t, .. } if self.in_window(t) => self.bucket_setdowns += 1,
             Event::TaskDone { robot, kind, t } if self.in_window(t) => {
                 let k = TaskKind::ALL
                     .iter()
@@ -286,6 +367,21 @@ impl Collector {
             })
             .collect();
         mean_total_variation(&mixes)
+    }
+
+    /// The mean, over stations of `kind`, of their idle share of the window
+    /// (NaN without such stations).
+    fn station_idle(&self, kind: StationKind) -> f64 {
+        let (n, idle) = self
+            .stations
+            .iter()
+            .filter(|st| st.kind == kind)
+            .fold((0usize, 0.0), |(n, sum), st| (n + 1, sum + st.idle));
+        if n > 0 {
+            idle / (n as f64 * self.window())
+        } else {
+            f64::NAN
+        }
     }
 
     /// The run-level metrics, in column order.
@@ -367,10 +463,30 @@ impl Collector {
                 Value::F64(time(|r| r.time_avoidance)),
             ),
             ("time_blocked".into(), Value::F64(time(|r| r.time_blocked))),
+            (
+                "time_evading_share".into(),
+                Value::F64((avoid + self.evading_penalty) / (self.robots.len() as f64 * window)),
+            ),
         ];
         for (k, kind) in TaskKind::ALL.iter().enumerate() {
             m.push((format!("tasks_{}", kind.name()), Value::I64(tasks(k))));
         }
+        m.push((
+            "bucket_pickups".into(),
+            Value::I64(self.bucket_pickups as i64),
+        ));
+        m.push((
+            "bucket_setdowns".into(),
+            Value::I64(self.bucket_setdowns as i64),
+        ));
+        m.push((
+            "letter_station_idle".into(),
+            Value::F64(self.station_idle(StationKind::Letter)),
+        ));
+        m.push((
+            "word_station_idle".into(),
+            Value::F64(self.station_idle(StationKind::Word)),
+        ));
         m.push(("sim_seconds_per_wall_second".into(), Value::F64(sim_rate)));
         m.push(("wall_seconds".into(), Value::F64(wall_seconds)));
         if let Some(items) = self.items_collected {
@@ -462,11 +578,18 @@ impl Collector {
     }
 }
 
-/// Metrics of the warehouse's letters, words and tasks, left out of the arena's rows.
+/// Metrics of the warehouse's letters, words, tasks, buckets and stations,
+/// left out of the arena's rows.
 fn warehouse_only(key: &str) -> bool {
     matches!(
         key,
-        "letters_placed" | "words_completed" | "letters_per_second"
+        "letters_placed"
+            | "words_completed"
+            | "letters_per_second"
+            | "bucket_pickups"
+            | "bucket_setdowns"
+            | "letter_station_idle"
+            | "word_station_idle"
     ) || key.starts_with("tasks_")
 }
 
@@ -507,9 +630,169 @@ fn mean_total_variation(mixes: &[Vec<f64>]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::mean_total_variation;
+    use super::{Collector, Value, mean_total_variation};
+    use crate::events::Event;
+    use crate::scenario::{ForagingParams, Scenario};
+    use crate::world::{BucketId, RobotId, Station, StationKind};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// A collector of `robots` robots over the window [10, 20] s, with a
+    /// collision penalty of 0.5 s.
+    fn collector(robots: usize) -> Collector {
+        let mut s = window();
+        s.world.collision_penalty = 0.5;
+        Collector::new(&s, robots, 1)
+    }
+
+    /// The default scenario measured over [10, 20] s.
+    fn window() -> Scenario {
+        Scenario {
+            warmup: 10.0,
+            duration: 20.0,
+            ..Default::default()
+        }
+    }
+
+    /// The run metric called `key`, if the row has it.
+    fn metric(c: &Collector, key: &str) -> Option<Value> {
+        c.run_metrics(0.0)
+            .into_iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v)
+    }
+
+    fn float(c: &Collector, key: &str) -> f64 {
+        match metric(c, key) {
+            Some(Value::F64(x)) => x,
+            other => panic!("{key} = {other:?}"),
+        }
+    }
+
+    fn collision(robot: u32, t: f64, avoiding: bool) -> Event {
+        Event::Collision {
+            robot: RobotId(robot),
+            t,
+            avoiding,
+        }
+    }
+
+    /// A collision that starts in avoidance mode credits its whole penalty
+    /// to evasion, clipped to the window at either end; one that starts in
+    /// program mode credits nothing, and blocked time never counts as
+    /// avoidance, whatever the robot's mode.
+    #[test]
+    fn collisions_while_avoiding_credit_their_penalty_within_the_window() {
+        let mut c = collector(2);
+        for e in [
+            collision(0, 12.0, true),  // 0.5, whole
+            collision(1, 9.75, true),  // 0.25: [10, 10.25]
+            collision(0, 19.75, true), // 0.25: [19.75, 20]
+            collision(1, 15.0, false), // program mode: nothing
+            collision(0, 5.0, true),   // before the window
+            collision(1, 20.0, true),  // after it
+        ] {
+            c.on_event(&e);
+        }
+        assert_eq!(c.evading_penalty, 1.0);
+        // Only the three in [10, 20) are counted as collisions.
+        assert_eq!(metric(&c, "collisions"), Some(Value::I64(3)));
+        // Steps of varying length: robot 0 avoiding and free for 2 + 1 s,
+        // robot 1 avoiding but blocked (no credit) for 2 s, program for 1 s.
+        c.on_step_states(10.0, 2.0, [(false, true), (true, true)].into_iter());
+        c.on_step_states(12.0, 1.0, [(false, true), (false, false)].into_iter());
+        // Outside the window: not counted.
+        c.on_step_states(20.0, 4.0, [(false, true), (false, true)].into_iter());
+        let share = float(&c, "time_evading_share");
+        assert!(
+            (share - (3.0 + 1.0) / (2.0 * 10.0)).abs() < 1e-12,
+            "{share}"
+        );
+        // The existing measure is unchanged: avoidance time only.
+        assert_eq!(float(&c, "coordination_overhead"), 3.0 / 10.0);
+    }
+
+    /// Without collisions in avoidance mode the share is the avoidance
+    /// time alone.
+    #[test]
+    fn collisions_in_program_mode_credit_nothing() {
+        let mut c = collector(1);
+        c.on_event(&collision(0, 11.0, false));
+        c.on_step_states(10.0, 2.5, [(false, true)].into_iter());
+        assert_eq!(c.evading_penalty, 0.0);
+        assert_eq!(float(&c, "time_evading_share"), 0.25);
+    }
+
+    /// Idle shares from a hand-built sequence of steps of varying length:
+    /// two letter stations and a word station.
+    #[test]
+    fn station_idle_shares_follow_the_steps() {
+        let mut c = collector(1);
+        c.watch_stations(&[
+            Station::new(StationKind::Letter),
+            Station::new(StationKind::Word),
+            Station::new(StationKind::Letter),
+        ]);
+        // (t, dt, idle of letter A, word C, letter B)
+        for (t, dt, idle) in [
+            (8.0, 2.0, [true, true, true]), // before the window
+            (10.0, 2.5, [true, true, false]),
+            (12.5, 5.0, [true, false, true]),
+            (17.5, 2.5, [false, false, true]),
+            (20.0, 1.0, [true, true, true]), // after it
+        ] {
+            c.on_step_stations(t, dt, idle.into_iter());
+        }
+        // A idle 7.5 s, B 7.5 s of 10: 0.75; C 2.5 s: 0.25.
+        assert_eq!(float(&c, "letter_station_idle"), 0.75);
+        assert_eq!(float(&c, "word_station_idle"), 0.25);
+        // No stations watched: not a number.
+        assert!(float(&collector(1), "letter_station_idle").is_nan());
+    }
+
+    /// Pickups and set-downs count in the window only.
+    #[test]
+    fn bucket_pickups_and_setdowns_count_in_the_window() {
+        let mut c = collector(1);
+        let (robot, bucket) = (RobotId(0), BucketId(3));
+        for t in [9.0, 10.0, 15.0, 20.0] {
+            c.on_event(&Event::BucketPickedUp { robot, bucket, t });
+        }
+        c.on_event(&Event::BucketSetDown {
+            robot,
+            bucket,
+            t: 19.5,
+        });
+        assert_eq!(metric(&c, "bucket_pickups"), Some(Value::I64(2)));
+        assert_eq!(metric(&c, "bucket_setdowns"), Some(Value::I64(1)));
+    }
+
+    /// The arena keeps the evading share (with its own penalty) and leaves
+    /// out the warehouse's bucket and station measures, as it does its
+    /// letters and tasks.
+    #[test]
+    fn the_arena_has_the_evading_share_only() {
+        let s = Scenario {
+            foraging: Some(ForagingParams {
+                collision_penalty: 0.25,
+                ..Default::default()
+            }),
+            ..window()
+        };
+        let mut c = Collector::new(&s, 1, 1);
+        c.items_collected = Some(0);
+        c.on_event(&collision(0, 12.0, true));
+        assert_eq!(c.evading_penalty, 0.25);
+        assert_eq!(float(&c, "time_evading_share"), 0.025);
+        for key in [
+            "bucket_pickups",
+            "bucket_setdowns",
+            "letter_station_idle",
+            "word_station_idle",
+        ] {
+            assert_eq!(metric(&c, key), None, "{key}");
+        }
+    }
 
     /// The definition: every pair.
     fn pairwise(mixes: &[Vec<f64>]) -> f64 {

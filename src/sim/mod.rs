@@ -186,7 +186,8 @@ impl Simulation {
             cur_pos.clone(),
             &world.buckets,
         );
-        let metrics = Collector::new(scenario, n, methods.len());
+        let mut metrics = Collector::new(scenario, n, methods.len());
+        metrics.watch_stations(&world.stations);
         let sim = Simulation {
             scenario: scenario.clone(),
             world,

@@ -48,12 +48,15 @@ impl Moves<'_> {
                 r.vel = DVec2::ZERO;
                 r.blocked_until = t + w.collision_penalty;
                 r.stuck += 1;
-                if r.avoiding() {
+                // Read before the preemption below puts it in program mode.
+                let avoiding = r.avoiding();
+                if avoiding {
                     preempted.push(i);
                 }
                 self.events.push(Event::Collision {
                     robot: RobotId(i as u32),
                     t,
+                    avoiding,
                 });
             }
         }

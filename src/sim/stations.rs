@@ -81,6 +81,11 @@ impl Timers<'_> {
                 let r = &mut self.world.robots[i];
                 r.carrying = Some(bucket);
                 set_service_stage(&mut r.task, ServiceStage::ToStation);
+                self.events.push(Event::BucketPickedUp {
+                    robot: id,
+                    bucket,
+                    t,
+                });
             }
             Task::Store {
                 bucket,
@@ -92,6 +97,11 @@ impl Timers<'_> {
                 self.stored.set_down(bucket, p);
                 self.set_downs.push(p);
                 self.world.robots[i].carrying = None;
+                self.events.push(Event::BucketSetDown {
+                    robot: id,
+                    bucket,
+                    t,
+                });
                 self.task_done(i, TaskKind::Store, t);
             }
             Task::Deliver {

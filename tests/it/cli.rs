@@ -1,6 +1,7 @@
-//! CLI: the `broth` binary end to end — `run --json`, `run --out` files and
-//! the refusal to overwrite, `validate`, `defaults`, and the exit status and
-//! message of bad `--set` values (0 ok, 2 bad input).
+//! CLI: the `broth` binary end to end — `run --json` (and the measures it
+//! shares with the runs table), `run --out` files and the refusal to
+//! overwrite, `validate`, `defaults`, and the exit status and message of bad
+//! `--set` values (0 ok, 2 bad input).
 
 use super::{TempDir, broth, root};
 use broth::output::read_parquet;
@@ -55,6 +56,80 @@ fn run_json_prints_one_object() {
         "letters_placed is not an integer"
     );
     assert_eq!(obj["duration"].as_f64(), Some(30.0));
+}
+
+/// The evasion, bucket and station measures of a short default run, in
+/// `--json` and in the runs table: shares in [0, 1], and the bucket counts
+/// and times agreeing with the other counts of the run.
+#[test]
+fn run_json_and_runs_table_have_the_evasion_bucket_and_station_measures() {
+    let tmp = TempDir::new("cli-measures");
+    let dir = tmp.path().join("run");
+    let out = broth(&[
+        "run",
+        "--json",
+        "--set",
+        "duration=60",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "stderr: {}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let v: serde_json::Value =
+        serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"));
+    let num = |k: &str| {
+        v[k].as_f64()
+            .unwrap_or_else(|| panic!("{k} is not a number in {stdout}"))
+    };
+    let count = |k: &str| {
+        v[k].as_i64()
+            .unwrap_or_else(|| panic!("{k} is not an integer in {stdout}"))
+    };
+    assert_eq!(num("warmup"), 0.0);
+    for k in [
+        "time_evading_share",
+        "letter_station_idle",
+        "word_station_idle",
+    ] {
+        let x = num(k);
+        assert!((0.0..=1.0).contains(&x), "{k} = {x}");
+    }
+    let runs = read_parquet(&dir.join("runs.parquet")).expect("runs.parquet");
+    let robots = match broth::output::frame::value(&runs, "world.robots", 0) {
+        Some(broth::output::Value::I64(n)) => n,
+        other => panic!("world.robots = {other:?}"),
+    };
+    // No robot starts loaded and each carries one bucket at most, so over
+    // the whole run the pickups exceed the set-downs by the buckets still
+    // carried; every set-down ends a store task, and letters come only
+    // from buckets lifted.
+    let (up, down) = (count("bucket_pickups"), count("bucket_setdowns"));
+    assert!(
+        down <= up && up <= down + robots,
+        "{up} pickups, {down} set-downs"
+    );
+    assert_eq!(down, count("tasks_store"));
+    assert!(count("letters_placed") == 0 || up > 0, "{stdout}");
+    // Evasion is the avoidance time plus some of the blocked time.
+    let robot_time = robots as f64 * num("duration");
+    let evading = num("time_evading_share") * robot_time;
+    assert!(
+        evading >= num("time_avoidance") - 1e-9
+            && evading <= num("time_avoidance") + num("time_blocked") + 1e-6,
+        "{evading} s evading: {stdout}"
+    );
+    // The runs table has the columns, with the values printed.
+    for k in [
+        "time_evading_share",
+        "bucket_pickups",
+        "bucket_setdowns",
+        "letter_station_idle",
+        "word_station_idle",
+    ] {
+        let cell = broth::output::frame::value(&runs, k, 0)
+            .unwrap_or_else(|| panic!("the runs table lacks {k}"));
+        assert_eq!(cell.to_json(), v[k], "{k}");
+    }
 }
 
 #[test]

@@ -104,12 +104,21 @@ fn the_environment_runs_the_arena_with_the_shared_metrics() {
         "items_per_minute",
         "coordination_overhead",
         "action0_fraction_time",
+        "time_evading_share",
         "foraging.robots",
         "avoidance.selector",
     ] {
         assert!(names.contains(&col), "runs lacks {col}: {names:?}");
     }
-    for col in ["letters_placed", "world.robots", "planning.crowding_cost"] {
+    for col in [
+        "letters_placed",
+        "bucket_pickups",
+        "bucket_setdowns",
+        "letter_station_idle",
+        "word_station_idle",
+        "world.robots",
+        "planning.crowding_cost",
+    ] {
         assert!(!names.contains(&col), "runs has the warehouse's {col}");
     }
     assert!(t.cycles.is_some_and(|c| c.height() > 0));
