@@ -53,6 +53,7 @@ impl Moves<'_> {
                 r.target_vel = DVec2::ZERO;
                 r.blocked_until = t + w.collision_penalty;
                 r.stuck += 1;
+                let in_method = r.avoiding();
                 if let Mode::Avoidance(a) = &mut r.mode {
                     a.frozen = true;
                     avoiding.push(i);
@@ -60,6 +61,7 @@ impl Moves<'_> {
                 self.events.push(Event::Collision {
                     robot: RobotId(i as u32),
                     t,
+                    avoiding: in_method,
                 });
             }
         }
