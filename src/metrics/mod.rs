@@ -206,6 +206,17 @@ impl Collector {
         t >= self.warmup - 1e-9 && t < self.duration
     }
 
+    /// The part of the step [t, t + dt] inside the window, s: all of it
+    /// (`dt` itself) for a step that starts in the window and ends by its
+    /// end; a step that straddles the warm-up counts from the warm-up on.
+    fn window_part(&self, t: f64, dt: f64) -> f64 {
+        if self.in_window(t) && t + dt <= self.duration + 1e-9 {
+            dt
+        } else {
+            ((t + dt).min(self.duration) - t.max(self.warmup)).max(0.0)
+        }
+    }
+
     /// Length of the measurement window, s.
     pub fn window(&self) -> f64 {
         self.duration - self.warmup
@@ -245,7 +256,8 @@ impl Collector {
     /// id order, has no robot at its service point during the step at `t`
     /// of length `dt`.
     pub fn on_step_stations(&mut self, t: f64, dt: f64, idle: impl Iterator<Item = bool>) {
-        if !self.in_window(t) {
+        let dt = self.window_part(t, dt);
+        if dt <= 0.0 {
             return;
         }
         for (idle, st) in idle.zip(&mut self.stations) {
@@ -257,7 +269,8 @@ impl Collector {
 
     /// Per-step time accounting from each robot's (blocked, avoiding) state.
     pub fn on_step_states(&mut self, t: f64, dt: f64, states: impl Iterator<Item = (bool, bool)>) {
-        if !self.in_window(t) {
+        let dt = self.window_part(t, dt);
+        if dt <= 0.0 {
             return;
         }
         for ((blocked, avoiding), s) in states.zip(&mut self.robots) {

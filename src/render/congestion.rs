@@ -1,6 +1,7 @@
-//! The congestion map: per floor cell, the robot-steps spent blocked or
-//! avoiding, accumulated by an observer of the run (the simulation keeps
-//! no such counts).
+//! The congestion map: per floor cell, the robot time spent blocked or
+//! avoiding, in robot-milliseconds, accumulated by an observer of the run
+//! (the simulation keeps no such counts). Each step adds its length to the
+//! cell of every robot it counts, so steps of any length weigh by time.
 //!
 //! A robot-step counts as **blocked** when the robot stands still while it
 //! has somewhere to go: under a collision penalty after a refused move
@@ -22,6 +23,9 @@ use glam::DVec2;
 /// The most cells a congestion map holds (about; the last row and column
 /// may be partial).
 pub const MAX_CELLS: f64 = 65_536.0;
+
+/// Robot-seconds per unit of a cell's count (counts are robot-milliseconds).
+pub const SECONDS_PER_COUNT: f64 = 0.001;
 
 /// Which counts a picture shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -75,7 +79,7 @@ pub fn classify(r: &Robot, t: f64) -> Option<Congested> {
     (driving && r.vel == DVec2::ZERO).then_some(Congested::Blocked)
 }
 
-/// Per-cell counts of blocked and avoiding robot-steps.
+/// Per-cell blocked and avoiding robot time, in robot-milliseconds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Congestion {
     /// Cell side, u.
@@ -83,11 +87,9 @@ pub struct Congestion {
     /// Cells across (x) and along (y).
     pub nx: usize,
     pub ny: usize,
-    /// Time step of the run, s (a robot-step is `dt` robot-seconds).
-    pub dt: f64,
-    /// Blocked robot-steps per cell, row by row from y = 0 upwards.
+    /// Blocked robot-milliseconds per cell, row by row from y = 0 upwards.
     pub blocked: Vec<u32>,
-    /// Avoiding robot-steps per cell, same order.
+    /// Avoiding robot-milliseconds per cell, same order.
     pub avoiding: Vec<u32>,
     /// Steps observed.
     pub steps: u64,
@@ -119,7 +121,6 @@ impl Congestion {
             cell,
             nx,
             ny,
-            dt: sim.scenario.dt,
             blocked: vec![0; nx * ny],
             avoiding: vec![0; nx * ny],
             steps: 0,
@@ -138,8 +139,9 @@ impl Congestion {
     /// Counts every robot's state after the step just taken.
     pub fn observe(&mut self, sim: &Simulation) {
         if self.steps == 0 {
-            self.from = sim.t - self.dt;
+            self.from = sim.t - sim.last_dt;
         }
+        let ms = (sim.last_dt / SECONDS_PER_COUNT).round() as u32;
         self.steps += 1;
         self.to = sim.t;
         for r in &sim.world.robots {
@@ -151,11 +153,11 @@ impl Congestion {
                 Congested::Blocked => &mut self.blocked[k],
                 Congested::Avoiding => &mut self.avoiding[k],
             };
-            *v = v.saturating_add(1);
+            *v = v.saturating_add(ms);
         }
     }
 
-    /// The counts of one layer, robot-steps per cell.
+    /// The counts of one layer, robot-milliseconds per cell.
     pub fn layer(&self, layer: HeatLayer) -> Vec<u32> {
         match layer {
             HeatLayer::All => self
@@ -171,7 +173,7 @@ impl Congestion {
 
     /// Robot-seconds of one layer over the whole map.
     pub fn total_seconds(&self, layer: HeatLayer) -> f64 {
-        self.layer(layer).iter().map(|&x| x as f64).sum::<f64>() * self.dt
+        self.layer(layer).iter().map(|&x| x as f64).sum::<f64>() * SECONDS_PER_COUNT
     }
 }
 
@@ -212,10 +214,11 @@ mod tests {
         while !sim.finished() {
             sim.step();
             c.observe(&sim);
+            let ms = (sim.last_dt * 1000.0).round() as u64;
             for r in &sim.world.robots {
                 match classify(r, sim.t) {
-                    Some(Congested::Blocked) => blocked += 1,
-                    Some(Congested::Avoiding) => avoiding += 1,
+                    Some(Congested::Blocked) => blocked += ms,
+                    Some(Congested::Avoiding) => avoiding += ms,
                     None => {}
                 }
             }
@@ -226,6 +229,6 @@ mod tests {
         assert!(blocked > 0 && avoiding > 0, "{blocked} {avoiding}");
         assert_eq!(c.steps, sim.steps);
         let all = c.total_seconds(HeatLayer::All);
-        assert!((all - (blocked + avoiding) as f64 * s.dt).abs() < 1e-6);
+        assert!((all - (blocked + avoiding) as f64 / 1000.0).abs() < 1e-6);
     }
 }

@@ -480,8 +480,10 @@ pub struct Recorder {
     scene: Scene,
     detail: Detail,
     notes: Vec<String>,
-    every_steps: u64,
-    dt: f64,
+    /// Sampling interval, s.
+    every: f64,
+    /// The next frame is the first at or after `next_frame · every`.
+    next_frame: u64,
     from: f64,
     to: f64,
     n_actions: usize,
@@ -508,15 +510,13 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder of frames as `plan` says over [`from`, `to`].
     pub fn new(sim: &Simulation, plan: &Plan, from: f64, to: f64) -> Recorder {
-        let dt = sim.scenario.dt;
-        let every_steps = ((plan.every / dt).round() as u64).max(1);
         let n_actions = sim.methods.len();
         Recorder {
             scene: Scene::of(sim),
             detail: plan.detail,
             notes: plan.notes.clone(),
-            every_steps,
-            dt,
+            every: plan.every,
+            next_frame: 0,
             from,
             to,
             n_actions,
@@ -540,9 +540,9 @@ impl Recorder {
         }
     }
 
-    /// The sampling interval actually used (a whole number of steps), s.
+    /// The sampling interval actually used, s.
     pub fn every(&self) -> f64 {
-        self.every_steps as f64 * self.dt
+        self.every
     }
 
     /// Frames recorded so far.
@@ -570,21 +570,23 @@ impl Recorder {
     /// is due.
     pub fn observe(&mut self, sim: &Simulation) {
         let t = sim.t;
+        let dt = sim.last_dt;
         if sim.steps > 0 {
             for (i, r) in sim.world.robots.iter().enumerate() {
                 if let crate::world::Mode::Avoidance(a) = &r.mode {
-                    self.avoid_time[i * self.n_actions + a.action as usize] += self.dt;
+                    self.avoid_time[i * self.n_actions + a.action as usize] += dt;
                 }
             }
-            if t - self.dt >= self.from - 1e-9 && t <= self.to + 1e-9 {
+            if t - dt >= self.from - 1e-9 && t <= self.to + 1e-9 {
                 self.heat.observe(sim);
             }
         }
-        if sim.steps.is_multiple_of(self.every_steps)
-            && t >= self.from - 1e-9
-            && t <= self.to + 1e-9
-        {
-            self.record(sim);
+        // A frame at the first step at or after each multiple of `every`.
+        if t + 1e-9 >= self.next_frame as f64 * self.every {
+            self.next_frame = ((t + 1e-9) / self.every).floor() as u64 + 1;
+            if t >= self.from - 1e-9 && t <= self.to + 1e-9 {
+                self.record(sim);
+            }
         }
     }
 
@@ -674,7 +676,8 @@ impl Recorder {
         self.buckets.thin();
         self.stations.thin();
         self.frames = self.times.len();
-        self.every_steps *= 2;
+        self.every *= 2.0;
+        self.next_frame = self.next_frame.div_ceil(2);
     }
 
     /// The page, thinned (with a note) until it is under [`MAX_PAGE_BYTES`].
@@ -778,7 +781,8 @@ impl Recorder {
                 "cell": h.cell,
                 "nx": h.nx,
                 "ny": h.ny,
-                "dt": h.dt,
+                // Robot-seconds per unit of a count.
+                "dt": super::congestion::SECONDS_PER_COUNT,
                 "from": h.from,
                 "to": h.to,
                 "steps": h.steps,

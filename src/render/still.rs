@@ -445,7 +445,7 @@ fn heat_legend(out: &mut Vec<Shape>, y: f64, h: &Heat, max: u32) {
         format!(
             "per {:.1} u cell, 0 – {:.1} (√ scale), t = {:.1}–{:.1} s, total {:.0}",
             m.cell,
-            max as f64 * m.dt,
+            max as f64 * super::congestion::SECONDS_PER_COUNT,
             m.from,
             m.to,
             m.total_seconds(h.layer)

@@ -428,8 +428,9 @@ impl Simulation {
     /// The time of the next update after `t`: with the fixed clock, the
     /// next multiple of `dt`; with the events clock, the earliest event any
     /// robot has pending ([`decide::next_event`]), but at least the floor
-    /// and at most the cap after `t`. Never past the end of the run, nor
-    /// past the start of the measurement window when before it.
+    /// and at most the cap after `t`. Never past the end of the run. (The
+    /// warm-up is not an event: the measurement window changes only what
+    /// is measured; a step that straddles it is counted from it on.)
     fn next_time(&self, t: f64) -> f64 {
         let end = self.scenario.duration;
         let next = match self.scenario.clock {
@@ -441,9 +442,7 @@ impl Simulation {
                 let e = (self.world.robots.iter())
                     .map(|r| decide::next_event(r, stations, methods, t, a_max))
                     .fold(f64::INFINITY, f64::min);
-                let next = (t + self.floor).max(e.min(t + self.cap));
-                let w = self.scenario.warmup;
-                if t < w && next > w { w } else { next }
+                (t + self.floor).max(e.min(t + self.cap))
             }
         };
         // A step that would end within rounding of the end ends there.

@@ -128,7 +128,14 @@ fn run_json_and_runs_table_have_the_evasion_bucket_and_station_measures() {
     ] {
         let cell = broth::output::frame::value(&runs, k, 0)
             .unwrap_or_else(|| panic!("the runs table lacks {k}"));
-        assert_eq!(cell.to_json(), v[k], "{k}");
+        // serde_json reads a printed float to within one unit in the last
+        // place (its exact parser is a feature this crate does not use).
+        match (cell.to_json().as_f64(), v[k].as_f64()) {
+            (Some(a), Some(b)) if !cell.to_json().is_i64() => {
+                assert!((a - b).abs() <= 1e-15 * a.abs().max(1.0), "{k}: {a} vs {b}")
+            }
+            _ => assert_eq!(cell.to_json(), v[k], "{k}"),
+        }
     }
 }
 

@@ -2,10 +2,12 @@
 //! summary:
 //!
 //! * `tests/data/regression.toml`: BE20 / BE2000 at 20 robots (homogeneous
-//!   p = 0 and p = 1, the population mix p = 0.5 and EI-adaptation, 20
-//!   seeds, 300 s): the relations the model shows, and a golden summary
-//!   (`tests/golden/regression_summary.csv`) that flags any unintended
-//!   change in the numbers;
+//!   p = 0 and p = 1, the population mixes p = 0.3 and 0.5 and
+//!   EI-adaptation, 20 seeds, whole 600 s runs from a cold start, the
+//!   protocol of the original's Best Evade runs): the shape of the mix
+//!   curve the original shows (an interior mix beats both homogeneous
+//!   swarms), and a golden summary (`tests/golden/regression_summary.csv`)
+//!   that flags any unintended change in the numbers;
 //! * `tests/data/fig6-fidelity.toml`: the Figure 6 action set at 20 and 30
 //!   robots, whole 600 s runs, 10 seeds: the `original` method against the
 //!   original simulator's measured runs (`data/reference/`) at 30 robots,
@@ -114,29 +116,35 @@ fn letters_at(t: &DataFrame, selector: &str, robots: Option<i64>, seeds: usize) 
     v
 }
 
+/// The original simulator's heterogeneity gain with Best Evade plugged in
+/// (`data/reference/alphasoup-best-evade-runs.csv`): over whole 600 s runs
+/// at 20 robots, the better of the population mixes p = 0.3 and p = 0.5
+/// places significantly more letters than each homogeneous swarm (Welch,
+/// one-sided, 20 seeds); EI-adaptation beats the all-BE2000 swarm too.
 #[test]
-fn the_best_swarm_is_heterogeneous() {
-    let (be2000, mix, be20, ei) = (
+fn an_interior_mix_beats_both_homogeneous_swarms() {
+    let (be2000, mix3, mix5, be20, ei) = (
         letters("population_mix:0.0"),
+        letters("population_mix:0.3"),
         letters("population_mix:0.5"),
         letters("population_mix:1.0"),
         letters("ei_adaptation"),
     );
     let m = |v: &[f64]| describe(v).mean;
-    // EI-adaptation beats the all-BE2000 swarm, significantly.
+    let mix = if m(&mix3) >= m(&mix5) { &mix3 } else { &mix5 };
+    for (name, homogeneous) in [("all-BE2000", &be2000), ("all-BE20", &be20)] {
+        assert!(
+            significantly_greater(mix, homogeneous),
+            "the better mix {} vs {name} {}",
+            m(mix),
+            m(homogeneous)
+        );
+    }
     assert!(
         significantly_greater(&ei, &be2000),
         "EI-adaptation {} vs BE2000 {}",
         m(&ei),
         m(&be2000)
-    );
-    // The best swarm is heterogeneous.
-    let best_homogeneous = m(&be2000).max(m(&be20));
-    assert!(
-        m(&mix).max(m(&ei)) > best_homogeneous,
-        "mix {} and EI-adaptation {} vs the best homogeneous swarm {best_homogeneous}",
-        m(&mix),
-        m(&ei)
     );
 }
 
@@ -167,8 +175,8 @@ fn original_runs(robots: i64) -> Vec<f64> {
 
 /// broth's `original` swarm at 30 robots places as many letters in 600 s
 /// as the original simulator: within 10 % of its mean, and not
-/// distinguishable from its runs by a Welch test. (At 20 robots broth is
-/// 7 % low and the difference is significant; see docs/validation.md.)
+/// distinguishable from its runs by a Welch test (docs/validation.md has
+/// the other robot counts).
 #[test]
 fn original_method_matches_the_original_simulator_at_30_robots() {
     let ours = letters_at(fig6_runs(), "fixed:4", Some(30), 10);

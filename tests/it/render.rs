@@ -772,7 +772,10 @@ fn stored_buckets(sim: &Simulation) -> (usize, u64) {
 fn a_lean_thinned_page_shows_the_same_buckets_and_says_what_it_left_out() {
     use broth::render::replay::{Detail, Plan};
     let dir = TempDir::new("lean");
-    let s = broth::scenario::builtin(&["duration=20".to_string()]).unwrap();
+    // The fixed clock, so that a frame falls on t = 10 s exactly (the
+    // viewer's state there is compared with the run's).
+    let s = broth::scenario::builtin(&["duration=20".to_string(), "clock=fixed".to_string()])
+        .unwrap();
     let mut sim = Simulation::new(&s);
     let plan = Plan {
         every: 0.1,

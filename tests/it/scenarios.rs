@@ -48,7 +48,7 @@ fn every_scenario_file_loads_and_runs() {
         let mut sim = Simulation::new(&s);
         sim.check_invariants = true;
         sim.run(|_| {});
-        assert_eq!(sim.steps, (30.0 / s.dt).round() as u64, "{}", p.display());
+        assert_eq!(sim.t, 30.0, "{}", p.display());
         assert_eq!(
             sim.metrics.letters_placed,
             sim.world.letters_placed,
@@ -97,7 +97,7 @@ fn scenario_hashes_are_stable() {
     let cases: [(&[&str], &str); 2] = [
         (
             &["duration=0.02"],
-            "aed7dc991fdad58a650d7752a3aa9c01b526dc1e6590feb6ea28876abfe84aef",
+            "8a79141009bef1977fd67601a2dd14c89450e32d3152df05d450b6c18a9b9526",
         ),
         (
             &[
@@ -106,7 +106,7 @@ fn scenario_hashes_are_stable() {
                 "learning.a0=max_actions",
                 "avoidance.actions=[\"best_evade:2\",\"noise:1e-1\"]",
             ],
-            "7ef43c4189e8e2987737d3c9d500b34c259b646ebb2e637730343af27ff2f432",
+            "771e9407eb81daa27bfb2c0eafce5120c27b5c58b73e2fa41241a97ad2d206e0",
         ),
     ];
     for (set, want) in cases {

@@ -224,7 +224,7 @@ fn letters_keep_being_placed_in_every_100s_window() {
         watch_run(seed, |sim| {
             let placed = sim.world.letters_placed;
             if placed > last {
-                per_window[((sim.t - sim.scenario.dt) / 100.0) as usize] += placed - last;
+                per_window[((sim.t - sim.last_dt) / 100.0) as usize] += placed - last;
                 last = placed;
             }
         });
