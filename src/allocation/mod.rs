@@ -447,8 +447,7 @@ impl Allocator {
                         .map(|c| (c, true))
                 }
             }
-            (Duty::Refill, None) => match self.best_refill(world, load, pos, None, &mut scratch)
-            {
+            (Duty::Refill, None) => match self.best_refill(world, load, pos, None, &mut scratch) {
                 Some(c) => Some((c, false)),
                 None => self
                     .best_deliver(world, load, pos, None, &mut scratch)

@@ -161,7 +161,10 @@ mod tests {
         assert_eq!(most_vacant_direction(&sense(pos, &far, &[])), DVec2::Y);
         // At 13.1 u its disc reaches within 9.2 u: straight away from it.
         let near = [pos + DVec2::X * 13.1, pos + DVec2::Y * 20.0];
-        assert!(close(most_vacant_direction(&sense(pos, &near, &[])), -DVec2::X));
+        assert!(close(
+            most_vacant_direction(&sense(pos, &near, &[])),
+            -DVec2::X
+        ));
     }
 
     #[test]
@@ -178,7 +181,10 @@ mod tests {
     fn a_near_wall_pushes_the_robot_off_it() {
         // 5 u from the left wall, nothing else: away from the wall (+x).
         let pos = DVec2::new(5.0, 100.0);
-        assert!(close(most_vacant_direction(&sense(pos, &[], &[])), DVec2::X));
+        assert!(close(
+            most_vacant_direction(&sense(pos, &[], &[])),
+            DVec2::X
+        ));
         // In a corner, along the diagonal away from both walls.
         let pos = DVec2::new(5.0, 5.0);
         let d = most_vacant_direction(&sense(pos, &[], &[]));

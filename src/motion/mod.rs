@@ -6,5 +6,5 @@ pub mod spatial;
 pub use collision::{
     MoveCheck, clear_of_walls, clear_of_walls_and_buckets, hits_robot, near_radius,
 };
-pub use drive::{Kinematics, drive_speed, steer};
+pub use drive::{Kinematics, steer};
 pub use spatial::{CellLists, Grid};

@@ -10,8 +10,8 @@ use super::params::{PlanningParams, Scenario, Seeds, WorldParams};
 use super::raw::Leaf;
 use super::relations::Pending;
 use super::spec::{self, Kind, MAX_SEED, MAX_SEED_COUNT, ParamSpec};
-use crate::avoidance::Method;
 use crate::avoidance::CollisionRule;
+use crate::avoidance::Method;
 use crate::learning::{A0Estimator, RewardKind};
 use crate::scenario::params::Clock;
 use std::collections::{BTreeMap, BTreeSet};
@@ -407,8 +407,8 @@ fn assign(
         "avoidance.vicinity" => s.avoidance.vicinity = float(),
         "avoidance.stuck_decisions" => s.avoidance.stuck_decisions = count(),
         "avoidance.collision_rule" => {
-            s.avoidance.collision_rule = CollisionRule::from_name(text())
-                .expect("checked against CollisionRule::NAMES")
+            s.avoidance.collision_rule =
+                CollisionRule::from_name(text()).expect("checked against CollisionRule::NAMES")
         }
         "avoidance.selector" => pending.selector = text().to_string(),
         "avoidance.groups" => {

@@ -471,8 +471,7 @@ impl Decision<'_, '_> {
         let (kin, tol, t) = (c.p.kin, c.p.tol, c.t);
         let r = &mut *self.a.robot;
         let ahead = r.pos + r.heading * d;
-        let off_map =
-            ahead.x < 0.0 || ahead.y < 0.0 || ahead.x > c.p.width || ahead.y > c.p.length;
+        let off_map = ahead.x < 0.0 || ahead.y < 0.0 || ahead.x > c.p.width || ahead.y > c.p.length;
         if ahead.distance(r.next_pos) >= tol || off_map {
             if d > UNIT_MIN {
                 r.heading = (r.next_pos - r.pos) / d;
@@ -633,12 +632,22 @@ pub(super) fn prepare_move(c: &Ctx<'_>, dt: f64, i: usize, r: &mut Robot, out: &
         return;
     }
     let kin = c.p.kin;
+    let old = r.vel;
     r.vel = steer(r.vel, r.target_vel, kin.a_max * dt);
     r.speed = r.vel.length();
-    if r.vel == DVec2::ZERO {
+    if r.vel == DVec2::ZERO && old == DVec2::ZERO {
         return;
     }
-    let to = r.pos + r.vel * dt;
+    // The exact position under the capped acceleration: the velocity
+    // changes at a_max until it reaches its target (within the step or at
+    // its end), then holds.
+    let dv = (r.vel - old).length();
+    let ramp = if dv > 0.0 {
+        (dv / (kin.a_max * dt)).min(1.0)
+    } else {
+        0.0
+    };
+    let to = r.pos + ((old + r.vel) * (0.5 * ramp) + r.vel * (1.0 - ramp)) * dt;
     let loaded = r.carrying.is_some();
     let h = &c.p.horizon;
     let clear_here = r.clear_until > c.t;
@@ -673,7 +682,11 @@ pub(super) fn next_event(
     // The velocity reaching its target (the end of an acceleration).
     let reached = |r: &Robot| {
         let dv = (r.target_vel - r.vel).length();
-        if dv > 0.0 { t + dv / a_max } else { f64::INFINITY }
+        if dv > 0.0 {
+            t + dv / a_max
+        } else {
+            f64::INFINITY
+        }
     };
     let later = |u: f64| if u > t { u } else { t };
     match &r.task {

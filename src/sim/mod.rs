@@ -41,15 +41,15 @@ mod stations;
 pub use crate::events::{Cycle, Event};
 
 use crate::allocation::Allocator;
-use crate::avoidance::{CollisionRule, Method};
 use crate::avoidance::conflict::ConflictParams;
+use crate::avoidance::{CollisionRule, Method};
 use crate::learning::{Learner, RewardSpec, Selector};
 use crate::metrics::Collector;
 use crate::motion::{Kinematics, MoveCheck};
 use crate::planning::Planner;
+use crate::scenario::Clock;
 use crate::scenario::Scenario;
 use crate::world::World;
-use crate::scenario::Clock;
 use decide::{Agent, Ctx, Horizon, Intent, StepParams, Workspace, decide_one, prepare_move};
 use glam::DVec2;
 use loads::NodeLoads;
@@ -60,6 +60,24 @@ use rayon::prelude::*;
 use sense::Spatial;
 use stations::{ServiceTimes, Timers};
 use std::sync::{Arc, Mutex};
+
+/// The step's [`Ctx`] at time `t` with move-check reach `reach`, borrowing
+/// the simulation's fields one by one (so that the robots stay free to be
+/// borrowed mutably beside it).
+macro_rules! step_ctx {
+    ($s:ident, $t:expr, $reach:expr) => {
+        ctx(
+            $t,
+            &$s.params,
+            &$s.world.layout,
+            &$s.world.stored_at,
+            &$s.spatial,
+            &$s.scenario.world,
+            &$s.methods,
+            $reach,
+        )
+    };
+}
 
 /// Robots per parallel task of the decide phase.
 const CHUNK: usize = 64;
@@ -454,24 +472,8 @@ impl Simulation {
     /// (walls, stored buckets, the robots it could touch), on the run's
     /// threads in chunks like the decide phase.
     fn prepare_moves(&mut self, t: f64, dt: f64) {
-        let World {
-            layout,
-            robots,
-            stored_at,
-            ..
-        } = &mut self.world;
-        let reach = self.params.horizon.reach(dt);
-        let ctx = ctx(
-            t,
-            &self.params,
-            layout,
-            stored_at,
-            &self.spatial,
-            &self.scenario.world,
-            &self.methods,
-            reach,
-        );
-        let intents = &mut self.intents;
+        let ctx = step_ctx!(self, t, self.params.horizon.reach(dt));
+        let (robots, intents) = (&mut self.world.robots, &mut self.intents);
         let chunk = |k: usize, robots: &mut [crate::world::Robot], intents: &mut [Intent]| {
             for (j, (r, it)) in robots.iter_mut().zip(intents).enumerate() {
                 prepare_move(&ctx, dt, k * CHUNK + j, r, it);
@@ -509,7 +511,10 @@ impl Simulation {
         decide::close_cycle(r, learner, t, &mut self.events);
         let action = learner.choose(&mut self.rng_learners[i]);
         let conflict = &self.params.conflict;
-        let n_a = self.spatial.view().count_within(i, conflict.vicinity_radius);
+        let n_a = self
+            .spatial
+            .view()
+            .count_within(i, conflict.vicinity_radius);
         let r = &mut self.world.robots[i];
         r.conflict_point = r.pos + r.heading * conflict.evade_distance;
         r.blocker = None;
@@ -536,23 +541,8 @@ impl Simulation {
     /// Phase 3: every robot's decision, on the run's threads in chunks of
     /// [`CHUNK`] robots (each chunk with one thread's workspace), or in turn.
     fn decide(&mut self, t: f64) {
-        let World {
-            layout,
-            robots,
-            stored_at,
-            ..
-        } = &mut self.world;
-        let reach = self.params.horizon.reach(self.params.kin.dt);
-        let ctx = ctx(
-            t,
-            &self.params,
-            layout,
-            stored_at,
-            &self.spatial,
-            &self.scenario.world,
-            &self.methods,
-            reach,
-        );
+        let ctx = step_ctx!(self, t, self.params.horizon.reach(self.params.kin.dt));
+        let robots = &mut self.world.robots;
         let loads = &self.loads.0[..];
         let workspaces = &self.workspaces;
         let chunk = |k: usize,
@@ -606,7 +596,6 @@ impl Simulation {
             }
         }
     }
-
 }
 
 /// What every decision and move check of the step at `t` reads, with the

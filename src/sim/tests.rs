@@ -47,7 +47,10 @@ fn freeze_lets_the_method_run_out_standing() {
             assert!(c.a >= 2.0 - 1e-9, "a BE2000 cycle avoided only {} s", c.a);
         }
     }
-    assert!(cycles > 0 && frozen_steps > 0, "{cycles} cycles, {frozen_steps} frozen robot-steps");
+    assert!(
+        cycles > 0 && frozen_steps > 0,
+        "{cycles} cycles, {frozen_steps} frozen robot-steps"
+    );
 }
 
 /// The paper's rule: a collision during a method closes the cycle with P = 0

@@ -774,8 +774,8 @@ fn a_lean_thinned_page_shows_the_same_buckets_and_says_what_it_left_out() {
     let dir = TempDir::new("lean");
     // The fixed clock, so that a frame falls on t = 10 s exactly (the
     // viewer's state there is compared with the run's).
-    let s = broth::scenario::builtin(&["duration=20".to_string(), "clock=fixed".to_string()])
-        .unwrap();
+    let s =
+        broth::scenario::builtin(&["duration=20".to_string(), "clock=fixed".to_string()]).unwrap();
     let mut sim = Simulation::new(&s);
     let plan = Plan {
         every: 0.1,

@@ -216,21 +216,27 @@ fn watch_run(seed: u64, mut each: impl FnMut(&Simulation)) {
     }
 }
 
+/// No station deadlocks: in every 100 s window of a run some service is
+/// done, letters placed or bundles loaded. (Placing can stop while it goes
+/// on: once every robot has switched to refilling, it refills as long as the
+/// backlog holds bundles, which in one seed of ten takes the last 140 s;
+/// docs/model.md, section 10.)
 #[test]
-fn letters_keep_being_placed_in_every_100s_window() {
+fn service_goes_on_in_every_100s_window() {
     for seed in 0..10 {
         let mut per_window = [0u64; 6];
         let mut last = 0;
         watch_run(seed, |sim| {
-            let placed = sim.world.letters_placed;
-            if placed > last {
-                per_window[((sim.t - sim.last_dt) / 100.0) as usize] += placed - last;
-                last = placed;
+            let refills: u64 = sim.metrics.robots.iter().map(|r| r.tasks[1]).sum();
+            let done = sim.world.letters_placed + refills;
+            if done > last {
+                per_window[((sim.t - sim.last_dt) / 100.0) as usize] += done - last;
+                last = done;
             }
         });
         assert!(
             per_window.iter().all(|&n| n >= 5),
-            "seed {seed}: letters per 100 s window {per_window:?}"
+            "seed {seed}: letters and bundles per 100 s window {per_window:?}"
         );
     }
 }
