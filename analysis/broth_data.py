@@ -40,8 +40,9 @@ Where the notebooks look for sweeps:
   instead of failing.
 
 The validation notebook also reads the original simulator's measurements,
-``data/reference/alphasoup-original-runs.csv`` (``reference_runs``; its
-README says how they were made).
+``data/reference/alphasoup-original-runs.csv`` (``reference_runs``) and
+``data/reference/alphasoup-best-evade-runs.csv`` (``reference_best_evade_runs``;
+their README says how they were made).
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ REPO = Path(__file__).resolve().parent.parent
 DEFAULT_SWEEPS = REPO / "analysis" / "sweeps"
 TABLES = ("runs", "robots", "cycles", "series")
 REFERENCE_CSV = REPO / "data" / "reference" / "alphasoup-original-runs.csv"
+REFERENCE_BE_CSV = REPO / "data" / "reference" / "alphasoup-best-evade-runs.csv"
 
 
 # ---------------------------------------------------------------- locations
@@ -235,16 +237,42 @@ def reference_runs(path: str | Path | None = None) -> pl.DataFrame:
     """The original Alphabet Soup's measured runs (``data/reference/alphasoup-original-runs.csv``).
 
     Columns ``robots``, ``seed``, ``warmup_s``, ``window_s``,
-    ``letters_placed``, ``words_completed``; one row per run of the original.
-    Whole runs have ``warmup_s = 0, window_s = 600``; the 30 s windows have
+    ``letters_placed``, ``words_completed``, ``collisions``, ``evade_pct``
+    (%), ``bucket_pickups``, ``bucket_setdowns``, ``letter_station_idle``,
+    ``word_station_idle`` (0-1); one row per run of the original. Whole runs
+    have ``warmup_s = 0, window_s = 600``; the 30 s windows have
     ``window_s = 30`` and start at ``warmup_s``.
     """
     return pl.read_csv(
         path or REFERENCE_CSV,
         schema_overrides={"robots": pl.Int64, "seed": pl.Int64, "warmup_s": pl.Float64,
                           "window_s": pl.Float64, "letters_placed": pl.Int64,
-                          "words_completed": pl.Int64},
+                          "words_completed": pl.Int64, "collisions": pl.Int64,
+                          "evade_pct": pl.Float64, "bucket_pickups": pl.Int64,
+                          "bucket_setdowns": pl.Int64, "letter_station_idle": pl.Float64,
+                          "word_station_idle": pl.Float64},
     )
+
+
+def reference_best_evade_runs(path: str | Path | None = None, labelled: bool = True) -> pl.DataFrame:
+    """The original Alphabet Soup with Best Evade in place of its evasion (``data/reference/alphasoup-best-evade-runs.csv``).
+
+    Columns ``robots``, ``be20_share`` (p: the share of robots on BE20, the
+    others on BE2000), ``seed``, ``warmup_s``, ``window_s``,
+    ``letters_placed``, ``words_completed``, ``collisions``, ``evade_pct``
+    (%). Whole runs have ``warmup_s = 0, window_s = 600``, the last 30 s
+    ``warmup_s = 570, window_s = 30``. With ``labelled`` (the default) the
+    rows without a ``be20_share`` are left out (the README does not describe
+    them).
+    """
+    t = pl.read_csv(
+        path or REFERENCE_BE_CSV,
+        schema_overrides={"robots": pl.Int64, "be20_share": pl.Float64, "seed": pl.Int64,
+                          "warmup_s": pl.Float64, "window_s": pl.Float64,
+                          "letters_placed": pl.Int64, "words_completed": pl.Int64,
+                          "collisions": pl.Int64, "evade_pct": pl.Float64},
+    )
+    return t.filter(pl.col("be20_share").is_not_null()) if labelled else t
 
 
 def series_windows(series: pl.DataFrame, starts, width: float = 30.0, by: list[str] | str = (),

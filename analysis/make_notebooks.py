@@ -362,19 +362,26 @@ Two kinds of comparison, each drawn with 95% confidence intervals (Student t)
 over seeds:
 
 1. **Against measured runs of the original Java simulator**
-   (`data/reference/alphasoup-original-runs.csv`; its README says how they
-   were made): broth with the original's evasion (`original`), the greedy
-   allocator and the default world.
+   (`data/reference/alphasoup-original-runs.csv` and
+   `alphasoup-best-evade-runs.csv`; their README says how they were made):
+   broth with the original's evasion (`original`), the greedy allocator and
+   the default world.
    - (i) letters placed in a whole 600 s run against the number of robots;
    - (ii) letters placed per 30 s window over the run (windows starting at
      0, 100, …, 500, 570 s) at 10, 20 and 40 robots, from broth's time
      series, with the paper's protocol (the last 30 s) as its own sweep;
-   - (iii) words completed in 600 s against the number of robots.
+   - (iii) words completed in 600 s against the number of robots;
+   - (vii) BestEvade in the original: BE20 / BE2000 population mixes at 20
+     robots, over whole runs and in the last 30 s, with the share of time
+     spent evading;
+   - (viii) collisions, evasion, buckets and stations of the `original`
+     swarm at 10–40 robots.
    A seed of the original is a sample, not a repeatable run: only
    distributions are compared.
 2. **Against the paper's qualitative results** (Kaminka & Douchan, §5):
    (iv) Figure 6, (v) Figure 7 and (vi) Figure 9, from the sweeps of
-   `scenarios/paper/`.
+   `scenarios/paper/`; Figures 7 and 9 also over whole 600 s runs (the sums
+   of their time series' bins) beside the paper's last 30 s.
 
 Last, the **targets table**: each target computed, with pass / fail (n/a
 when the sweep it needs is not at the size or protocol it is about), saved
@@ -392,15 +399,20 @@ or by hand:
 ```sh
 broth sweep scenarios/validation/original-by-robots.toml --series 10 --out analysis/sweeps/original-by-robots
 broth sweep scenarios/validation/paper-protocol.toml --out analysis/sweeps/paper-protocol
-for s in scenarios/paper/*.toml; do broth sweep "$s" --out "analysis/sweeps/$(basename "$s" .toml)"; done
+broth sweep scenarios/validation/best-evade-mixes.toml --series 10 --out analysis/sweeps/best-evade-mixes
+broth sweep scenarios/paper/fig6-methods-by-group-size.toml --out analysis/sweeps/fig6-methods-by-group-size
+for s in scenarios/paper/fig7-*.toml scenarios/paper/fig9-*.toml; do
+  broth sweep "$s" --series 10 --out "analysis/sweeps/$(basename "$s" .toml)"
+done
 ```
 
 Folders: `$BROTH_SWEEP_<STEM>` (e.g. `$BROTH_SWEEP_ORIGINAL_BY_ROBOTS`), else
 `$BROTH_SWEEPS/<stem>` (default `analysis/sweeps/`). Figures and the table
 go to `$BROTH_FIGURE_DIR` (default: the notebook's folder).
 `$BROTH_VALIDATION_NO_SERIES` (set by `run_notebooks.sh` when the broth
-binary has no `--series`) skips figure (ii) and the decay target instead of
-failing on the missing `series` table."""
+binary has no `--series`) skips what needs a `series` table — figure (ii),
+the decay target, the last 30 s of (vii), the whole runs of Figures 7 and
+9 — instead of failing on the missing table."""
         ),
         new_code_cell(SETUP + "\nimport math\nimport os\n\nfrom IPython.display import Markdown, display\n"),
         new_markdown_cell(
@@ -490,13 +502,44 @@ def errorbars(ax, stats, x, metric, dx=0.0, **kw):
     return ax.errorbar(xs, y, yerr=yerr, capsize=3, markersize=5, **kw)
 
 
-def side_by_side(ours, ours_keys, ref, ref_keys, metric):
-    \"\"\"broth's and the original's n, mean and 95% CI of metric in one table.\"\"\"
-    cols = lambda who: [pl.col("n").alias(f"{who} n"), pl.col(f"{metric}_mean").round(1).alias(f"{who} mean"),
-                        pl.col(f"{metric}_lo").round(1).alias(f"{who} lo"), pl.col(f"{metric}_hi").round(1).alias(f"{who} hi")]
-    a = ref.select([pl.col(k).cast(pl.Float64).alias(k2) for k, k2 in zip(ref_keys, ours_keys)] + cols("original"))
-    b = ours.select([pl.col(k).cast(pl.Float64) for k in ours_keys] + cols("broth"))
-    return a.join(b, on=ours_keys, how="full", coalesce=True).sort(ours_keys)
+def side_by_side(ours, ours_keys, ref, ref_keys, metric, ref_metric=None, digits=1):
+    \"\"\"broth's and the original's n, mean and 95% CI of metric (the original's: ref_metric) in one table, with their ratio.\"\"\"
+    def cols(who, m):
+        return [pl.col("n").alias(f"{who} n"), pl.col(f"{m}_mean").round(digits).alias(f"{who} mean"),
+                pl.col(f"{m}_lo").round(digits).alias(f"{who} lo"), pl.col(f"{m}_hi").round(digits).alias(f"{who} hi"),
+                pl.col(f"{m}_mean").alias(f"_{who}")]
+    a = ref.select([pl.col(k).cast(pl.Float64).alias(k2) for k, k2 in zip(ref_keys, ours_keys)] + cols("original", ref_metric or metric))
+    b = ours.select([pl.col(k).cast(pl.Float64) for k in ours_keys] + cols("broth", metric))
+    j = a.join(b, on=ours_keys, how="full", coalesce=True).sort(ours_keys)
+    return j.with_columns((pl.col("_broth") / pl.col("_original")).round(3).alias("ratio")).drop("_broth", "_original")
+
+
+def series_of(name, folder, runs):
+    \"\"\"The series table of a sweep, checked to hold bins of every run; None (with a note) when there is none and NO_SERIES is set.\"\"\"
+    if bd.has_table(folder, "series"):
+        s = bd.load_series(folder)
+        missing = runs.filter(~pl.col("run_id").is_in(s["run_id"].unique().implode())).height
+        if missing:
+            raise ValueError(f"{name}: {missing} of {runs.height} runs have no bins in the series table under {folder}: "
+                             "sweep it again with --series 10 (render_validation.sh: FORCE=1)")
+        return s
+    if NO_SERIES:
+        print(f"note: no series table under {folder} (BROTH_VALIDATION_NO_SERIES is set): what needs it is skipped")
+        return None
+    raise FileNotFoundError(f"no series table under {folder}: sweep {name} with --series 10 "
+                            "(or set BROTH_VALIDATION_NO_SERIES=1 to skip what needs it)")
+
+
+def whole_runs(runs, series):
+    \"\"\"runs with letters_placed replaced by the sum of all of the run's bins, the whole run from 0 s (None without a series).
+
+    The other columns (action0_fraction_time among them) stay those of the measured window.
+    \"\"\"
+    if series is None:
+        return None
+    d, _ = bd.protocol(runs)
+    w = bd.series_windows(series, [0.0], d, metrics=("letters_placed",))
+    return runs.drop("letters_placed").join(w.select("run_id", "letters_placed"), on="run_id", how="inner")
 
 
 ORIGINAL = dict(color="black", marker="s", linestyle="--")
@@ -762,8 +805,12 @@ The paper's Figure 7 (§5.2.1): 20 robots choosing between BestEvade for
 takes BE20 with probability p at every conflict) and a population mix
 (round(p·20) robots always take BE20), with the EI-adaptation and
 EI-learning learners as points; x is the swarm's share of avoidance time on
-BE20. Target: in each mix some interior p (0 < p < 1) places more letters
-than both homogeneous swarms (p = 0 and p = 1)."""
+BE20. Left, the paper's protocol (the last 30 s of 600 s runs); right, the
+same runs' whole 600 s from a cold start, the sums of all their 10 s bins
+(x stays the share in the last 30 s: the series has no shares). Target: in
+each mix some interior p (0 < p < 1) places more letters than both
+homogeneous swarms (p = 0 and p = 1), in the last 30 s and over the whole
+run."""
         ),
         new_code_cell(mix_stats_cell()),
         new_code_cell(
@@ -773,43 +820,89 @@ population = bd.load_runs(bd.sweep_dir("fig7-population-mix"))
 learners = bd.load_runs(bd.sweep_dir("fig7-ei-learners"))
 d7, w7 = bd.protocol(population)
 fig7_note = protocol_note(d7, w7, (600.0, 570.0))
+whole7_note = "" if d7 == 600.0 else f"runs of {d7:g} s, not 600 s"
 for name, r in [("individual mix", individual), ("population mix", population), ("learners", learners)]:
     print(f"{name}: {r.height} runs, duration {r['duration'][0]:g} s, warmup {r['warmup'][0]:g} s")
+series7 = {name: series_of(name, bd.sweep_dir(name), r) for name, r in
+           [("fig7-individual-mix", individual), ("fig7-population-mix", population), ("fig7-ei-learners", learners)]}
+individual_w = whole_runs(individual, series7["fig7-individual-mix"])
+population_w = whole_runs(population, series7["fig7-population-mix"])
+learners_w = whole_runs(learners, series7["fig7-ei-learners"])
 ind, pop = mix_stats(individual), mix_stats(population)
 pts = point_stats(learners, "avoidance.selector")
+ind_w = mix_stats(individual_w) if individual_w is not None else None
+pop_w = mix_stats(population_w) if population_w is not None else None
+pts_w = point_stats(learners_w, "avoidance.selector") if learners_w is not None else None
 
-fig, ax = plt.subplots(figsize=(7, 4.5))
-draw_mix(ax, ind, "individual mix")
-draw_mix(ax, pop, "population mix")
-for row, marker in zip(pts.iter_rows(named=True), "*Dsv^"):
-    draw_point(ax, row, bd.method_label(row["avoidance.selector"]), marker)
-ax.set_xlabel("time on BE20 (% of avoidance time)")
-ax.set_ylabel(f"letters placed in the last {d7 - w7:g} s (mean, 95% CI)")
-ax.set_xlim(-3, 103)
-ax.set_title("(v) Figure 7: BE20 / BE2000 mixes and EI learners, 20 robots")
-ax.legend(fontsize="small")
-ax.grid(alpha=0.3)
+fig, axes = plt.subplots(1, 2, figsize=(13, 4.8), sharex=True)
+for ax, (i_s, p_s, l_s, what) in zip(axes, [(ind, pop, pts, f"the last {d7 - w7:g} s"),
+                                             (ind_w, pop_w, pts_w, f"the whole {d7:g} s run")]):
+    if p_s is None:
+        ax.text(0.5, 0.5, "no series table: whole runs not drawn", ha="center", va="center", transform=ax.transAxes)
+        ax.set_title(f"letters placed in {what}", fontsize="medium")
+        continue
+    draw_mix(ax, i_s, "individual mix")
+    draw_mix(ax, p_s, "population mix")
+    for row, marker in zip(l_s.iter_rows(named=True), "*Dsv^"):
+        draw_point(ax, row, bd.method_label(row["avoidance.selector"]), marker)
+    ax.set_ylabel(f"letters placed in {what} (mean, 95% CI)")
+    ax.set_title(f"letters placed in {what}", fontsize="medium")
+    ax.legend(fontsize="small")
+    ax.grid(alpha=0.3)
+for ax in axes:
+    ax.set_xlabel(f"time on BE20 in the last {d7 - w7:g} s (% of avoidance time)")
+axes[0].set_xlim(-3, 103)
+fig.suptitle("(v) Figure 7: BE20 / BE2000 mixes and EI learners, 20 robots")
 fig.tight_layout()
 out = bd.figure_path("validation_fig7.png")
 fig.savefig(out, dpi=120)
 print("saved", out)
 
-for name, s in [("population mix", pop), ("individual mix", ind)]:
+T6 = "Figure 7: an interior mix beats both homogeneous swarms"
+
+
+def interior_target(name, s, window, note, share=""):
     ends = s.filter(pl.col("p").is_in([0.0, 1.0]))
     inner = s.filter((pl.col("p") > 0) & (pl.col("p") < 1))
     if ends.height < 2 or inner.is_empty():
-        add_target("Figure 7: an interior mix beats both homogeneous swarms", name, None, None,
-                   "> max(p = 0, p = 1)", None, "the sweep lacks p = 0, p = 1 or an interior p")
-        continue
+        add_target(T6, f"{name}{window}", None, None, "> max(p = 0, p = 1)", None,
+                   "the sweep lacks p = 0, p = 1 or an interior p")
+        return
     best = inner.sort("letters_placed_mean", descending=True).row(0, named=True)
     homog = ends.sort("letters_placed_mean", descending=True).row(0, named=True)
     apart = "the 95% CIs are apart" if best["letters_placed_lo"] > homog["letters_placed_hi"] else "the 95% CIs overlap"
-    add_target("Figure 7: an interior mix beats both homogeneous swarms",
-               f"{name}, best interior p = {best['p']:g} ({best['be20_percent_mean']:.0f}% BE20)",
+    add_target(T6, f"{name}{window}, best interior p = {best['p']:g} ({best['be20_percent_mean']:.0f}% BE20{share})",
                best["letters_placed_mean"], homog["letters_placed_mean"], "> max(p = 0, p = 1)",
                best["letters_placed_mean"] > homog["letters_placed_mean"],
-               "; ".join(x for x in (f"best homogeneous: p = {homog['p']:g}", apart, fig7_note) if x))
-pop"""
+               "; ".join(x for x in (f"best homogeneous: p = {homog['p']:g}", apart, note) if x))
+
+
+for name, s in [("population mix", pop), ("individual mix", ind)]:
+    interior_target(name, s, "", fig7_note)
+for name, s in [("population mix", pop_w), ("individual mix", ind_w)]:
+    if s is None:
+        add_target(T6, f"{name}, whole run", None, None, "> max(p = 0, p = 1)", None, "no series table")
+    else:
+        interior_target(name, s, f", whole {d7:g} s run", whole7_note, f" in the last {d7 - w7:g} s")
+
+
+def last_and_whole(last, whole, keys):
+    \"\"\"Letters in the last 30 s and over the whole run side by side, per point.\"\"\"
+    cols = lambda t, tag: [pl.col("letters_placed_mean").round(1).alias(f"{tag} mean"),
+                           pl.col("letters_placed_lo").round(1).alias(f"{tag} lo"),
+                           pl.col("letters_placed_hi").round(1).alias(f"{tag} hi")]
+    a = last.select(*keys, "n", pl.col("be20_percent_mean").round(1).alias("BE20 % (last 30 s)"), *cols(last, "last 30 s"))
+    if whole is None:
+        return a
+    return a.join(whole.select(*keys, *cols(whole, "whole run")), on=keys, how="left")
+
+
+pl.concat([last_and_whole(ind, ind_w, ["p"]).with_columns(pl.lit("individual").alias("mix")),
+           last_and_whole(pop, pop_w, ["p"]).with_columns(pl.lit("population").alias("mix")),
+           last_and_whole(pts.rename({"avoidance.selector": "learner"}),
+                          pts_w.rename({"avoidance.selector": "learner"}) if pts_w is not None else None,
+                          ["learner"]).with_columns(pl.lit("learner").alias("mix"))],
+          how="diagonal_relaxed")"""
         ),
         new_markdown_cell(
             """\
@@ -818,9 +911,12 @@ pop"""
 The paper's Figure 9 (§5.3): the same two actions, learned with the AEI-hat
 reward under each approximation of A0 (A0 = 0 is the EI reward), with
 stateless Q-learning (α 0.05, ε 0.02; top) and continuous-time Q-learning
-(τ 10 s, ε 0.02; bottom), against the population mix. No computed target:
-the paper's reading is that the best swarm is heterogeneous and that the
-outcome depends on the approximation (docs/validation.md)."""
+(τ 10 s, ε 0.02; bottom), against the population mix. Left, the last 30 s
+(the paper's protocol); right, the same runs' whole 600 s from the sums of
+their bins, against the population mix's whole runs (x stays the share of
+avoidance time on BE20 in the last 30 s). No computed target: the paper's
+reading is that the best swarm is heterogeneous and that the outcome depends
+on the approximation (docs/validation.md)."""
         ),
         new_code_cell(
             """\
@@ -828,28 +924,235 @@ q = bd.load_runs(bd.sweep_dir("fig9-aei-q-learning"))
 ctql = bd.load_runs(bd.sweep_dir("fig9-aei-ctql"))
 for name, r in [("Q-learning", q), ("CTQL", ctql)]:
     print(f"{name}: {r.height} runs, duration {r['duration'][0]:g} s, warmup {r['warmup'][0]:g} s")
+d9, w9 = bd.protocol(q)
+q_w = whole_runs(q, series_of("fig9-aei-q-learning", bd.sweep_dir("fig9-aei-q-learning"), q))
+ctql_w = whole_runs(ctql, series_of("fig9-aei-ctql", bd.sweep_dir("fig9-aei-ctql"), ctql))
 order = list(bd.A0_LABELS)
 q_pts, ctql_pts = point_stats(q, "learning.a0"), point_stats(ctql, "learning.a0")
+q_pts_w = point_stats(q_w, "learning.a0") if q_w is not None else None
+ctql_pts_w = point_stats(ctql_w, "learning.a0") if ctql_w is not None else None
 
-fig, axes = plt.subplots(2, 1, figsize=(7, 8), sharex=True)
-for ax, pts9, title in [(axes[0], q_pts, "stateless Q-learning (α 0.05, ε 0.02)"),
-                        (axes[1], ctql_pts, "continuous-time Q-learning (τ 10 s, ε 0.02)")]:
-    draw_mix(ax, pop, "population mix", color="0.5")
-    rows = {r["learning.a0"]: r for r in pts9.iter_rows(named=True)}
-    for a0, marker in zip([a for a in order if a in rows] + [a for a in rows if a not in order], "*Dsv^<>ph"):
-        draw_point(ax, rows[a0], bd.A0_LABELS.get(a0, a0), marker)
-    ax.set_title(f"(vi) Figure 9: AEI approximations, {title}", fontsize="medium")
-    ax.set_ylabel(f"letters placed in the last {q['duration'][0] - q['warmup'][0]:g} s (mean, 95% CI)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="x-small")
-axes[1].set_xlabel("time on BE20 (% of avoidance time)")
-axes[1].set_xlim(-3, 103)
+fig, axes = plt.subplots(2, 2, figsize=(13, 8.5), sharex=True)
+for row, (last9, whole9, title) in enumerate([(q_pts, q_pts_w, "stateless Q-learning (α 0.05, ε 0.02)"),
+                                               (ctql_pts, ctql_pts_w, "continuous-time Q-learning (τ 10 s, ε 0.02)")]):
+    for col, (pts9, line9, what) in enumerate([(last9, pop, f"the last {d9 - w9:g} s"), (whole9, pop_w, f"the whole {d9:g} s run")]):
+        ax = axes[row][col]
+        ax.set_title(f"{title}: {what}", fontsize="medium")
+        ax.grid(alpha=0.3)
+        if pts9 is None:
+            ax.text(0.5, 0.5, "no series table: whole runs not drawn", ha="center", va="center", transform=ax.transAxes)
+            continue
+        if line9 is not None:
+            draw_mix(ax, line9, "population mix", color="0.5")
+        rows = {r["learning.a0"]: r for r in pts9.iter_rows(named=True)}
+        for a0, marker in zip([a for a in order if a in rows] + [a for a in rows if a not in order], "*Dsv^<>ph"):
+            draw_point(ax, rows[a0], bd.A0_LABELS.get(a0, a0), marker)
+        ax.set_ylabel(f"letters placed in {what} (mean, 95% CI)")
+        ax.legend(fontsize="x-small")
+for ax in axes[1]:
+    ax.set_xlabel(f"time on BE20 in the last {d9 - w9:g} s (% of avoidance time)")
+axes[1][0].set_xlim(-3, 103)
+fig.suptitle("(vi) Figure 9: AEI approximations, 20 robots")
 fig.tight_layout()
 out = bd.figure_path("validation_fig9.png")
 fig.savefig(out, dpi=120)
 print("saved", out)
-pl.concat([q_pts.with_columns(pl.lit("q_learning").alias("learner")),
-           ctql_pts.with_columns(pl.lit("ctql").alias("learner"))])"""
+pl.concat([last_and_whole(q_pts, q_pts_w, ["learning.a0"]).with_columns(pl.lit("q_learning").alias("learner")),
+           last_and_whole(ctql_pts, ctql_pts_w, ["learning.a0"]).with_columns(pl.lit("ctql").alias("learner"))],
+          how="diagonal_relaxed")"""
+        ),
+        new_markdown_cell(
+            """\
+## (vii) BestEvade in the original: BE20/BE2000 mixes at 20 robots
+
+The original simulator with "Best Evade for D ms" in place of its own
+evasion (`data/reference/alphasoup-best-evade-runs.csv`): 20 robots, a
+population mix in which round(p·20) robots always use BE20 and the others
+BE2000, 15 seeds per p. broth runs the same (`best-evade-mixes`): whole
+600 s runs from a cold start, the last 30 s from the sums of the bins
+starting at 570, 580 and 590 s of the same runs. x is p, the share of robots
+on BE20 (the reference's `be20_share`). Targets, over whole runs: all-BE20
+(p = 1) and all-BE2000 (p = 0) within 15% of the original's mean, p = 0.5
+within 10%; and broth's own gain from mixing, the better of p = 0.3 and
+p = 0.5 at least 1.1 × the better homogeneous swarm (the original's:
+about 1.17). Below the targets, with no target: the share of robot time
+credited to evasion (`time_evading_share`, defined as the original's
+`evade_pct` / 100), and collisions."""
+        ),
+        new_code_cell(
+            """\
+BE_MIXES = bd.sweep_dir("best-evade-mixes")
+P = pl.col("avoidance.selector").map_elements(bd.selector_p, return_dtype=pl.Float64).alias("p")
+be = bd.load_runs(BE_MIXES).with_columns(P)
+be_series = series_of("best-evade-mixes", BE_MIXES, be)
+dbe, wbe = bd.protocol(be)
+be_note = protocol_note(dbe, wbe, (600.0, 0.0))
+nbe = be.group_by("p").len()["len"]
+print(f"best-evade-mixes: {be.height} runs from {BE_MIXES}; p {sorted(be['p'].unique().to_list())}, "
+      f"{nbe.min()}..{nbe.max()} seeds each; actions {be['avoidance.actions'].unique().to_list()}; "
+      f"duration {dbe:g} s, measured over [{wbe:g}, {dbe:g}] s")
+REF_BE = bd.reference_best_evade_runs().with_columns((pl.col("evade_pct") / 100).alias("evade_share"))
+unlabelled = bd.reference_best_evade_runs(labelled=False).height - REF_BE.height
+print(f"original with Best Evade: {REF_BE.height} runs at p {sorted(REF_BE['be20_share'].unique().to_list())}"
+      + (f"; {unlabelled} rows without a be20_share left out" if unlabelled else ""))
+if be_note:
+    print("note: best-evade-mixes has", be_note, "- the comparisons with the original are n/a")
+ref_be_whole = bd.mean_ci(REF_BE.filter((pl.col("warmup_s") == 0) & (pl.col("window_s") == 600)), "be20_share",
+                          ["letters_placed", "evade_share", "collisions"])
+ref_be_last = bd.mean_ci(REF_BE.filter((pl.col("warmup_s") == 570) & (pl.col("window_s") == WINDOW)), "be20_share",
+                         "letters_placed")
+ours_be_whole = bd.mean_ci(be, "p", ["letters_placed", "time_evading_share", "collisions"])
+ours_be_last = None
+if be_series is not None:
+    eps = 1e-6
+    inside = be_series.filter(pl.col("t_start") >= wbe - eps).group_by("run_id").agg(pl.col("letters_placed").sum().alias("bins"))
+    j = be.select("run_id", "letters_placed").join(inside, on="run_id", how="left")
+    check("best-evade-mixes: letters_placed = the sum of its bins", j.filter(pl.col("letters_placed") != pl.col("bins").fill_null(-1)).height, j.height)
+    last_be = bd.series_windows(be_series.with_columns(P), [dbe - WINDOW], WINDOW, by="p", metrics=("letters_placed",))
+    if dbe == 600.0 and last_be.height:
+        ours_be_last = bd.mean_ci(last_be, "p", "letters_placed")
+    else:
+        print(f"note: runs of {dbe:g} s have no [570, 600] s window: the last 30 s are not compared")
+    # The same trajectories as Figure 7's population mix: a broth run does not depend on its warm-up.
+    if population_w is not None and d7 == dbe and wbe == 0.0:
+        keys = ["p", "seed"]
+        a = be.select(*keys, "letters_placed").join(
+            population_w.with_columns(P).select(*keys, pl.col("letters_placed").alias("fig7")), on=keys, how="inner")
+        check("best-evade-mixes letters = fig7-population-mix's same seeds, whole run from its bins",
+              a.filter(pl.col("letters_placed") != pl.col("fig7")).height, a.height)
+        if w7 == dbe - WINDOW:
+            b = last_be.select(*keys, "letters_placed").join(
+                population.with_columns(P).select(*keys, pl.col("letters_placed").alias("fig7")), on=keys, how="inner")
+            check(f"best-evade-mixes bins from {dbe - WINDOW:g} s = fig7-population-mix's same seeds' last {WINDOW:g} s",
+                  b.filter(pl.col("letters_placed") != pl.col("fig7")).height, b.height)
+
+fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+for ax, ref_s, ours_s, what in [(axes[0], ref_be_whole, ours_be_whole, f"a whole {dbe:g} s run"),
+                                (axes[1], ref_be_last, ours_be_last, f"the last {WINDOW:g} s")]:
+    if ax is axes[0]:
+        for i, (p_, tol) in enumerate([(0.0, 0.15), (0.5, 0.10), (1.0, 0.15)]):
+            m = mean_at(ref_s, "letters_placed", be20_share=p_)
+            if not math.isnan(m):
+                ax.fill_between([p_ - 0.035, p_ + 0.035], (1 - tol) * m, (1 + tol) * m, color="0.88", linewidth=0,
+                                label="target: the original's mean ± 15% (p = 0, 1), ± 10% (p = 0.5)" if i == 0 else None)
+    errorbars(ax, ref_s, "be20_share", "letters_placed", dx=-0.012,
+              label=f"original Alphabet Soup with Best Evade ({ref_s['n'].min()} seeds)", **ORIGINAL)
+    if ours_s is not None:
+        errorbars(ax, ours_s, "p", "letters_placed", dx=0.012, label=f"broth ({ours_s['n'].min()}+ seeds)", **BROTH)
+    else:
+        ax.text(0.5, 0.08, "broth: no series table or no [570, 600] s window", ha="center", transform=ax.transAxes)
+    ax.set_xlabel("p, share of robots on BE20 (the others on BE2000)")
+    ax.set_ylabel(f"letters placed in {what} (mean, 95% CI)")
+    ax.set_title(f"letters placed in {what}", fontsize="medium")
+    ax.set_xticks(sorted(set(ref_s["be20_share"].to_list())))
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="x-small", loc="lower center")
+fig.suptitle("(vii) BestEvade in the original: BE20 / BE2000 population mixes, 20 robots")
+fig.tight_layout()
+out = bd.figure_path("validation_best_evade.png")
+fig.savefig(out, dpi=120)
+print("saved", out)
+
+T7 = "BestEvade mixes: letters in 600 s"
+for p_, tol, case in [(1.0, 0.15, "p = 1 (all BE20)"), (0.0, 0.15, "p = 0 (all BE2000)"), (0.5, 0.10, "p = 0.5")]:
+    ours, ref = mean_at(ours_be_whole, "letters_placed", p=p_), mean_at(ref_be_whole, "letters_placed", be20_share=p_)
+    ok = None if be_note or math.isnan(ours) or math.isnan(ref) else abs(ours / ref - 1) <= tol
+    add_target(T7, case, ours, ref, f"within {tol:.0%} of the original's mean", ok,
+               be_note or ("" if not math.isnan(ours) else "no broth runs at this p"))
+gain = {p_: mean_at(ours_be_whole, "letters_placed", p=p_) for p_ in (0.0, 0.3, 0.5, 1.0)}
+ref_gain = {p_: mean_at(ref_be_whole, "letters_placed", be20_share=p_) for p_ in (0.0, 0.3, 0.5, 1.0)}
+if any(math.isnan(v) for v in gain.values()):
+    add_target("BestEvade mixes: gain from mixing (broth)", "best of p = 0.3, 0.5 against the better homogeneous swarm",
+               None, None, "≥ 1.1 × max(p = 0, p = 1)", None, "the sweep lacks p = 0, 0.3, 0.5 or 1")
+else:
+    pm = max((0.3, 0.5), key=lambda k: gain[k])
+    ph = max((0.0, 1.0), key=lambda k: gain[k])
+    rm, rh = max(ref_gain[0.3], ref_gain[0.5]), max(ref_gain[0.0], ref_gain[1.0])
+    add_target("BestEvade mixes: gain from mixing (broth)",
+               f"best of p = 0.3, 0.5 (p = {pm:g}) against the better homogeneous swarm (p = {ph:g})",
+               gain[pm], gain[ph], "≥ 1.1 × max(p = 0, p = 1)", None if be_note else gain[pm] >= 1.1 * gain[ph],
+               "; ".join(x for x in (f"the original: {rm:.1f} / {rh:.1f} = {rm / rh:.2f}", be_note) if x))
+
+display(Markdown("Letters placed, whole runs:"))
+display(side_by_side(ours_be_whole, ["p"], ref_be_whole, ["be20_share"], "letters_placed"))
+if ours_be_last is not None:
+    display(Markdown(f"Letters placed, the last {WINDOW:g} s:"))
+    display(side_by_side(ours_be_last, ["p"], ref_be_last, ["be20_share"], "letters_placed"))
+display(Markdown("Collisions, whole runs (no target):"))
+display(side_by_side(ours_be_whole, ["p"], ref_be_whole, ["be20_share"], "collisions"))
+display(Markdown("Share of robot time evading, whole runs (no target): broth's `time_evading_share` against the original's `evade_pct` / 100:"))
+side_by_side(ours_be_whole, ["p"], ref_be_whole, ["be20_share"], "time_evading_share", ref_metric="evade_share", digits=3)"""
+        ),
+        new_markdown_cell(
+            """\
+## (viii) Collisions, evasion, buckets and stations of the `original` swarm
+
+The whole 600 s runs of (i) (`original-by-robots`, 10–40 robots) against the
+original's whole runs, on the measures its reports give besides letters and
+words: physical collisions, the share of robot time credited to evasion
+(broth's `time_evading_share`, the original's `evade_pct` / 100, both
+counting the collision penalties that start while evading), bucket pickups
+and set-downs on storage spots, and the mean share of the run in which a
+letter or word station had no robot to serve. Targets at each size:
+collisions within 25% of the original's mean; the evading share within a
+factor 1.3 of the original's (ratio in [1/1.3, 1.3]); broth's evading share
+rising with the robots (each size above the one before, 10 → 40); bucket
+pickups within 20%. Set-downs and the station idle shares are tabled without
+a target."""
+        ),
+        new_code_cell(
+            """\
+MEASURES8 = [("collisions", "collisions", "collisions"),
+             ("time_evading_share", "evade_share", "share of robot time evading"),
+             ("bucket_pickups", "bucket_pickups", "bucket pickups"),
+             ("bucket_setdowns", "bucket_setdowns", "bucket set-downs"),
+             ("letter_station_idle", "letter_station_idle", "letter stations idle (share of the run)"),
+             ("word_station_idle", "word_station_idle", "word stations idle (share of the run)")]
+ref8 = bd.mean_ci(whole.with_columns((pl.col("evade_pct") / 100).alias("evade_share")), "robots", [r for _, r, _ in MEASURES8])
+ours8 = bd.mean_ci(by_robots, "world.robots", [o for o, _, _ in MEASURES8])
+
+fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), sharex=True)
+for ax, (o, r, label) in zip(axes.flat, MEASURES8):
+    errorbars(ax, ref8, "robots", r, dx=-0.6, label=f"original ({ref8['n'].min()} seeds)", **ORIGINAL)
+    errorbars(ax, ours8, "world.robots", o, dx=0.6, label=f"broth ({ours8['n'].min()}+ seeds)", **BROTH)
+    ax.set_title(label, fontsize="medium")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+for ax in axes[1]:
+    ax.set_xlabel("robots")
+    ax.set_xticks(sorted(set(ref8["robots"].to_list()) | set(ours8["world.robots"].to_list())))
+axes[0][0].legend(fontsize="small")
+fig.suptitle(f"(viii) The original swarm over a whole {d:g} s run: collisions, evasion, buckets, stations (mean, 95% CI)")
+fig.tight_layout()
+out = bd.figure_path("validation_original_measures.png")
+fig.savefig(out, dpi=120)
+print("saved", out)
+
+for n in ref8["robots"].to_list():
+    missing = "" if by_robots.filter(pl.col("world.robots") == n).height else "no broth runs at this size"
+    for o, r, tgt, lo, hi, crit in [
+            ("collisions", "collisions", "collisions in 600 s", 0.75, 1.25, "within 25% of the original's mean"),
+            ("time_evading_share", "evade_share", "share of time evading in 600 s (%)", 1 / 1.3, 1.3,
+             "broth's time_evading_share within ×1.3 of the original's evade_pct / 100 (ratio in [1/1.3, 1.3])"),
+            ("bucket_pickups", "bucket_pickups", "bucket pickups in 600 s", 0.80, 1.20, "within 20% of the original's mean")]:
+        scale = 100.0 if o == "time_evading_share" else 1.0
+        ours, ref = mean_at(ours8, o, **{"world.robots": n}) * scale, mean_at(ref8, r, robots=n) * scale
+        ok = None if whole_note or missing else lo <= ours / ref <= hi
+        add_target(tgt, f"{n} robots", ours, ref, crit, ok, whole_note or missing)
+sizes8 = [10, 20, 30, 40]
+shares = [mean_at(ours8, "time_evading_share", **{"world.robots": n}) for n in sizes8]
+ref_shares = [mean_at(ref8, "evade_share", robots=n) for n in sizes8]
+trend = "broth " + " → ".join(f"{100 * v:.1f}" for v in shares) + " %, the original " + " → ".join(f"{100 * v:.1f}" for v in ref_shares) + " %"
+missing = any(math.isnan(v) for v in shares)
+add_target("share of time evading in 600 s (%)", "rises from 10 to 40 robots (broth)", 100 * shares[-1], 100 * shares[0],
+           "broth's share at each of 10, 20, 30, 40 robots above the one before",
+           None if whole_note or missing else all(b > a for a, b in zip(shares, shares[1:])),
+           "; ".join(x for x in (trend, whole_note, "no broth runs at some size" if missing else "") if x))
+for o, r, label in MEASURES8:
+    digits = 3 if o in ("time_evading_share", "letter_station_idle", "word_station_idle") else 1
+    display(Markdown(f"**{label}**" + ("" if o in ("collisions", "time_evading_share", "bucket_pickups") else " (no target)")))
+    display(side_by_side(ours8, ["world.robots"], ref8, ["robots"], o, ref_metric=r, digits=digits))"""
         ),
         new_markdown_cell(
             """\
@@ -876,7 +1179,7 @@ def markdown_table(df):
         if v is None or (isinstance(v, float) and math.isnan(v)):
             return "–"
         if isinstance(v, float):
-            return f"{v:.3f}" if col == "ratio" else f"{v:.1f}"
+            return f"{v:.3f}" if col == "ratio" or abs(v) < 1 else f"{v:.1f}"
         return str(v).replace("|", "/")
     lines = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
     lines += ["| " + " | ".join(cell(v, c) for v, c in zip(row, df.columns)) + " |" for row in df.iter_rows()]

@@ -4,13 +4,17 @@
 # the figures and the targets table land in docs/validation/ (the pictures
 # docs/validation.md embeds).
 #
-#   bash analysis/render_validation.sh                   # the full run: about 4,000 runs of 600 s
+#   bash analysis/render_validation.sh                   # the full run: about 4,050 runs of 600 s
 #   SEEDS=2 DURATION=60 bash analysis/render_validation.sh   # a quick test of the script
 #
 # The sweeps (each scenario's own seeds unless SEEDS is set):
 #   scenarios/validation/original-by-robots.toml   --series 10   4 sizes x 10 seeds
 #   scenarios/validation/paper-protocol.toml                     3 sizes x 20 seeds
-#   scenarios/paper/*.toml    Figures 6, 7 and 9                 60 seeds per point
+#   scenarios/validation/best-evade-mixes.toml     --series 10   7 mixes x 15 seeds
+#   scenarios/paper/fig6-*.toml  Figure 6                        60 seeds per point
+#   scenarios/paper/fig7-*.toml, fig9-*.toml  Figures 7 and 9   --series 10   60 seeds per point
+#   (the series give the whole runs' letters of Figures 7 and 9, measured over [570, 600] s,
+#   and the last 30 s of best-evade-mixes, measured over [0, 600] s)
 #
 # Environment:
 #   BROTH     the broth binary (default: target/release/broth, built if missing)
@@ -21,13 +25,14 @@
 #             binary changed since (then it starts over); FORCE=1 starts over
 #             anyway (do that if an earlier sweep into OUT ran without --series).
 #   SEEDS     seeds per point for every sweep (default: each scenario's `seeds`)
-#   DURATION  run length in s, for tests only: warm-ups become 0 (original-by-robots)
-#             and DURATION - 30 (the others), and the notebook marks the
-#             comparisons with the original n/a
+#   DURATION  run length in s, for tests only: warm-ups become 0 (original-by-robots,
+#             best-evade-mixes) and DURATION - 30 (the others), and the notebook
+#             marks the comparisons with the original n/a
 #   JOBS      worker threads for broth sweep (default: all cores)
 #   FIGURES   where the figures and validation_targets.csv go (default: docs/validation)
-#   ALLOW_NO_SERIES=1   go on with a broth that has no --series flag (figure (ii)
-#             and the decay target are then skipped); by default that is an error
+#   ALLOW_NO_SERIES=1   go on with a broth that has no --series flag (figure (ii),
+#             the decay target, the last 30 s of section (vii) and the whole runs of
+#             Figures 7 and 9 are then skipped); by default that is an error
 #
 # The executed notebook, with its outputs, is written to $OUT/validation.ipynb;
 # analysis/validation.ipynb itself is not modified.
@@ -62,7 +67,7 @@ unset BROTH_VALIDATION_NO_SERIES
 sweep_help="$("$BROTH" sweep --help 2>&1 || true)"  # not piped into grep -q: with pipefail, SIGPIPE would read as "no"
 if ! grep -q -- '--series' <<<"$sweep_help"; then
   if [ "${ALLOW_NO_SERIES:-0}" = 1 ]; then
-    echo "note: $BROTH sweep has no --series flag: figure (ii) and the decay target will be skipped"
+    echo "note: $BROTH sweep has no --series flag: figure (ii), the decay target, the last 30 s of (vii) and the whole runs of Figures 7 and 9 will be skipped"
     series=()
     export BROTH_VALIDATION_NO_SERIES=1
   else
@@ -104,8 +109,12 @@ short_warmup() {  # the warm-up of a DURATION test run measured over its last 30
 mkdir -p "$OUT/.broth-sha256" "$FIGURES"
 sweep scenarios/validation/original-by-robots.toml 0 ${series[@]+"${series[@]}"}
 sweep scenarios/validation/paper-protocol.toml "$(short_warmup)"
+sweep scenarios/validation/best-evade-mixes.toml 0 ${series[@]+"${series[@]}"}
 for scenario in scenarios/paper/*.toml; do
-  sweep "$scenario" "$(short_warmup)"
+  case "$(basename "$scenario")" in
+    fig7-*|fig9-*) sweep "$scenario" "$(short_warmup)" ${series[@]+"${series[@]}"} ;;  # whole runs from the bins
+    *) sweep "$scenario" "$(short_warmup)" ;;
+  esac
 done
 swept=$(date +%s)
 

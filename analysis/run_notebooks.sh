@@ -9,9 +9,10 @@
 # The validation sweeps (scenarios/validation/, for validation.ipynb) keep
 # their protocol, 600 s runs measured from 0 or 570 s, because the original's
 # measurements they are compared with are for that; only their seeds shrink.
-# original-by-robots is swept with --series 10 when the binary has that flag;
-# when it has not, BROTH_VALIDATION_NO_SERIES=1 tells the notebook to skip
-# the figure that needs the series table (with a note).
+# original-by-robots, best-evade-mixes and the paper's fig7-* and fig9-*
+# scenarios are swept with --series 10 when the binary has that flag; when it
+# has not, BROTH_VALIDATION_NO_SERIES=1 tells the notebook to skip what needs
+# the series table (with a note).
 #
 # Environment:
 #   PYTHON   the Python with the requirements installed (default: python3)
@@ -51,6 +52,15 @@ if [ -z "${BROTH:-}" ]; then
 fi
 built=$(date +%s)
 
+series=(--series 10)
+unset BROTH_VALIDATION_NO_SERIES
+sweep_help="$("$BROTH" sweep --help 2>&1 || true)"  # not piped into grep -q: with pipefail, SIGPIPE would read as "no"
+if ! grep -q -- '--series' <<<"$sweep_help"; then
+  echo "note: $BROTH sweep has no --series flag: validation.ipynb will skip what needs the series"
+  series=()
+  export BROTH_VALIDATION_NO_SERIES=1
+fi
+
 echo "== small sweeps into $OUT/sweeps (seeds=$SEEDS duration=$DURATION warmup=$WARMUP)"
 rm -rf "$OUT"
 mkdir -p "$OUT/sweeps" "$OUT/notebooks" "$OUT/figures"
@@ -61,26 +71,21 @@ for scenario in scenarios/paper/*.toml; do
   if grep -q '^"world.robots"' "$scenario"; then
     extra=(--set "sweep.\"world.robots\"=$ROBOTS")
   fi
+  # Figures 7 and 9: the validation notebook sums the bins for the whole runs.
+  case "$stem" in
+    fig7-*|fig9-*) extra+=(${series[@]+"${series[@]}"}) ;;
+  esac
   "$BROTH" sweep "$scenario" --out "$OUT/sweeps/$stem" --jobs "$JOBS" --force \
     --set "seeds=$SEEDS" --set "duration=$DURATION" --set "warmup=$WARMUP" \
     ${extra[@]+"${extra[@]}"} 2>&1 | tail -n 1
 done
-
-series=(--series 10)
-unset BROTH_VALIDATION_NO_SERIES
-sweep_help="$("$BROTH" sweep --help 2>&1 || true)"  # not piped into grep -q: with pipefail, SIGPIPE would read as "no"
-if ! grep -q -- '--series' <<<"$sweep_help"; then
-  echo "note: $BROTH sweep has no --series flag: validation.ipynb will skip its series figure"
-  series=()
-  export BROTH_VALIDATION_NO_SERIES=1
-fi
 echo "== validation sweeps into $OUT/sweeps (seeds=$VALIDATION_SEEDS, each scenario's duration and warmup)"
 for scenario in scenarios/validation/*.toml; do
   stem="$(basename "$scenario" .toml)"
   extra=()
-  if [ "$stem" = original-by-robots ]; then
-    extra=(${series[@]+"${series[@]}"})
-  fi
+  case "$stem" in
+    original-by-robots|best-evade-mixes) extra=(${series[@]+"${series[@]}"}) ;;
+  esac
   "$BROTH" sweep "$scenario" --out "$OUT/sweeps/$stem" --jobs "$JOBS" --force \
     --set "seeds=$VALIDATION_SEEDS" ${extra[@]+"${extra[@]}"} 2>&1 | tail -n 1
 done
