@@ -88,6 +88,30 @@ pub enum OutputError {
     /// The output path exists but is not a folder.
     #[error("output path {0} exists and is not a folder")]
     NotADirectory(PathBuf),
+
+    /// A file output's path is something other than a regular file (a
+    /// folder, a symbolic link, a device, a FIFO, a socket), which writing
+    /// would replace.
+    #[error(
+        "output path {path} is {what}, not a regular file; broth writes a file by replacing it, so give the path of a new or regular file"
+    )]
+    NotAFile {
+        /// The path.
+        path: PathBuf,
+        /// What it is ("a FIFO", "a symbolic link to x", ...).
+        what: String,
+    },
+
+    /// Another broth holds the output folder's lock in a way that excludes this command.
+    #[error(
+        "output folder {dir} is in use by another broth: {holder}; wait until it has finished, or choose another --out"
+    )]
+    Busy {
+        /// The output folder.
+        dir: PathBuf,
+        /// Who holds it, as its lock file says.
+        holder: String,
+    },
 }
 
 impl OutputError {

@@ -2,6 +2,7 @@
 //!
 //! Timestamps are formatted from [`SystemTime`] with `chrono`.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -33,6 +34,10 @@ pub struct Manifest {
     pub finished: String,
     /// The result files written, relative to the folder.
     pub files: Vec<String>,
+    /// The hex SHA-256 of each file of a run's set but the manifest
+    /// (`output::digest`); empty for a sweep, whose parts have theirs beside them.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub digests: BTreeMap<String, String>,
     /// Anything else worth recording (sweep axes, command line, ...).
     #[serde(default)]
     pub extra: serde_json::Map<String, serde_json::Value>,
@@ -141,6 +146,7 @@ mod tests {
             started: rfc3339_from_unix(0),
             finished: rfc3339_from_unix(60),
             files: vec!["runs.parquet".into(), "robots.parquet".into()],
+            digests: [("runs.parquet".to_string(), "ab".repeat(32))].into(),
             extra,
         };
         write_manifest(s.path(), &m).unwrap();

@@ -7,21 +7,24 @@
 //! staged and swapped in with [`Staging`].
 
 pub mod dataset;
+pub mod digest;
 pub mod dir;
 pub mod error;
 pub mod frame;
+pub mod lock;
 pub mod manifest;
 pub mod parquet;
 pub mod tables;
 
 pub use crate::metrics::Value;
 pub use dir::{
-    OPTIONAL_TABLES, RESULT_DIRS, RESULT_FILES, Staging, TABLES, atomic_write, atomic_write_with,
-    check_out_path, clean_leftovers, create_parent, ensure_dir, existing_results, is_leftover,
-    prepare_out_dir, remove_results,
+    COMMIT_DIR, OPTIONAL_TABLES, RESULT_DIRS, RESULT_FILES, Staging, TABLES, atomic_write,
+    atomic_write_with, check_out_file, check_out_path, clean_leftovers, create_parent, ensure_dir,
+    existing_results, finish_commit, is_leftover, prepare_out_dir, remove_results,
 };
 pub use error::OutputError;
 pub use frame::{first_difference, identical};
+pub use lock::{FolderLock, GATE_FILE, Gate, Hold, LOCK_FILE, holder_text, settle};
 pub use manifest::{
     MANIFEST_FILE, Manifest, manifest_path, now_rfc3339, read_manifest, rfc3339_from_system_time,
     rfc3339_from_unix, write_manifest, write_manifest_at,

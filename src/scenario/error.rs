@@ -151,13 +151,24 @@ impl ScenarioErrors {
     }
 }
 
+/// The most errors a report spells out; the rest are counted.
+pub const MAX_SHOWN_ERRORS: usize = 20;
+
 impl fmt::Display for ScenarioErrors {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, e) in self.0.iter().enumerate() {
+        for (i, e) in self.0.iter().take(MAX_SHOWN_ERRORS).enumerate() {
             if i > 0 {
                 writeln!(f)?;
             }
             write!(f, "{e}")?;
+        }
+        if self.0.len() > MAX_SHOWN_ERRORS {
+            write!(
+                f,
+                "\n… and {} more errors ({} in all)",
+                self.0.len() - MAX_SHOWN_ERRORS,
+                self.0.len()
+            )?;
         }
         Ok(())
     }
@@ -195,7 +206,23 @@ pub(super) fn unknown_key_error(key: &str, at: Location) -> ScenarioError {
                 .collect(),
         };
     }
-    let table = match key.rsplit_once('.') {
+    // A key below a value (`world.robots.x`): the value has no keys.
+    if let Some(parent) = spec::all().find(|s| {
+        key.strip_prefix(s.key)
+            .is_some_and(|rest| rest.starts_with('.'))
+    }) {
+        let rest = &key[parent.key.len() + 1..];
+        return ScenarioError::Invalid {
+            at,
+            key: key.to_string(),
+            message: format!(
+                "`{}` is a value ({}), not a table, so it has no key `{rest}`",
+                parent.key,
+                parent.allowed()
+            ),
+        };
+    }
+    let table = match key.split_once('.') {
         Some((t, _)) if spec::TABLES.contains(&t) => t,
         _ => "",
     };

@@ -71,10 +71,13 @@ pub fn load_str(
         doc.leaves
             .insert(spec.key, Leaf::new(Value::Integer(robots), header.clone()));
     }
+    let mut env_errors = Vec::new();
+    super::foraging::check_environment(&mut doc, &mut env_errors);
     let fallback = src.fallback();
     let header = doc.tables.get("world").cloned();
     let (scenario, mut errors) = build(&doc.leaves, header.as_ref(), &fallback);
     errors.append(&mut doc.errors);
+    errors.append(&mut env_errors);
     let mut sweep = BTreeMap::new();
     for axis in &doc.sweep {
         if let Some((key, values)) = check_axis(axis, scenario.as_ref(), &mut errors) {

@@ -59,6 +59,13 @@ pub const MAX_STOCK_LETTERS: f64 = 50_000_000.0;
 pub const MAX_AXIS_VALUES: usize = 10_000;
 /// The most runs a sweep plan (axis values crossed with the seeds) may hold.
 pub const MAX_PLAN_RUNS: u128 = 10_000_000;
+/// The shortest time step, s: a run of `duration` s takes `duration / dt` steps.
+pub const MIN_DT: f64 = 1.0e-4;
+/// The largest `avoidance.evade_distance`, robot radii: every robot looks
+/// for conflicts this far, so the work of a step grows with its square.
+pub const MAX_EVADE_RADII: f64 = 100.0;
+/// The largest `avoidance.vicinity`, evade distances.
+pub const MAX_VICINITY: f64 = 10.0;
 
 /// The specification of one leaf key.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -230,7 +237,7 @@ pub const PARAMS: &[ParamSpec] = &[
         "s",
         "Time step of the fixed clock (clock = \"fixed\"); also the time step of the foraging arena.",
         Kind::Float {
-            lo: Bound::Excl(0.0),
+            lo: Bound::Incl(MIN_DT),
             hi: Bound::Incl(0.1),
         },
     ),
@@ -421,7 +428,7 @@ pub const PARAMS: &[ParamSpec] = &[
         "avoidance.evade_distance",
         "robot radii",
         "Distance at which an approaching robot is a conflict.",
-        positive(),
+        up_to(MAX_EVADE_RADII),
     ),
     p(
         "avoidance.cone_half_angle",
@@ -436,7 +443,7 @@ pub const PARAMS: &[ParamSpec] = &[
         "avoidance.vicinity",
         "evade distances",
         "Radius within which robots are counted as n_a at a conflict.",
-        positive(),
+        up_to(MAX_VICINITY),
     ),
     p(
         "avoidance.stuck_decisions",

@@ -1,10 +1,12 @@
 //! Runs a sweep plan on N threads into a hive-partitioned dataset.
 //!
 //! Each run's rows are written as their own part files, atomically (temp
-//! file, then rename): `robots` (and the optional tables) first, `runs` last.
+//! file, then rename), each followed by its SHA-256 digest beside it
+//! (`output::digest`): `robots` (and the optional tables) first, `runs` last.
 //! A run counts as finished only when every part the folder's tables call
-//! for reads back whole ([`verify_part`]); damaged parts are reported and the
-//! run is done again. An interrupted sweep loses only runs in flight.
+//! for matches its digest and reads back whole ([`verify_part`]); damaged
+//! parts are reported and the run is done again. An interrupted sweep loses
+//! only runs in flight.
 //!
 //! A folder belongs to one plan ([`PlanIdentity`]): its manifest records the
 //! plan, a sweep with a different plan is refused ([`SweepError::Refused`]), and a
@@ -16,7 +18,10 @@ use super::error::SweepError;
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
-use crate::output::{self, Manifest, OPTIONAL_TABLES, TABLES, write_manifest, write_parquet};
+use crate::output::digest;
+use crate::output::{
+    self, Manifest, OPTIONAL_TABLES, OutputError, TABLES, write_manifest, write_parquet,
+};
 use crate::scenario::Seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -68,8 +73,10 @@ pub struct SweepReport {
     pub notes: Vec<String>,
 }
 
-/// The folder after [`prepare_folder`]: the tables its runs must have and the notes.
-#[derive(Debug, Clone)]
+/// The folder after [`prepare_folder`]: the tables its runs must have, the
+/// notes, and the folder's lock, held (shared with other sweeps of the same
+/// plan) until the sweep is done.
+#[derive(Debug)]
 pub struct Prepared {
     /// Table names every run of the folder writes, in [`TABLES`] order.
     pub tables: Vec<&'static str>,
@@ -78,6 +85,8 @@ pub struct Prepared {
     pub notes: Vec<String>,
     /// The manifest written for the folder (describing the union plan).
     pub manifest: Manifest,
+    /// The folder's lock, shared ([`output::Hold::Shared`]).
+    pub lock: output::FolderLock,
 }
 
 /// The state of one planned run in a folder.
@@ -92,7 +101,8 @@ pub enum RunState {
 /// Checks every part of run `r` that `tables` call for.
 pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
     let runs = part_path(out, "runs", &r.partition, &r.run_id);
-    if !runs.exists() {
+    if !runs.exists() || !digest::sidecar_path(&runs).exists() {
+        // Not begun, or cut short before its last part's digest was recorded.
         return RunState::Missing;
     }
     for &t in tables {
@@ -111,7 +121,7 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
             seed: r.seed,
             rows,
         };
-        if let Err(why) = verify_part(&path, expect) {
+        if let Err(why) = verify_part(&path, expect).and_then(|()| digest::check_sidecar(&path)) {
             return RunState::Damaged(format!("{} {why}", path.display()));
         }
     }
@@ -157,6 +167,7 @@ fn run_one(
             t.clone()
         };
         write_parquet(&t, &path)?;
+        digest::write_sidecar(&path)?;
     }
     Ok(())
 }
@@ -233,6 +244,7 @@ fn manifest(
         started: started.to_string(),
         finished: finished.to_string(),
         files: tables.iter().map(|t| format!("{t}/")).collect(),
+        digests: BTreeMap::new(),
         extra,
     }
 }
@@ -298,10 +310,37 @@ fn union_seeds(old: &Seeds, new: &Seeds) -> Seeds {
 /// Decides what the sweep may do with its folder, cleans what interrupted
 /// writes left there, and writes the folder's manifest. Refusals are
 /// [`SweepError::Refused`].
+///
+/// The decision is made holding the folder's gate, and the folder lock is
+/// taken shared (exclusive with `--force`, then shared once the folder is
+/// emptied): sweeps of the same plan started at once all go ahead, one of
+/// another plan is refused, and a folder a `broth run` or a `--force` holds
+/// is refused at once (see [`output::lock`]).
 pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared, SweepError> {
     let out = &opts.out;
     let refuse = SweepError::Refused;
     output::check_out_path(out).map_err(|e| refuse(e.to_string()))?;
+    output::ensure_dir(out).map_err(|e| refuse(e.to_string()))?;
+    let gate = output::Gate::enter(out)?;
+    let who = output::holder_text(&format!(
+        "broth sweep of plan {} (shard {}/{})",
+        &plan.identity().hash[..12],
+        opts.shard.k,
+        opts.shard.n
+    ));
+    let hold = if opts.force {
+        output::Hold::Exclusive
+    } else {
+        output::Hold::Shared
+    };
+    let mut lock = gate.lock(hold, &who).map_err(|e| match e {
+        OutputError::Busy { .. } if opts.force => {
+            refuse(format!("{e} (--force would delete what it is writing)"))
+        }
+        OutputError::Busy { .. } => refuse(e.to_string()),
+        other => other.into(),
+    })?;
+    output::finish_commit(out)?;
     let mut notes = Vec::new();
     let mut optional = opts.optional.clone();
     let mut union = plan.base.clone();
@@ -310,7 +349,18 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
     } else {
         let found = output::existing_results(out);
         let run_files: Vec<&String> = found.iter().filter(|f| f.ends_with(".parquet")).collect();
-        let m = output::read_manifest(out).ok();
+        let m = match output::read_manifest(out) {
+            Ok(m) => Some(m),
+            Err(OutputError::Io { cause, .. }) if cause.kind() == std::io::ErrorKind::NotFound => {
+                None
+            }
+            Err(e) => {
+                return Err(refuse(format!(
+                    "output folder {} has a manifest.json that cannot be read ({e}), so its plan is unknown; use another --out, or --force to replace its results",
+                    out.display()
+                )));
+            }
+        };
         let kind = m
             .as_ref()
             .and_then(|m| m.extra.get("kind"))
@@ -425,8 +475,6 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
             None => {}
         }
     }
-    output::ensure_dir(out).map_err(|e| refuse(e.to_string()))?;
-    output::clean_leftovers(out, true);
     let union_plan = SweepPlan::new(&union)?;
     if union_plan.len() as u128 > crate::scenario::MAX_PLAN_RUNS {
         return Err(refuse(format!(
@@ -444,11 +492,17 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
     );
     write_manifest(out, &m)
         .map_err(|e| refuse(format!("cannot write into {}: {e}", out.display())))?;
+    if lock.hold() == output::Hold::Exclusive {
+        gate.share(&mut lock, &who)?;
+    }
+    drop(gate);
+    output::clean_leftovers(out, true);
     Ok(Prepared {
         tables,
         options: optional,
         notes,
         manifest: m,
+        lock,
     })
 }
 
@@ -532,9 +586,8 @@ pub fn run_prepared(
     if let Some(e) = first_error.into_inner().expect("error slot") {
         return Err(e);
     }
-    let mut m = prepared.manifest;
-    m.finished = output::now_rfc3339();
-    write_manifest(&opts.out, &m).map_err(SweepError::Manifest)?;
+    finish_manifest(&opts.out, prepared.manifest)?;
+    drop(prepared.lock);
     let mut damaged = damaged.into_inner().expect("damaged");
     damaged.sort();
     Ok(SweepReport {
@@ -544,6 +597,26 @@ pub fn run_prepared(
         total,
         notes: prepared.notes,
     })
+}
+
+/// Marks the folder's manifest finished, at the gate: when another sweep
+/// of the plan extended it meanwhile, its (larger) plan is kept and only
+/// `finished` and `shard` change.
+fn finish_manifest(out: &Path, ours: Manifest) -> Result<(), SweepError> {
+    fn plan_hash(m: &Manifest) -> Option<&serde_json::Value> {
+        m.extra.get("plan").and_then(|p| p.get("hash"))
+    }
+    let _gate = output::Gate::enter(out).map_err(SweepError::Manifest)?;
+    let mut m = match output::read_manifest(out) {
+        Ok(mut now) if plan_hash(&now) == plan_hash(&ours) => {
+            let shard = ours.extra.get("shard").cloned().unwrap_or_default();
+            now.extra.insert("shard".into(), shard);
+            now
+        }
+        _ => ours,
+    };
+    m.finished = output::now_rfc3339();
+    write_manifest(out, &m).map_err(SweepError::Manifest)
 }
 
 /// Where the runs of a sweep folder stand: for `broth summarize` and `broth status`.
@@ -563,13 +636,42 @@ pub struct FolderStatus {
 
 /// Checks every run of the plan a sweep folder's manifest records.
 pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
-    let m = output::read_manifest(dir).map_err(|e| e.to_string())?;
-    if m.extra.get("kind").and_then(|k| k.as_str()) != Some("sweep") {
-        return Err(format!(
-            "{} is not a sweep folder (its manifest says kind {:?})",
-            dir.display(),
-            m.extra.get("kind")
-        ));
+    let m = output::read_manifest(dir).map_err(|e| match &e {
+        OutputError::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
+            let found = output::existing_results(dir);
+            if found.is_empty() {
+                format!("{} holds no results (no {})", dir.display(), output::MANIFEST_FILE)
+            } else {
+                format!(
+                    "{} holds results ({}) but no {}: a write was cut short or the files were put there by hand, so what they are is unknown",
+                    dir.display(),
+                    found.join(", "),
+                    output::MANIFEST_FILE
+                )
+            }
+        }
+        _ => e.to_string(),
+    })?;
+    match m.extra.get("kind").and_then(|k| k.as_str()) {
+        Some("sweep") => {}
+        Some("run") => {
+            return Err(format!(
+                "{} holds a single run (broth run --out), not a sweep",
+                dir.display()
+            ));
+        }
+        Some(other) => {
+            return Err(format!(
+                "{} is not a sweep folder (its manifest says kind \"{other}\")",
+                dir.display()
+            ));
+        }
+        None => {
+            return Err(format!(
+                "{} is not a sweep folder (its manifest records no kind)",
+                dir.display()
+            ));
+        }
     }
     let (plan, tables) = folder_plan(dir, &m)?;
     let mut st = FolderStatus {

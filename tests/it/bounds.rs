@@ -1,7 +1,9 @@
 //! Bounded inputs: every size that drives memory has an upper bound that
 //! `validate` enforces with a clear message (exit 2), the largest allowed
 //! scale builds, `duration` is at least one step, method strings are
-//! canonical, sweep values are distinct, and the plan is streamed.
+//! canonical, sweep values are distinct, and the plan is streamed; issue 26:
+//! series bins, threads, dt and conflict distances bounded, special files
+//! refused as `--out`, the two environments' keys kept apart, messages.
 
 use super::{broth, scenario};
 use broth::scenario::{load_str, run_id};
@@ -247,4 +249,263 @@ fn replay_and_snapshot_sizes_are_bounded() {
 /// The canonical scenario text of each method of an action set.
 fn canonical(actions: &[broth::avoidance::Method]) -> Vec<String> {
     actions.iter().map(|m| m.canonical()).collect()
+}
+
+/// Runs `broth args…` and expects a quick refusal (exit 2) naming every `wanted`.
+fn cli_refused(args: &[&str], wanted: &[&str]) {
+    let clock = std::time::Instant::now();
+    let out = broth(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(out.stdout.is_empty(), "{args:?}: simulated first");
+    assert!(
+        clock.elapsed() < std::time::Duration::from_secs(20),
+        "{args:?}"
+    );
+    for w in wanted {
+        assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
+    }
+}
+
+#[test]
+fn issue_26_series_bins_and_threads_are_bounded() {
+    let tmp = super::TempDir::new("bounds-26");
+    let d = tmp.path().join("out");
+    let d = d.to_str().unwrap();
+    // 100 million bins took 3.2 GB up front.
+    cli_refused(
+        &[
+            "run",
+            "--set",
+            "duration=1000000",
+            "--series",
+            "0.01",
+            "--out",
+            d,
+        ],
+        &["--series 0.01", "at most 1000000", "at least 1 s"],
+    );
+    cli_refused(
+        &[
+            "sweep",
+            "scenarios/default.toml",
+            "--set",
+            "duration=1000000",
+            "--series",
+            "0.5",
+            "--out",
+            d,
+        ],
+        &["--series 0.5", "bins"],
+    );
+    // 65,536 threads took over a minute to start for a 5 s run.
+    cli_refused(
+        &["run", "--set", "duration=5", "--threads", "65536"],
+        &["--threads 65536", "per core"],
+    );
+    cli_refused(
+        &[
+            "sweep",
+            "scenarios/default.toml",
+            "--threads-per-run",
+            "4096",
+            "--out",
+            d,
+        ],
+        &["--threads-per-run 4096"],
+    );
+    cli_refused(
+        &[
+            "sweep",
+            "scenarios/default.toml",
+            "--jobs",
+            "100000",
+            "--out",
+            d,
+        ],
+        &["--jobs 100000"],
+    );
+}
+
+#[test]
+fn issue_26_dt_and_conflict_distances_are_bounded() {
+    // dt = 1e-300 made a 5 s run endless; 1e6 radii made each step look at every robot.
+    refused(&["dt=1e-300"], &["dt", "0.0001"]);
+    refused(
+        &["avoidance.evade_distance=1e6"],
+        &["avoidance.evade_distance", "100"],
+    );
+    refused(&["avoidance.vicinity=1e6"], &["avoidance.vicinity", "10"]);
+    assert!(load_str("dt = 0.0001\nduration = 1.0\n", "d.toml", &[]).is_ok());
+}
+
+#[cfg(unix)]
+#[test]
+fn issue_26_special_files_are_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let tmp = super::TempDir::new("special-out");
+    let fifo = tmp.path().join("pipe.html");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let real = tmp.path().join("real.svg");
+    std::fs::write(&real, b"keep").unwrap();
+    let link = tmp.path().join("link.svg");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    cli_refused(
+        &[
+            "replay",
+            "--set",
+            "duration=600",
+            "--out",
+            fifo.to_str().unwrap(),
+        ],
+        &["is a FIFO", "not a regular file"],
+    );
+    cli_refused(
+        &[
+            "snapshot",
+            "--set",
+            "duration=600",
+            "--at",
+            "600",
+            "--out",
+            link.to_str().unwrap(),
+        ],
+        &["is a symbolic link"],
+    );
+    // A folder as replay's --out is refused before simulating too.
+    cli_refused(
+        &[
+            "replay",
+            "--set",
+            "duration=600",
+            "--out",
+            tmp.path().to_str().unwrap(),
+        ],
+        &["is a folder"],
+    );
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(std::fs::read(&real).unwrap(), b"keep");
+    // A device node (made here, as root can): never replaced by a plain file.
+    let dev = tmp.path().join("null.svg");
+    let made = std::process::Command::new("mknod")
+        .arg(&dev)
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        cli_refused(
+            &[
+                "snapshot",
+                "--set",
+                "duration=5",
+                "--at",
+                "1",
+                "--out",
+                dev.to_str().unwrap(),
+            ],
+            &["is a character device"],
+        );
+        assert!(
+            std::fs::symlink_metadata(&dev)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    } else {
+        eprintln!("note: mknod needs root; the device case was not checked");
+    }
+}
+
+/// Runs `validate FILE --set …` and returns (exit code, stderr).
+fn validate(file: &str, sets: &[&str]) -> (Option<i32>, String) {
+    let mut args = vec!["validate", file];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = broth(&args);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn issue_26_keys_of_the_other_environment_are_refused() {
+    let arena = "scenarios/foraging/krembot.toml";
+    let (code, err) = validate(arena, &["world.robots=8"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("world.robots") && err.contains("`foraging.robots`"),
+        "{err}"
+    );
+    // Checked as an arena scenario, not against the warehouse's layout.
+    let (code, err) = validate(arena, &["world.width=5"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`foraging.width`"), "{err}");
+    assert!(
+        !err.contains("waypoint") && !err.contains("layout"),
+        "{err}"
+    );
+    let (code, err) = validate(arena, &["world.length=500"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`foraging.height`"), "{err}");
+    let (code, err) = validate(arena, &["sweep.\"world.robots\"=[5, 10]"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("same runs") && err.contains("`foraging.robots`"),
+        "{err}"
+    );
+    // The warehouse: a foraging axis would turn its runs into arena runs.
+    let (code, err) = validate(
+        "scenarios/default.toml",
+        &["sweep.\"foraging.robots\"=[5, 10]"],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("arena runs") && err.contains("`world.robots`"),
+        "{err}"
+    );
+    // The arena's own keys, and a warehouse key at its default, still load.
+    assert_eq!(validate(arena, &["foraging.robots=8"]).0, Some(0));
+    let manifest_like = broth::scenario::load(std::path::Path::new(arena), &[]).unwrap();
+    let text = toml::to_string(&manifest_like).unwrap();
+    assert!(
+        text.contains("[world]"),
+        "a manifest's text holds the defaults"
+    );
+    assert!(load_str(&text, "manifest.json", &[]).is_ok());
+}
+
+#[test]
+fn issue_26_messages_name_what_is_wrong() {
+    let (code, err) = validate("scenarios/default.toml", &["world.robots.x=5"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("`world.robots` is a value") && !err.contains("top level"),
+        "{err}"
+    );
+    // An axis with thousands of bad values: the first few and a count.
+    let values: Vec<String> = (0..5000).map(|i| format!("-{}", i + 1)).collect();
+    let axis = format!("sweep.\"world.robots\"=[{}]", values.join(", "));
+    let (code, err) = validate("scenarios/default.toml", &[&axis]);
+    assert_eq!(code, Some(2));
+    assert!(err.lines().count() <= 25, "{} lines", err.lines().count());
+    assert!(err.contains("more errors (5000 in all)"), "{err}");
 }

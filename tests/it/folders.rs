@@ -358,6 +358,8 @@ fn force_replaces_the_whole_result_set() {
     assert_eq!(
         names,
         [
+            ".broth-gate",
+            ".broth-lock",
             "manifest.json",
             "notes.txt",
             "robots.parquet",
@@ -583,8 +585,8 @@ fn a_full_disk_leaves_the_previous_set_whole() {
             .collect();
         assert_eq!(
             names.len(),
-            3,
-            "slack {slack}: no half-written leftovers: {names:?}"
+            5,
+            "slack {slack}: no half-written leftovers (the set and the two lock files): {names:?}"
         );
     }
     drop(fs);

@@ -20,11 +20,14 @@
 //! * `scenario_invalid` — every file in `scenarios/invalid/` is refused with its message.
 //! * `bounds`, `folders`, `fuzz`, `cluster` — bounded inputs, result folders
 //!   that cannot be lost or mixed, the fuzzed parser, Slurm and GNU parallel.
+//! * `concurrency` — issue 26: processes at once on one folder (locks),
+//!   kill -9 during `run --force` (one atomic swap), damaged bytes (digests).
 
 mod allocation;
 mod bounds;
 mod cli;
 mod cluster;
+mod concurrency;
 mod determinism;
 mod folders;
 mod foraging;

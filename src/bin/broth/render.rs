@@ -116,6 +116,7 @@ fn check_writable(path: &Path) -> Result<(), Failure> {
             path.display()
         )));
     };
+    broth::output::check_out_file(path).map_err(Failure::input)?;
     let probe = path.with_file_name(format!(".{name}.probe-{}", std::process::id()));
     atomic_write(&probe, b"").map_err(|e| {
         Failure::input(anyhow!("--out {}: cannot write there: {e}", path.display()))
@@ -389,6 +390,28 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Before a run folder is plotted: a commit cut short is finished, and its
+/// files must match the digests its manifest records (a sweep folder's
+/// damaged runs are left out by the sweep reader instead).
+fn check_run_folder(dir: &Path) -> Result<(), Failure> {
+    broth::output::settle(dir).map_err(Failure::input)?;
+    let Ok(m) = broth::output::read_manifest(dir) else {
+        return Ok(());
+    };
+    if m.extra.get("kind").and_then(|k| k.as_str()) != Some("run") {
+        return Ok(());
+    }
+    let wrong = broth::output::digest::check_set(dir, &m);
+    if wrong.is_empty() {
+        return Ok(());
+    }
+    Err(Failure::input(anyhow!(
+        "{}: the run's results are damaged, so there is nothing to plot: {}",
+        dir.display(),
+        wrong.join("; ")
+    )))
+}
+
 /// `broth plot`.
 pub fn plot(args: &PlotArgs) -> Result<(), Failure> {
     let format = format_of(&args.out)?;
@@ -396,6 +419,7 @@ pub fn plot(args: &PlotArgs) -> Result<(), Failure> {
     if let Some(b) = &args.by {
         cols.push(b);
     }
+    check_run_folder(&args.dir)?;
     let runs = plot::read_sweep(&args.dir, &cols).map_err(|e| Failure::input(anyhow!(e)))?;
     if let Some(note) = &runs.note {
         eprintln!("plot: {note}");

@@ -48,30 +48,52 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Checks a `--series` bin width: at least one time step.
-pub(super) fn check_series(w: f64, dt: f64) -> Result<f64, Failure> {
-    if w.is_finite() && w >= dt {
-        Ok(w)
-    } else {
-        Err(Failure::input(anyhow::anyhow!(
+/// The most bins `--series` may make over a run (each bin is a row of the
+/// `series` table, and is held in memory during the run).
+pub const MAX_SERIES_BINS: f64 = 1_000_000.0;
+
+/// Checks a `--series` bin width: at least one time step, and at most
+/// [`MAX_SERIES_BINS`] bins over a run of `duration` s.
+pub(super) fn check_series(w: f64, dt: f64, duration: f64) -> Result<f64, Failure> {
+    if !(w.is_finite() && w >= dt) {
+        return Err(Failure::input(anyhow::anyhow!(
             "--series {w}: the bin width must be a number of seconds >= the time step dt = {dt} s"
-        )))
+        )));
     }
+    let bins = (duration / w).ceil();
+    if bins > MAX_SERIES_BINS {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--series {w}: {bins:.0} bins over the {duration} s run; at most {MAX_SERIES_BINS:.0} are allowed: use bins of at least {} s",
+            duration / MAX_SERIES_BINS
+        )));
+    }
+    Ok(w)
 }
 
-/// Where `broth run --out` writes: the folder, the staged set and what it replaces.
+/// Where `broth run --out` writes: the folder, its lock and the staged set.
 struct OutSet {
     dir: PathBuf,
     staging: output::Staging,
-    /// The results already in the folder, replaced by the commit.
-    replace: Vec<String>,
+    /// The folder's lock, held exclusively until the set is committed.
+    _lock: output::FolderLock,
 }
 
-/// Checks `--out` before anything is simulated: not holding results (unless
-/// `--force`), writable (the staging folder is created), and rid of what
-/// interrupted writes left behind.
+/// Checks `--out` before anything is simulated: not in use by another broth
+/// (its lock is taken, exclusively, for the whole run), not holding results
+/// (unless `--force`), writable (the staging folder is created), and rid of
+/// what interrupted writes left behind (a commit cut short is finished).
 fn prepare_out(dir: &Path, force: bool) -> Result<OutSet, Failure> {
     output::check_out_path(dir).map_err(Failure::input)?;
+    output::ensure_dir(dir).map_err(Failure::input)?;
+    let gate = output::Gate::enter(dir).map_err(Failure::input)?;
+    let lock = gate
+        .lock(
+            output::Hold::Exclusive,
+            &output::holder_text("broth run --out"),
+        )
+        .map_err(Failure::input)?;
+    output::finish_commit(dir)?;
+    drop(gate);
     let replace = output::existing_results(dir);
     if !replace.is_empty() && !force {
         let what = if replace.iter().any(|r| r.ends_with('/')) {
@@ -85,28 +107,23 @@ fn prepare_out(dir: &Path, force: bool) -> Result<OutSet, Failure> {
             replace.join(", ")
         )));
     }
-    output::ensure_dir(dir).map_err(Failure::input)?;
     output::clean_leftovers(dir, false);
     let staging = output::Staging::begin(dir).map_err(Failure::input)?;
     Ok(OutSet {
         dir: dir.to_path_buf(),
         staging,
-        replace,
+        _lock: lock,
     })
 }
 
 /// `broth run`.
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let s = args.run.load()?;
-    let series = args.series.map(|w| check_series(w, s.dt)).transpose()?;
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--threads must be at least 1"
-        )));
-    }
+    let series = args
+        .series
+        .map(|w| check_series(w, s.dt, s.duration))
+        .transpose()?;
+    let threads = super::check_threads("--threads", args.threads)?;
     let out = match &args.out {
         Some(dir) => Some(prepare_out(dir, args.force)?),
         None => None,
@@ -166,9 +183,12 @@ fn write_set(
 ) -> anyhow::Result<()> {
     let mut files = Vec::new();
     let mut names = Vec::new();
+    let mut digests = std::collections::BTreeMap::new();
     for (name, table) in tables.named() {
         let file = format!("{name}.parquet");
-        write_parquet(table, &out.staging.path(&file))?;
+        let path = out.staging.path(&file);
+        write_parquet(table, &path)?;
+        digests.insert(file.clone(), output::digest::file_digest(&path)?);
         files.push(file);
         names.push(name);
     }
@@ -185,11 +205,12 @@ fn write_set(
         seeds: vec![s.seed],
         started: started.to_string(),
         finished: output::now_rfc3339(),
-        files: files.clone(),
+        files,
+        digests,
         extra,
     };
     write_manifest_at(&out.staging.path(output::MANIFEST_FILE), &manifest)?;
-    out.staging.commit(&files, &out.replace)?;
+    out.staging.commit()?;
     Ok(())
 }
 

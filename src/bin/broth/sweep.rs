@@ -60,8 +60,48 @@ pub struct StatusArgs {
     pub shards: Option<usize>,
 }
 
-/// `broth status`: exit 0 when every planned run is finished, 1 when not.
+/// `broth status` of a run folder: every file its manifest names is there
+/// and matches its digest (exit 0), or what is not (exit 1).
+fn run_status(dir: &Path, m: &output::Manifest) -> Result<(), Failure> {
+    let wrong = output::digest::check_set(dir, m);
+    let run = m
+        .extra
+        .get("run_id")
+        .and_then(|v| v.as_str())
+        .unwrap_or("?");
+    let seed = m.seeds.first().copied().unwrap_or_default();
+    let n = m.files.len().saturating_sub(1);
+    if wrong.is_empty() {
+        println!("complete: run {run} (seed {seed}), {n} files match their digests");
+        return Ok(());
+    }
+    for w in &wrong {
+        eprintln!("status: damaged: {w}");
+    }
+    Err(Failure {
+        code: 1,
+        error: anyhow!(
+            "{}: damaged: {} of the {n} files of run {run} (seed {seed}) are not as written; run it again with --force",
+            dir.display(),
+            wrong.len()
+        ),
+    })
+}
+
+/// The kind a folder's manifest records (`run`, `sweep`), when it can be read.
+fn manifest_kind(m: &output::Manifest) -> Option<&str> {
+    m.extra.get("kind").and_then(|k| k.as_str())
+}
+
+/// `broth status`: exit 0 when every planned run is finished (a run
+/// folder: its files match their digests), 1 when not.
 pub fn status_cmd(args: &StatusArgs) -> Result<(), Failure> {
+    output::settle(&args.dir).map_err(Failure::input)?;
+    if let Ok(m) = output::read_manifest(&args.dir)
+        && manifest_kind(&m) == Some("run")
+    {
+        return run_status(&args.dir, &m);
+    }
     let st = folder_status(&args.dir)
         .map_err(|e| Failure::input(anyhow!("{}: {e}", args.dir.display())))?;
     report_status(&args.dir, &st, "status");
@@ -133,29 +173,28 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::input(anyhow!("--shard: {e}")))?,
         None => Shard { k: 0, n: 1 },
     };
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if jobs == 0 {
-        return Err(Failure::input(anyhow!("--jobs must be at least 1")));
-    }
-    if args.threads_per_run == 0 {
-        return Err(Failure::input(anyhow!(
-            "--threads-per-run must be at least 1"
-        )));
-    }
+    let jobs = super::check_threads("--jobs", args.jobs)?;
+    let threads_per_run = super::check_threads("--threads-per-run", Some(args.threads_per_run))?;
     let mut optional = std::collections::BTreeMap::new();
     if args.cycles {
         optional.insert("cycles".to_string(), serde_json::Value::Null);
     }
     if let Some(w) = args.series {
-        let w = super::run::check_series(w, base.dt)?;
+        // The longest run of the plan sets the number of bins.
+        let longest = match base.sweep.get("duration") {
+            Some(values) => values
+                .iter()
+                .filter_map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+                .fold(base.duration, f64::max),
+            None => base.duration,
+        };
+        let w = super::run::check_series(w, base.dt, longest)?;
         optional.insert("series".to_string(), serde_json::json!(w));
     }
     let opts = SweepOptions {
         out: args.out.clone(),
         jobs,
-        threads_per_run: args.threads_per_run,
+        threads_per_run,
         shard,
         force: args.force,
         optional,
@@ -176,7 +215,16 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let report = run_prepared(&plan, &opts, prepared, |p| {
         reporter.update(p, clock.elapsed())
     })
-    .map_err(classify)?;
+    .map_err(|e| {
+        reporter.finish();
+        if let Some(p) = *reporter.last.lock().expect("reporter") {
+            eprintln!(
+                "sweep: stopped: {} runs finished in this invocation and {} were finished before, of {} in the shard; run the same command again to go on",
+                p.ran, p.skipped, p.total
+            );
+        }
+        classify(e)
+    })?;
     reporter.finish();
     for why in report.damaged.iter().take(20) {
         eprintln!("sweep: damaged part, run again: {why}");
@@ -209,6 +257,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
 struct Reporter {
     bar: Option<ProgressBar>,
     last_line: Mutex<Option<Instant>>,
+    /// The latest progress, for the message of a sweep that stops on an error.
+    last: Mutex<Option<Progress>>,
 }
 
 impl Reporter {
@@ -227,10 +277,12 @@ impl Reporter {
         Reporter {
             bar,
             last_line: Mutex::new(None),
+            last: Mutex::new(None),
         }
     }
 
     fn update(&self, p: Progress, elapsed: Duration) {
+        *self.last.lock().expect("reporter") = Some(p);
         let seen = p.ran + p.skipped;
         if let Some(b) = &self.bar {
             b.set_length(p.total as u64);
@@ -318,6 +370,7 @@ fn report_status(dir: &Path, st: &FolderStatus, verb: &str) {
 
 /// `broth summarize`.
 pub fn summarize_cmd(args: &SummarizeArgs) -> Result<(), Failure> {
+    output::settle(&args.dir).map_err(Failure::input)?;
     let st = folder_status(&args.dir).map_err(|e| {
         Failure::input(anyhow!(
             "{}: cannot tell which runs belong to this sweep: {e}",
