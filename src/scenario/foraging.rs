@@ -80,7 +80,7 @@ fn counterpart(key: &str) -> Option<&'static str> {
 /// all be the same); in the warehouse, a `foraging.*` sweep axis (it would
 /// turn the sweep's runs into arena runs). The refused keys are taken out of
 /// `doc`, so that no check of the wrong environment reports on them.
-pub(crate) fn check_environment(doc: &mut Doc, errors: &mut Vec<ScenarioError>) {
+pub(super) fn check_environment(doc: &mut Doc, errors: &mut Vec<ScenarioError>) {
     let arena = doc.leaves.keys().any(|k| k.starts_with("foraging."));
     let warehouse_key = |k: &str| k.starts_with("world.") || k.starts_with("planning.");
     let hint = |key: &str| match counterpart(key) {

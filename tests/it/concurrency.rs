@@ -163,8 +163,15 @@ fn issue_26_sweeps_of_one_plan_share_a_folder() {
     for t in ["runs", "robots", "cycles"] {
         assert_eq!(parts(&out, t), parts(&whole, t), "{t}");
     }
-    assert_eq!(manifest(&out)["plan"], manifest(&whole)["plan"]);
-    assert_eq!(manifest(&out)["tables"], manifest(&whole)["tables"]);
+    assert_eq!(
+        manifest(&out)["extra"]["plan"],
+        manifest(&whole)["extra"]["plan"]
+    );
+    assert!(manifest(&out)["extra"]["plan"]["hash"].is_string());
+    assert_eq!(
+        manifest(&out)["extra"]["tables"],
+        manifest(&whole)["extra"]["tables"]
+    );
 }
 
 #[test]
@@ -184,7 +191,7 @@ fn issue_26_a_run_and_a_sweep_at_once_keep_apart() {
             assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
         }
         let m = manifest(&out);
-        match m["kind"].as_str() {
+        match m["extra"]["kind"].as_str() {
             Some("run") => {
                 assert!(!out.join("runs").exists(), "attempt {attempt}: {errs:?}");
                 assert!(outs[0].status.success());
@@ -304,7 +311,7 @@ fn issue_26_kill_during_run_force_leaves_one_whole_set() {
     assert!(o.status.success(), "{}", stderr(&o));
     let mut current = 1u64;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(26);
-    let (mut old_kept, mut new_whole) = (0, 0);
+    let (mut old_kept, mut new_whole, mut mid_commit) = (0, 0, 0);
     for i in 0..40 {
         let next = 3 - current;
         let mut child = spawn(
@@ -323,6 +330,7 @@ fn issue_26_kill_during_run_force_leaves_one_whole_set() {
         let _ = child.kill();
         let _ = child.wait();
         // The next broth to open the folder sees one whole set: the old one or the new one.
+        mid_commit += usize::from(out.join(broth::output::COMMIT_DIR).exists());
         let st = broth(&["status", out.to_str().unwrap()]);
         assert!(
             st.status.success(),
@@ -351,7 +359,9 @@ fn issue_26_kill_during_run_force_leaves_one_whole_set() {
         }
         current = seed;
     }
-    eprintln!("40 kills: {old_kept} left the old set, {new_whole} the new one");
+    eprintln!(
+        "40 kills: {old_kept} left the old set, {new_whole} the new one ({mid_commit} in the middle of moving it in, finished by the next broth)"
+    );
 }
 
 /// Flips one byte in the middle of `path` (inside its data pages, not its footer).
