@@ -27,6 +27,8 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use super::error::OutputError;
+use super::manifest::now_rfc3339;
+use super::staging::{COMMIT_DIR, finish_commit};
 
 /// The folder lock's file name (see the module doc).
 pub const LOCK_FILE: &str = ".broth-lock";
@@ -154,11 +156,11 @@ impl FolderLock {
 }
 
 /// For readers: finishes a commit of `broth run --out` that a killed writer
-/// left half done ([`super::finish_commit`]), so that what is read is one
+/// left half done ([`finish_commit`]), so that what is read is one
 /// whole set. A writer committing right now is waited for (a commit takes
 /// milliseconds); returns whether a commit was finished here.
 pub fn settle(dir: &Path) -> Result<bool, OutputError> {
-    let pending = || dir.join(super::COMMIT_DIR).is_dir();
+    let pending = || dir.join(COMMIT_DIR).is_dir();
     if !pending() {
         return Ok(false);
     }
@@ -166,7 +168,7 @@ pub fn settle(dir: &Path) -> Result<bool, OutputError> {
     for _ in 0..200 {
         let gate = Gate::enter(dir)?;
         match gate.lock(Hold::Exclusive, &who) {
-            Ok(_lock) => return super::finish_commit(dir),
+            Ok(_lock) => return finish_commit(dir),
             Err(OutputError::Busy { .. }) => {}
             Err(e) => return Err(e),
         }
@@ -188,7 +190,7 @@ pub fn holder_text(what: &str) -> String {
         "{what} (process {} on {}, since {})",
         std::process::id(),
         super::dir::host(),
-        super::now_rfc3339()
+        now_rfc3339()
     )
 }
 

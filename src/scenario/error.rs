@@ -162,10 +162,11 @@ impl fmt::Display for ScenarioErrors {
             }
             write!(f, "{e}")?;
         }
-        if self.0.len() > MAX_SHOWN_ERRORS {
+        if let Some(next) = self.0.get(MAX_SHOWN_ERRORS) {
             write!(
                 f,
-                "\n… and {} more errors ({} in all)",
+                "\n{}: … and {} more errors ({} in all)",
+                next.file(),
                 self.0.len() - MAX_SHOWN_ERRORS,
                 self.0.len()
             )?;

@@ -72,7 +72,7 @@ pub fn load_str(
             .insert(spec.key, Leaf::new(Value::Integer(robots), header.clone()));
     }
     let mut env_errors = Vec::new();
-    super::foraging::check_environment(&mut doc, &mut env_errors);
+    super::environment::check_environment(&mut doc, &mut env_errors);
     let fallback = src.fallback();
     let header = doc.tables.get("world").cloned();
     let (scenario, mut errors) = build(&doc.leaves, header.as_ref(), &fallback);

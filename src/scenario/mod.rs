@@ -7,6 +7,7 @@
 //! sweep value checked as an override). `load` drives it; `hash` names the
 //! result (`scenario_hash`, `run_id`, the flat parameter columns).
 mod defaults;
+mod environment;
 mod error;
 pub mod foraging;
 mod hash;

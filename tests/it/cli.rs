@@ -202,13 +202,16 @@ fn run_out_writes_tables_and_refuses_to_overwrite() {
         broth::output::frame::values(&runs, "seed").unwrap(),
         [broth::output::Value::U64(9)]
     );
-    // No temp files left behind by the atomic writes.
+    // No temp files left behind by the atomic writes (the folder's two lock files stay).
     let names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
+    let locks = [broth::output::LOCK_FILE, broth::output::GATE_FILE];
     assert!(
-        names.iter().all(|n| files.contains(&n.as_str())),
+        names
+            .iter()
+            .all(|n| files.contains(&n.as_str()) || locks.contains(&n.as_str())),
         "unexpected files: {names:?}"
     );
 }

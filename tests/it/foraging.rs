@@ -146,9 +146,22 @@ fn an_empty_foraging_table_selects_the_arena_with_defaults() {
 }
 
 #[test]
-fn warehouse_keys_in_an_arena_scenario_are_ignored() {
-    let s = load_str(
+fn warehouse_keys_in_an_arena_scenario_are_refused_or_left_out() {
+    // A warehouse value the arena would ignore is refused, naming the arena's key (issue 26).
+    let e = load_str(
         "[world]\nrobots = 8\n\n[foraging]\nrobots = 4\n",
+        "arena.toml",
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("arena.toml:2:1") && e.contains("`foraging.robots`"),
+        "{e}"
+    );
+    // At its default (as a manifest's scenario text holds it) it is left out of the columns.
+    let s = load_str(
+        "[world]\nrobots = 20\n\n[foraging]\nrobots = 4\n",
         "arena.toml",
         &[],
     )
