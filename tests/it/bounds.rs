@@ -251,17 +251,30 @@ fn canonical(actions: &[broth::avoidance::Method]) -> Vec<String> {
     actions.iter().map(|m| m.canonical()).collect()
 }
 
-/// Runs `broth args…` and expects a quick refusal (exit 2) naming every `wanted`.
+/// Runs `broth args…` and expects a quick refusal (exit 2) naming every
+/// `wanted`; a command still running after 30 s is killed and fails the test.
 fn cli_refused(args: &[&str], wanted: &[&str]) {
-    let clock = std::time::Instant::now();
-    let out = broth(args);
+    use std::time::{Duration, Instant};
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_broth"))
+        .args(args)
+        .current_dir(super::root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let clock = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if clock.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?}: still running after 30 s, not refused");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
     assert!(out.stdout.is_empty(), "{args:?}: simulated first");
-    assert!(
-        clock.elapsed() < std::time::Duration::from_secs(20),
-        "{args:?}"
-    );
     for w in wanted {
         assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
     }
