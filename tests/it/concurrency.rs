@@ -475,3 +475,35 @@ fn issue_26_damaged_data_pages_are_caught_and_left_out() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("damaged"), "{}", stderr(&o));
 }
+
+#[test]
+fn issue_26_folder_messages_say_what_the_folder_is() {
+    let (tmp, file) = setup("messages");
+    let single = tmp.path().join("single");
+    let s = single.to_str().unwrap();
+    let o = broth(&["run", "--set", "duration=5", "--out", s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = broth(&["summarize", s]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds a single run (broth run --out), not a sweep")
+            && !stderr(&o).contains("Some("),
+        "{}",
+        stderr(&o)
+    );
+    // A sweep folder whose manifest is damaged is not taken for one without a manifest.
+    let out = tmp.path().join("out");
+    let args = sweep_args(&file, &out, &[]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = broth(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(out.join("manifest.json"), b"{ not json").unwrap();
+    let o = broth(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("has a manifest.json that cannot be read")
+            && !stderr(&o).contains("no manifest.json"),
+        "{}",
+        stderr(&o)
+    );
+}
