@@ -1,4 +1,4 @@
-//! The output folder guard (`--force`) and the atomic-write primitive that every writer uses.
+//! The output folder guard (`--force`), the checks of an `--out` path, and the atomic-write primitive that every writer uses.
 //!
 //! An atomic write goes to a hidden temporary file in the target's folder
 //! (`.<name>.tmp-<host>-<pid>-<n>`), is flushed and fsynced, and is then renamed over
@@ -57,6 +57,65 @@ pub fn check_out_path(dir: &Path) -> Result<(), OutputError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
         Err(e) => Err(OutputError::io(dir, "inspect output folder", e)),
     }
+}
+
+/// Checks what `path` is before a file is written there: nothing yet, or a
+/// regular file. Anything else — a folder, a symbolic link, a device, a
+/// FIFO, a socket — is refused ([`OutputError::NotAFile`]): an atomic write
+/// renames over it, which would replace the link itself or the device node
+/// with a plain file.
+pub fn check_out_file(path: &Path) -> Result<(), OutputError> {
+    let meta = match fs::symlink_metadata(path) {
+        Ok(m) => m,
+        // Nothing there; a parent that is not a folder is reported by the write itself.
+        Err(e)
+            if matches!(
+                e.kind(),
+                std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+            ) =>
+        {
+            return Ok(());
+        }
+        Err(e) => return Err(OutputError::io(path, "inspect output file", e)),
+    };
+    let t = meta.file_type();
+    if t.is_file() {
+        return Ok(());
+    }
+    let what = if t.is_dir() {
+        "a folder".to_string()
+    } else if t.is_symlink() {
+        let target = fs::read_link(path).unwrap_or_default();
+        format!("a symbolic link (to {})", target.display())
+    } else {
+        special_kind(&t).to_string()
+    };
+    Err(OutputError::NotAFile {
+        path: path.to_path_buf(),
+        what,
+    })
+}
+
+/// Names a file type that is neither a regular file, a folder nor a link.
+#[cfg(unix)]
+fn special_kind(t: &fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_block_device() {
+        "a block device"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "a special file"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_t: &fs::FileType) -> &'static str {
+    "a special file"
 }
 
 /// Creates `dir` (with its parents) when missing, after [`check_out_path`].
@@ -125,7 +184,7 @@ pub fn existing_results(dir: &Path) -> Vec<String> {
 }
 
 /// This machine's name as it appears in temporary names (letters, digits, `.`, `_`).
-fn host() -> &'static str {
+pub(crate) fn host() -> &'static str {
     static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     HOST.get_or_init(|| {
         let raw = fs::read_to_string("/proc/sys/kernel/hostname")
@@ -147,13 +206,13 @@ fn host() -> &'static str {
 
 /// The `<host>-<pid>-<n>` tag that makes a temporary name unique across
 /// machines sharing a folder, processes and threads.
-fn unique_tag() -> String {
+pub(crate) fn unique_tag() -> String {
     let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
     format!("{}-{}-{n}", host(), std::process::id())
 }
 
 /// The prefix of a staging folder's name.
-const STAGING_PREFIX: &str = ".broth-staging-";
+pub(crate) const STAGING_PREFIX: &str = ".broth-staging-";
 
 /// Whether the hidden entry `name` is what an interrupted writer left
 /// behind: a temporary file (`.<name>.tmp-<host>-<pid>-<n>`) or staging
@@ -220,90 +279,6 @@ pub fn clean_leftovers(dir: &Path, recursive: bool) -> usize {
     removed
 }
 
-/// A result set being written: every file goes into a hidden staging folder
-/// inside the output folder, and [`Staging::commit`] swaps the complete set
-/// in. Until then the folder's previous results are untouched; if the
-/// staging is dropped without a commit (an error), it is removed.
-#[derive(Debug)]
-pub struct Staging {
-    dir: PathBuf,
-    stage: PathBuf,
-    committed: bool,
-}
-
-impl Staging {
-    /// Creates the staging folder in `dir` (which must exist): this is also
-    /// the check that `dir` can be written, made before any work is done.
-    pub fn begin(dir: &Path) -> Result<Staging, OutputError> {
-        let stage = dir.join(format!("{STAGING_PREFIX}{}", unique_tag()));
-        fs::create_dir(&stage).map_err(|e| OutputError::io(dir, "write into output folder", e))?;
-        let probe = stage.join(".probe");
-        atomic_write(&probe, b"")?;
-        fs::remove_file(&probe).map_err(|e| OutputError::io(&probe, "remove", e))?;
-        Ok(Staging {
-            dir: dir.to_path_buf(),
-            stage,
-            committed: false,
-        })
-    }
-
-    /// Where the file `name` of the set is written before the commit.
-    pub fn path(&self, name: &str) -> PathBuf {
-        self.stage.join(name)
-    }
-
-    /// Swaps the staged files (`files`, all written with [`Staging::path`])
-    /// into the output folder and removes the entries of `replace` that the
-    /// new set does not have (old files or dataset folders).
-    ///
-    /// The previous `manifest.json` goes first and the new one (if staged)
-    /// comes last, so a folder that has a manifest always holds exactly the
-    /// set it describes; each step is a rename within one file system, which
-    /// cannot run out of space.
-    pub fn commit(mut self, files: &[String], replace: &[String]) -> Result<(), OutputError> {
-        let manifest = self.dir.join(MANIFEST_FILE);
-        if manifest.exists() {
-            fs::remove_file(&manifest).map_err(|e| OutputError::io(&manifest, "remove", e))?;
-        }
-        for old in replace {
-            let name = old.trim_end_matches('/');
-            if files.iter().any(|f| f == name) {
-                continue;
-            }
-            let p = self.dir.join(name);
-            let gone = if p.is_dir() {
-                fs::remove_dir_all(&p)
-            } else {
-                fs::remove_file(&p)
-            };
-            match gone {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => return Err(OutputError::io(p, "remove old result", e)),
-            }
-        }
-        let (last, first): (Vec<&String>, Vec<&String>) =
-            files.iter().partition(|f| *f == MANIFEST_FILE);
-        for name in first.into_iter().chain(last) {
-            let target = self.dir.join(name);
-            fs::rename(self.stage.join(name), &target)
-                .map_err(|e| OutputError::io(&target, "move new result into place as", e))?;
-        }
-        sync_parent(&manifest);
-        self.committed = true;
-        let _ = fs::remove_dir_all(&self.stage);
-        Ok(())
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = fs::remove_dir_all(&self.stage);
-        }
-    }
-}
-
 /// Writes `bytes` to `path` atomically.
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     atomic_write_with(path, |w| {
@@ -337,6 +312,7 @@ pub fn atomic_write_with<F>(path: &Path, write: F) -> Result<(), OutputError>
 where
     F: FnOnce(&mut BufWriter<File>) -> Result<(), OutputError>,
 {
+    check_out_file(path)?;
     let temp = temp_path(path)?;
     let file =
         File::create_new(&temp).map_err(|e| OutputError::io(&temp, "create temporary file", e))?;
@@ -370,7 +346,7 @@ where
 ///
 /// This is best effort: some platforms and file systems refuse to open or sync
 /// a folder, and the data is already safe in the renamed file by then.
-fn sync_parent(path: &Path) {
+pub(crate) fn sync_parent(path: &Path) {
     #[cfg(unix)]
     {
         let parent = match path.parent() {
@@ -482,7 +458,7 @@ pub(crate) mod tests {
         fs::create_dir(&target).unwrap();
         fs::write(target.join("inner"), b"keep").unwrap();
         let err = atomic_write(&target, b"data").unwrap_err();
-        assert!(err.to_string().contains("rename"), "{err}");
+        assert!(err.to_string().contains("is a folder"), "{err}");
         assert_eq!(fs::read(target.join("inner")).unwrap(), b"keep");
         assert_eq!(entries(s.path()), ["taken"]);
     }
@@ -543,30 +519,6 @@ pub(crate) mod tests {
             name.starts_with(&format!(".runs.parquet.tmp-{h}-{me}-")),
             "{name}"
         );
-    }
-
-    #[test]
-    fn staging_swaps_the_whole_set_in() {
-        let s = Scratch::new("staging");
-        let d = s.path();
-        fs::write(d.join("runs.parquet"), b"old runs").unwrap();
-        fs::write(d.join("cycles.parquet"), b"old cycles").unwrap();
-        fs::write(d.join("manifest.json"), b"old").unwrap();
-        fs::write(d.join("notes.txt"), b"mine").unwrap();
-        let st = Staging::begin(d).unwrap();
-        atomic_write(&st.path("runs.parquet"), b"new runs").unwrap();
-        atomic_write(&st.path("manifest.json"), b"new").unwrap();
-        let files = vec!["runs.parquet".to_string(), "manifest.json".to_string()];
-        let replace = existing_results(d);
-        st.commit(&files, &replace).unwrap();
-        assert_eq!(entries(d), ["manifest.json", "notes.txt", "runs.parquet"]);
-        assert_eq!(fs::read(d.join("runs.parquet")).unwrap(), b"new runs");
-        // A staging dropped without a commit leaves the folder as it was.
-        let st = Staging::begin(d).unwrap();
-        atomic_write(&st.path("runs.parquet"), b"newer").unwrap();
-        drop(st);
-        assert_eq!(entries(d), ["manifest.json", "notes.txt", "runs.parquet"]);
-        assert_eq!(fs::read(d.join("runs.parquet")).unwrap(), b"new runs");
     }
 
     #[test]

@@ -3,16 +3,18 @@
 //!
 //! A scenario whose file has a `[foraging]` table (even an empty one) runs in
 //! the arena instead of the warehouse; it then reads `[avoidance]` and
-//! `[learning]` as the warehouse does and ignores `[world]` and
-//! `[planning]`. Lengths are in cm.
+//! `[learning]` as the warehouse does and has no use for `[world]` and
+//! `[planning]`. The two environments' keys are kept apart
+//! ([`check_environment`]): a key of the other one is refused, naming the
+//! key that does the job here. Lengths are in cm.
 
 use super::error::{Location, ScenarioError};
 use super::params::Scenario;
 
 /// The checks between keys of a foraging scenario: the groups within the
 /// swarm, and an arena the stations and robots fit in. `[world]` and
-/// `[planning]` keys are accepted and ignored (a manifest's scenario text
-/// holds them all).
+/// `[planning]` keys reach here only at their defaults (a manifest's
+/// scenario text holds them all), and are ignored.
 /// `at(key)` locates a key (or its table) in the file.
 pub(crate) fn check(
     s: &Scenario,

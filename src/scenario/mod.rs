@@ -7,6 +7,7 @@
 //! sweep value checked as an override). `load` drives it; `hash` names the
 //! result (`scenario_hash`, `run_id`, the flat parameter columns).
 mod defaults;
+mod environment;
 mod error;
 pub mod foraging;
 mod hash;
@@ -34,6 +35,7 @@ pub use load::{builtin, load, load_str, with_value};
 pub use params::*;
 pub use raw::{BUILTIN, OVERRIDE};
 pub use spec::{
-    Bound, FORAGING_PARAMS, Kind, MAX_ARENA_ROBOTS, MAX_AXIS_VALUES, MAX_DURATION, MAX_MAP_SIDE,
-    MAX_PLAN_RUNS, MAX_RADIUS, MAX_STOCK_LETTERS, MAX_WAYPOINTS, PARAMS, ParamSpec,
+    Bound, FORAGING_PARAMS, Kind, MAX_ARENA_ROBOTS, MAX_AXIS_VALUES, MAX_DURATION, MAX_EVADE_RADII,
+    MAX_MAP_SIDE, MAX_PLAN_RUNS, MAX_RADIUS, MAX_STOCK_LETTERS, MAX_VICINITY, MAX_WAYPOINTS,
+    MIN_DT, PARAMS, ParamSpec,
 };
