@@ -4,7 +4,7 @@
 //! files, bit for bit, as the same sweep run whole.
 //!
 //! Without `sbatch` and a responding cluster (or without `parallel`) a test
-//! prints why and passes, so that `cargo test` works on any machine. CI
+//! skips with a `SKIPPED` line on the terminal (`super::require`), so that `cargo test` works on any machine. CI
 //! starts a single-node cluster (`scripts/ci_slurm.sh`) and sets
 //! `BROTH_REQUIRE_SLURM=1` and `BROTH_REQUIRE_PARALLEL=1`: then a missing or
 //! failed cluster fails the test, saying why.
@@ -28,12 +28,12 @@ selector = "population_mix:0.5"
 "world.robots" = [8, 12]
 "#;
 
-/// Says why the test cannot run: a failure when `var` requires it, else a notice.
-fn unavailable(var: &str, why: &str) {
-    if std::env::var(var).is_ok_and(|v| v == "1") {
-        panic!("{why} ({var}=1 requires it; see scripts/ci_slurm.sh and .ci/run)");
-    }
-    eprintln!("skipped: {why}; set {var}=1 to make this a failure");
+/// Says why the test cannot run: a failure when `BROTH_REQUIRE_{name}=1`, else a visible notice.
+fn unavailable(name: &str, why: &str) {
+    super::require::missing(
+        name,
+        &format!("{why} (see scripts/ci_slurm.sh and .ci/run)"),
+    );
 }
 
 fn works(cmd: &str, args: &[&str]) -> Result<String, String> {
@@ -132,7 +132,7 @@ fn run_bounded(mut cmd: Command, limit: Duration) -> Result<std::process::Output
 
 #[test]
 fn a_slurm_job_array_gives_the_rows_of_the_whole_sweep() {
-    const VAR: &str = "BROTH_REQUIRE_SLURM";
+    const VAR: &str = "SLURM";
     if let Err(why) = works("sbatch", &["--version"]) {
         return unavailable(VAR, &format!("no Slurm here: {why}"));
     }
@@ -197,7 +197,7 @@ fn a_slurm_job_array_gives_the_rows_of_the_whole_sweep() {
 
 #[test]
 fn gnu_parallel_shards_give_the_rows_of_the_whole_sweep() {
-    const VAR: &str = "BROTH_REQUIRE_PARALLEL";
+    const VAR: &str = "PARALLEL";
     if let Err(why) = works("parallel", &["--version"]) {
         return unavailable(VAR, &format!("no GNU parallel here: {why}"));
     }

@@ -386,8 +386,10 @@ fn hostname() -> String {
 #[test]
 fn leftovers_of_interrupted_writes_are_cleaned() {
     if !Path::new("/proc/self").exists() {
-        eprintln!("skipped: leftovers are recognised by their process id through /proc");
-        return;
+        return super::require::missing(
+            "PROC",
+            "leftovers are recognised by their process id through /proc, which this system lacks",
+        );
     }
     let tmp = TempDir::new("leftovers");
     let dir = tmp.path().join("run");
@@ -523,8 +525,10 @@ impl Drop for Tmpfs {
 fn a_full_disk_leaves_the_previous_set_whole() {
     let tmp = TempDir::new("disk-full");
     let Some(fs) = Tmpfs::mount(&tmp.path().join("small"), "4m") else {
-        eprintln!("skipped: a full disk is made with a small tmpfs, which needs root and mount");
-        return;
+        return super::require::missing(
+            "TMPFS",
+            "a full disk is made with a small tmpfs, which needs root and `mount -t tmpfs`",
+        );
     };
     let dir = fs.0.join("run");
     let d = dir.to_str().unwrap();

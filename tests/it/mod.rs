@@ -4,7 +4,7 @@
 //! * `determinism` — same scenario and seed → identical tables; other seeds differ.
 //! * `invariants` — whole runs keep the step invariants; `check()` catches breaks.
 //! * `planning` — A* on the default layout: one-way edges, loaded rule, queues.
-//! * `layers` — no import loops between the library's files or modules.
+//! * `layers` — imports follow the layers `ARCHITECTURE.md` declares; no import loops.
 //! * `layout` — scaled layouts: tiles, connectivity across tile boundaries, counts.
 //! * `allocation` — the greedy allocator's tasks and claims.
 //! * `stations` — station service: one robot at a time, timings, capacities.
@@ -20,6 +20,8 @@
 //! * `scenario_invalid` — every file in `scenarios/invalid/` is refused with its message.
 //! * `bounds`, `folders`, `fuzz`, `cluster` — bounded inputs, result folders
 //!   that cannot be lost or mixed, the fuzzed parser, Slurm and GNU parallel.
+//! * `require` — the skip of a test whose tool is missing: visible, and a
+//!   failure under `BROTH_REQUIRE_<NAME>=1`.
 
 mod allocation;
 mod bounds;
@@ -35,6 +37,7 @@ mod layout;
 mod planning;
 mod regression;
 mod render;
+mod require;
 mod scenario_invalid;
 mod scenarios;
 mod stations;

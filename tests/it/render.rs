@@ -6,7 +6,8 @@
 //!
 //! The Chromium tests need Debian's `chromium` (`apt-get install -y
 //! chromium`; `.ci/run` installs it and sets `BROTH_REQUIRE_CHROMIUM=1`, so CI
-//! never skips them); without one they print a notice and pass. Set
+//! never skips them); without one they skip with a `SKIPPED` line on the
+//! terminal (`super::require`). Set
 //! `BROTH_CHROMIUM` to use another binary.
 
 use broth::render::frame::Look;
@@ -63,9 +64,9 @@ fn broth_status(args: &[&str]) -> Output {
 }
 
 /// The Chromium to drive: `BROTH_CHROMIUM`, else the first of `chromium`,
-/// `chromium-browser`, `google-chrome` on PATH. None (with a printed notice)
-/// when there is none, unless `BROTH_REQUIRE_CHROMIUM=1` (CI), which makes
-/// a missing browser a failure.
+/// `chromium-browser`, `google-chrome` on PATH. None (with a `SKIPPED` line on
+/// the terminal) when there is none, unless `BROTH_REQUIRE_CHROMIUM=1` (CI),
+/// which makes a missing browser a failure.
 fn chromium() -> Option<PathBuf> {
     let found = std::env::var_os("BROTH_CHROMIUM")
         .map(PathBuf::from)
@@ -78,15 +79,10 @@ fn chromium() -> Option<PathBuf> {
                 .find(|p| p.is_file())
         });
     if found.is_none() {
-        let required = std::env::var("BROTH_REQUIRE_CHROMIUM").is_ok_and(|v| v == "1");
-        assert!(
-            !required,
-            "BROTH_REQUIRE_CHROMIUM=1 but no Chromium was found (BROTH_CHROMIUM, or chromium, \
-             chromium-browser, google-chrome on PATH): install it with `apt-get install -y chromium`"
-        );
-        eprintln!(
-            "notice: skipping a headless-browser test: no Chromium found (set BROTH_CHROMIUM, \
-             or install Debian's `chromium`)"
+        super::require::missing(
+            "CHROMIUM",
+            "no Chromium found for a headless-browser test (BROTH_CHROMIUM, or chromium, \
+             chromium-browser, google-chrome on PATH): install it with `apt-get install -y chromium`",
         );
     }
     found
