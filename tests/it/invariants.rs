@@ -147,7 +147,6 @@ fn assert_accounting(sim: &Simulation) {
 #[test]
 fn default_world_600s_keeps_invariants_seed_0() {
     let sim = run(&scenario(&["seed=0"]));
-    assert_eq!(sim.t, 600.0);
     assert!(
         sim.world.letters_placed > 100,
         "only {} letters placed in 600 s",

@@ -3,6 +3,8 @@
 //! built-in default.
 
 use super::root;
+use broth::env::RunOutput;
+use broth::output::frame::numbers;
 use broth::scenario::{Scenario, builtin, defaults_toml, load, load_str};
 use broth::sim::Simulation;
 use std::path::{Path, PathBuf};
@@ -25,6 +27,33 @@ fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// Every robot's time in the window is program, avoidance or blocked time,
+/// so the three add up to the window: a run cut short, or a step whose time
+/// went unaccounted or was counted twice, breaks it.
+fn assert_time_accounted(run: &impl RunOutput, file: &Path) {
+    let s = run.scenario();
+    let window = s.duration - s.warmup;
+    let robots = broth::output::run_tables(run, 0.0)
+        .unwrap_or_else(|e| panic!("{}: tables: {e}", file.display()))
+        .robots;
+    let col =
+        |c: &str| numbers(&robots, c).unwrap_or_else(|e| panic!("{}: {c}: {e}", file.display()));
+    let (prog, avoid, blocked) = (
+        col("time_program"),
+        col("time_avoidance"),
+        col("time_blocked"),
+    );
+    assert!(!prog.is_empty(), "{}: no robots", file.display());
+    for r in 0..prog.len() {
+        let total = prog[r] + avoid[r] + blocked[r];
+        assert!(
+            (total - window).abs() < 1e-6 * window,
+            "{}: robot {r}'s times sum to {total} s, the window is {window} s",
+            file.display()
+        );
+    }
+}
+
 #[test]
 fn every_scenario_file_loads_and_runs() {
     let mut files = Vec::new();
@@ -42,13 +71,13 @@ fn every_scenario_file_loads_and_runs() {
                 .unwrap_or_else(|e| panic!("{}: Arena::new: {e}", p.display()));
             a.check_invariants = true;
             a.run(|_| {});
-            assert_eq!(a.steps, (30.0 / s.dt).round() as u64, "{}", p.display());
+            assert_time_accounted(&a, p);
             continue;
         }
         let mut sim = Simulation::new(&s);
         sim.check_invariants = true;
         sim.run(|_| {});
-        assert_eq!(sim.t, 30.0, "{}", p.display());
+        assert_time_accounted(&sim, p);
         assert_eq!(
             sim.metrics.letters_placed,
             sim.world.letters_placed,
