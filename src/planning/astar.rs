@@ -1,11 +1,15 @@
 //! A* over the waypoint graph on distance: one-way edges, the loaded-robot
 //! rule and a crowding cost.
 //!
-//! The graph is built with petgraph (`Layout::graph`); the search runs on the
-//! planner's own copy of it, one generation-stamped record per waypoint
-//! holding its out-edges, because a robot replans at every waypoint and
-//! petgraph's `astar` allocates hash maps on each call. Ties in the open
-//! list are broken by node id, so the path found is deterministic.
+//! The search reads the layout's CSR arrays (`Layout::out_start`, `out_to`,
+//! `out_len`), not its petgraph `Layout::graph`: [`Planner::new`] copies them
+//! into one generation-stamped record per waypoint holding its out-edges,
+//! because a robot replans at every waypoint and petgraph's `astar` allocates
+//! hash maps on each call. Ties in the open list are broken by node id, so
+//! the path found is deterministic.
+//!
+//! The open list holds one `u128` per entry (f's bits above the node id),
+//! kept as a sorted list while short and as a binary heap beyond 128 entries.
 
 use crate::world::{Layout, NodeId, NodeKind};
 use glam::DVec2;

@@ -1,6 +1,10 @@
-//! The library's layers: no two source files import each other (directly or
-//! round a longer loop), and no top-level module depends on one that
-//! depends back on it. The order is the one `src/lib.rs` describes.
+//! The library's layers: every top-level module imports only modules on a
+//! lower layer of the list in `ARCHITECTURE.md` (section "Layers", the one
+//! place the order is declared), no two source files import each other
+//! (directly or round a longer loop), and no top-level module depends on one
+//! that depends back on it. Known exceptions are the entries of [`ALLOWED`],
+//! each naming the issue that removes it; an entry nothing uses any more is
+//! an error too, so the list only shrinks.
 //!
 //! Imports are read from the source text: every `crate::…`, `super::…` and
 //! `self::…` path outside comments and `#[cfg(test)]` modules, including the
@@ -14,6 +18,94 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 type Files = BTreeMap<String, String>;
+
+/// Imports that break the declared order today: (importing top-level
+/// module, imported file, why and which issue removes it).
+const ALLOWED: &[(&str, &str, &str)] = &[
+    (
+        "foraging",
+        "sim/rng.rs",
+        "the arena forks the warehouse's RNG tree; issue 24's shared engine core takes it",
+    ),
+    (
+        "foraging",
+        "sim/mod.rs",
+        "the arena builds its learners with `sim::build_learners`; issue 24's shared engine core takes it",
+    ),
+];
+
+/// The layers declared in the "## Layers" section of `ARCHITECTURE.md`,
+/// bottom first: each numbered line (`3. `scenario` — …`) is one layer, its
+/// modules the backquoted names before the dash.
+fn declared_layers(markdown: &str) -> Vec<Vec<String>> {
+    let section = markdown
+        .split("\n## ")
+        .find(|s| s.starts_with("Layers"))
+        .expect("ARCHITECTURE.md has a `## Layers` section");
+    section
+        .lines()
+        .filter_map(|l| {
+            let (n, rest) = l.split_once(". ")?;
+            n.trim().parse::<u32>().ok()?;
+            let names = rest.split(" — ").next().unwrap_or(rest);
+            Some(
+                names
+                    .split('`')
+                    .skip(1)
+                    .step_by(2)
+                    .map(String::from)
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// The imports that reach a top-level module on the same or a higher layer
+/// (peers on one layer are independent), each as "from → to: why", except
+/// those `allowed`; then the modules no layer names, and the allowed entries
+/// that no import uses.
+fn layer_violations(
+    edges: &BTreeSet<(String, String)>,
+    layers: &[Vec<String>],
+    modules: &BTreeSet<String>,
+    allowed: &[(&str, &str, &str)],
+) -> Vec<String> {
+    let layer_of = |m: &str| layers.iter().position(|l| l.iter().any(|n| n == m));
+    let mut out = Vec::new();
+    for m in modules {
+        if layer_of(m).is_none() {
+            out.push(format!("module `{m}` is on no declared layer"));
+        }
+    }
+    let mut used = BTreeSet::new();
+    for (a, b) in edges {
+        let (ta, tb) = (top(a), top(b));
+        let (Some(la), Some(lb)) = (layer_of(&ta), layer_of(&tb)) else {
+            continue;
+        };
+        if ta == tb || la > lb {
+            continue;
+        }
+        if let Some(i) = allowed.iter().position(|(m, f, _)| *m == ta && f == b) {
+            used.insert(i);
+            continue;
+        }
+        let how = if la == lb {
+            "a peer on layer"
+        } else {
+            "above, on layer"
+        };
+        out.push(format!("{a} → {b}: `{tb}` is {how} {}", lb + 1));
+    }
+    for (i, (m, f, why)) in allowed.iter().enumerate() {
+        if !used.contains(&i) {
+            out.push(format!(
+                "allowed `{m}` → {f} ({why}) is no longer used: remove it"
+            ));
+        }
+    }
+    out
+}
 
 /// Every `.rs` file of the library under `dir`, keyed by its path relative to `src/`.
 fn library_files(src: &Path) -> Files {
@@ -260,14 +352,16 @@ fn cycles(edges: &BTreeSet<(String, String)>) -> Vec<Vec<(String, String)>> {
         .collect()
 }
 
+/// The top-level module a file belongs to: `world/layout.rs` → `world`, `env.rs` → `env`.
+fn top(file: &str) -> String {
+    file.split('/')
+        .next()
+        .unwrap_or(file)
+        .trim_end_matches(".rs")
+        .to_string()
+}
+
 fn top_level(edges: &BTreeSet<(String, String)>) -> BTreeSet<(String, String)> {
-    let top = |f: &str| {
-        f.split('/')
-            .next()
-            .unwrap_or(f)
-            .trim_end_matches(".rs")
-            .to_string()
-    };
     edges
         .iter()
         .map(|(a, b)| (top(a), top(b)))
@@ -293,6 +387,69 @@ fn no_file_or_module_imports_round_a_loop() {
     assert!(
         module_cycles.is_empty(),
         "modules depending on each other: {module_cycles:#?}"
+    );
+}
+
+#[test]
+fn every_module_imports_only_lower_layers() {
+    let root = super::root();
+    let files = library_files(&root.join("src"));
+    let markdown = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
+    let layers = declared_layers(&markdown);
+    assert!(layers.len() >= 5, "declared layers: {layers:?}");
+    let modules: BTreeSet<String> = files
+        .keys()
+        .map(|f| top(f))
+        .filter(|m| m != "lib")
+        .collect();
+    let bad = layer_violations(&edges(&files), &layers, &modules, ALLOWED);
+    assert!(
+        bad.is_empty(),
+        "imports against the layers of ARCHITECTURE.md:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn the_layer_check_catches_upward_and_peer_imports() {
+    let md = "# A\n\n## Layers\n\n1. `low` — data\n2. `mid`, `peer` — mechanics\n3. `top`\n\n## Next\n4. `not_a_layer`\n";
+    let layers = declared_layers(md);
+    assert_eq!(layers, [vec!["low"], vec!["mid", "peer"], vec!["top"]]);
+    let files: Files = [
+        ("lib.rs", ""),
+        ("low/mod.rs", "use crate::mid::Thing;\n"),
+        ("mid/mod.rs", "use crate::peer::x;\nuse crate::low::y;\n"),
+        ("peer/mod.rs", ""),
+        ("top.rs", "use crate::{mid::z, peer::w};\n"),
+        ("stray.rs", ""),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    let modules: BTreeSet<String> = files
+        .keys()
+        .map(|f| top(f))
+        .filter(|m| m != "lib")
+        .collect();
+    let e = edges(&files);
+    let bad = layer_violations(&e, &layers, &modules, &[]);
+    assert_eq!(
+        bad,
+        [
+            "module `stray` is on no declared layer",
+            "low/mod.rs → mid/mod.rs: `mid` is above, on layer 2",
+            "mid/mod.rs → peer/mod.rs: `peer` is a peer on layer 2",
+        ]
+    );
+    let allowed = [
+        ("mid", "peer/mod.rs", "planted"),
+        ("top", "low/mod.rs", "stale"),
+    ];
+    let bad = layer_violations(&e, &layers, &modules, &allowed);
+    assert_eq!(bad.len(), 3, "{bad:?}");
+    assert!(
+        bad[2].contains("`top` → low/mod.rs (stale) is no longer used"),
+        "{bad:?}"
     );
 }
 
