@@ -16,8 +16,8 @@ mod update;
 
 pub use learner::Learner;
 pub use params::LearningParams;
-pub use reward::{A0Estimator, CycleHistory, RewardKind, RewardSpec};
-pub use selector::{LearningDefaults, Selector, SelectorSpec, allowed};
+pub use reward::{A0Estimator, CycleHistory, RewardKind, RewardSpec, UnknownName};
+pub use selector::{LearningDefaults, Selector, SelectorError, SelectorSpec, allowed};
 pub use update::{ctql_update, q_update};
 
 #[cfg(test)]

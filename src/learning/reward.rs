@@ -67,14 +67,23 @@ impl A0Estimator {
     }
 
     /// Parses a scenario name; the message says what is allowed.
-    pub fn parse(s: &str) -> Result<A0Estimator, String> {
-        Self::from_name(s).ok_or_else(|| {
-            format!(
-                "unknown A0 estimator `{s}`; allowed: {}",
-                Self::NAMES.join(", ")
-            )
+    pub fn parse(s: &str) -> Result<A0Estimator, UnknownName> {
+        Self::from_name(s).ok_or_else(|| UnknownName {
+            what: "A0 estimator",
+            name: s.to_string(),
+            allowed: &Self::NAMES,
         })
     }
+}
+
+/// A name that is not in a closed set of `learning`: what was asked for,
+/// the name given and the names allowed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {what} `{name}`; allowed: {allowed}", allowed = allowed.join(", "))]
+pub struct UnknownName {
+    pub what: &'static str,
+    pub name: String,
+    pub allowed: &'static [&'static str],
 }
 
 impl fmt::Display for A0Estimator {
@@ -104,9 +113,12 @@ impl RewardKind {
     }
 
     /// Parses a scenario name; the message says what is allowed.
-    pub fn parse(s: &str) -> Result<RewardKind, String> {
-        Self::from_name(s)
-            .ok_or_else(|| format!("unknown reward `{s}`; allowed: {}", Self::NAMES.join(", ")))
+    pub fn parse(s: &str) -> Result<RewardKind, UnknownName> {
+        Self::from_name(s).ok_or_else(|| UnknownName {
+            what: "reward",
+            name: s.to_string(),
+            allowed: &Self::NAMES,
+        })
     }
 }
 

@@ -21,29 +21,101 @@ pub enum Selector {
     Ctql { tau: f64, epsilon: f64, gamma: f64 },
 }
 
-/// The closed set of selector names, each with what follows the name in
-/// the allowed list; the parser and the allowed list read this table.
-const NAMES: [(&str, &str); 8] = [
-    ("fixed", ":K (0 <= K < number of actions)"),
-    ("random", ""),
+/// The closed set of selector names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Name {
+    Fixed,
+    Random,
+    IndividualMix,
+    PopulationMix,
+    QLearning,
+    Ctql,
+    EiAdaptation,
+    EiLearning,
+}
+
+/// Each selector name with its text and what follows it in the allowed
+/// list; the parser and the allowed list read this table.
+const NAMES: [(Name, &str, &str); 8] = [
+    (Name::Fixed, "fixed", ":K (0 <= K < number of actions)"),
+    (Name::Random, "random", ""),
     (
+        Name::IndividualMix,
         "individual_mix",
         ":p or :w0,w1,... (weights >= 0 summing to 1, one per action)",
     ),
-    ("population_mix", ":p (two actions, 0 <= p <= 1)"),
-    ("q_learning", ""),
-    ("ctql", ""),
-    ("ei_adaptation", " (q_learning with alpha 0.5, epsilon 0.1)"),
-    ("ei_learning", " (q_learning with alpha 0.05, epsilon 0.02)"),
+    (
+        Name::PopulationMix,
+        "population_mix",
+        ":p (two actions, 0 <= p <= 1)",
+    ),
+    (Name::QLearning, "q_learning", ""),
+    (Name::Ctql, "ctql", ""),
+    (
+        Name::EiAdaptation,
+        "ei_adaptation",
+        " (q_learning with alpha 0.5, epsilon 0.1)",
+    ),
+    (
+        Name::EiLearning,
+        "ei_learning",
+        " (q_learning with alpha 0.05, epsilon 0.02)",
+    ),
 ];
 
 /// The allowed selector strings, for error messages.
 pub fn allowed() -> String {
     let forms: Vec<String> = NAMES
         .iter()
-        .map(|(name, rest)| format!("{name}{rest}"))
+        .map(|(_, name, rest)| format!("{name}{rest}"))
         .collect();
     forms.join(", ")
+}
+
+/// Why a selector string is refused; each message quotes the string.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SelectorError {
+    /// No selector has this name.
+    #[error("unknown selector `{text}`; allowed: {allowed}", allowed = allowed())]
+    Unknown { text: String },
+    /// The name is known but what follows it is not its form.
+    #[error("`{text}`: expected `{form}`; allowed: {allowed}", allowed = allowed())]
+    Form { text: String, form: String },
+    /// A probability or weight that is no number.
+    #[error("`{text}`: `{arg}` is not a number; allowed: {allowed}", allowed = allowed())]
+    NotANumber { text: String, arg: String },
+    /// A probability or weight outside [0, 1].
+    #[error("`{text}`: p = {p} is out of range; allowed 0 <= p <= 1")]
+    OutOfRange { text: String, p: f64 },
+    /// A two-action selector for an action set of another size.
+    #[error("`{text}`: {what} needs exactly 2 actions, but the action set has {n_actions}")]
+    NeedsTwo {
+        text: String,
+        what: &'static str,
+        n_actions: usize,
+    },
+    /// `fixed:K` with a K that is no index.
+    #[error("`{text}`: `{arg}` is not an action index; allowed: {allowed}", allowed = allowed())]
+    NotAnIndex { text: String, arg: String },
+    /// `fixed:K` beyond the action set.
+    #[error(
+        "`{text}`: action {k} does not exist; the action set has {n_actions} action(s), so K must be in 0..{n_actions}"
+    )]
+    NoSuchAction {
+        text: String,
+        k: usize,
+        n_actions: usize,
+    },
+    /// Weights not one per action.
+    #[error("`{text}`: {given} weights for {n_actions} actions; give one weight per action")]
+    WeightCount {
+        text: String,
+        given: usize,
+        n_actions: usize,
+    },
+    /// Weights that do not sum to 1.
+    #[error("`{text}`: the weights sum to {sum}; they must sum to 1")]
+    WeightSum { text: String, sum: f64 },
 }
 
 /// Learning parameters a selector string may refer to.
@@ -58,101 +130,104 @@ pub struct LearningDefaults {
 impl Selector {
     /// Parses a selector string for an action set of `n_actions` actions;
     /// `q_learning` and `ctql` take their parameters from `l`.
-    pub fn parse_with(s: &str, n_actions: usize, l: LearningDefaults) -> Result<Selector, String> {
+    pub fn parse_with(
+        s: &str,
+        n_actions: usize,
+        l: LearningDefaults,
+    ) -> Result<Selector, SelectorError> {
+        let text = || s.to_string();
         let (name, arg) = match s.split_once(':') {
             Some((n, a)) => (n.trim(), Some(a.trim())),
             None => (s.trim(), None),
         };
-        let prob = |a: &str| -> Result<f64, String> {
-            let p: f64 = a
-                .parse()
-                .map_err(|_| format!("`{s}`: `{a}` is not a number; allowed: {}", allowed()))?;
+        let prob = |a: &str| -> Result<f64, SelectorError> {
+            let p: f64 = a.parse().map_err(|_| SelectorError::NotANumber {
+                text: text(),
+                arg: a.to_string(),
+            })?;
             if !(0.0..=1.0).contains(&p) {
-                return Err(format!(
-                    "`{s}`: p = {p} is out of range; allowed 0 <= p <= 1"
-                ));
+                return Err(SelectorError::OutOfRange { text: text(), p });
             }
             Ok(p)
         };
-        let need_two = |what: &str| -> Result<(), String> {
+        let need_two = |what: &'static str| -> Result<(), SelectorError> {
             if n_actions != 2 {
-                return Err(format!(
-                    "`{s}`: {what} needs exactly 2 actions, but the action set has {n_actions}"
-                ));
+                return Err(SelectorError::NeedsTwo {
+                    text: text(),
+                    what,
+                    n_actions,
+                });
             }
             Ok(())
         };
-        let Some(index) = NAMES.iter().position(|e| e.0 == name) else {
-            return Err(format!("unknown selector `{s}`; allowed: {}", allowed()));
+        let Some(&(which, _, rest)) = NAMES.iter().find(|e| e.1 == name) else {
+            return Err(SelectorError::Unknown { text: text() });
         };
         let unexpected = || {
-            let rest = NAMES[index].1;
             let form = if rest.starts_with(':') {
                 format!("{name}{}", rest.split(' ').next().unwrap_or(rest))
             } else {
                 name.to_string()
             };
-            format!("`{s}`: expected `{form}`; allowed: {}", allowed())
+            SelectorError::Form { text: text(), form }
         };
-        // Rows of `NAMES`, in order.
-        match (index, arg) {
-            (0, Some(a)) => {
-                let k: usize = a.parse().map_err(|_| {
-                    format!(
-                        "`{s}`: `{a}` is not an action index; allowed: {}",
-                        allowed()
-                    )
+        match (which, arg) {
+            (Name::Fixed, Some(a)) => {
+                let k: usize = a.parse().map_err(|_| SelectorError::NotAnIndex {
+                    text: text(),
+                    arg: a.to_string(),
                 })?;
                 if k >= n_actions {
-                    return Err(format!(
-                        "`{s}`: action {k} does not exist; the action set has {n_actions} action(s), so K must be in 0..{n_actions}"
-                    ));
+                    return Err(SelectorError::NoSuchAction {
+                        text: text(),
+                        k,
+                        n_actions,
+                    });
                 }
                 Ok(Selector::Fixed(k as u16))
             }
-            (1, None) => Ok(Selector::Random),
-            (2, Some(a)) if !a.contains(',') => {
+            (Name::Random, None) => Ok(Selector::Random),
+            (Name::IndividualMix, Some(a)) if !a.contains(',') => {
                 need_two("individual_mix:p")?;
                 let p = prob(a)?;
                 Ok(Selector::IndividualMix(vec![p, 1.0 - p]))
             }
-            (2, Some(a)) => {
+            (Name::IndividualMix, Some(a)) => {
                 let w: Vec<f64> = a
                     .split(',')
                     .map(|x| prob(x.trim()))
                     .collect::<Result<_, _>>()?;
                 if w.len() != n_actions {
-                    return Err(format!(
-                        "`{s}`: {} weights for {n_actions} actions; give one weight per action",
-                        w.len()
-                    ));
+                    return Err(SelectorError::WeightCount {
+                        text: text(),
+                        given: w.len(),
+                        n_actions,
+                    });
                 }
                 let sum: f64 = w.iter().sum();
                 if (sum - 1.0).abs() > 1e-6 {
-                    return Err(format!(
-                        "`{s}`: the weights sum to {sum}; they must sum to 1"
-                    ));
+                    return Err(SelectorError::WeightSum { text: text(), sum });
                 }
                 Ok(Selector::IndividualMix(w))
             }
-            (3, Some(a)) => {
+            (Name::PopulationMix, Some(a)) => {
                 need_two("population_mix")?;
                 Ok(Selector::PopulationMix(prob(a)?))
             }
-            (4, None) => Ok(Selector::QLearning {
+            (Name::QLearning, None) => Ok(Selector::QLearning {
                 alpha: l.alpha,
                 epsilon: l.epsilon,
             }),
-            (5, None) => Ok(Selector::Ctql {
+            (Name::Ctql, None) => Ok(Selector::Ctql {
                 tau: l.tau,
                 epsilon: l.epsilon,
                 gamma: l.gamma,
             }),
-            (6, None) => Ok(Selector::QLearning {
+            (Name::EiAdaptation, None) => Ok(Selector::QLearning {
                 alpha: 0.5,
                 epsilon: 0.1,
             }),
-            (7, None) => Ok(Selector::QLearning {
+            (Name::EiLearning, None) => Ok(Selector::QLearning {
                 alpha: 0.05,
                 epsilon: 0.02,
             }),
@@ -161,7 +236,7 @@ impl Selector {
     }
 
     /// Parses with the default learning parameters.
-    pub fn parse(s: &str, n_actions: usize) -> Result<Selector, String> {
+    pub fn parse(s: &str, n_actions: usize) -> Result<Selector, SelectorError> {
         let l = super::LearningParams::default().selector_params();
         Selector::parse_with(s, n_actions, l)
     }
@@ -206,7 +281,9 @@ pub struct SelectorSpec {
 }
 
 impl SelectorSpec {
-    /// Parses a selector string for `n_actions` actions and the learning parameters `l`.
+    /// Parses a selector string for `n_actions` actions and the learning
+    /// parameters `l`. The error is the [`SelectorError`]'s message, which
+    /// scenario validation files under the key.
     pub fn parse(
         text: &str,
         n_actions: usize,
@@ -215,7 +292,7 @@ impl SelectorSpec {
         let text = text.trim();
         Ok(SelectorSpec {
             text: text.to_string(),
-            selector: Selector::parse_with(text, n_actions, l)?,
+            selector: Selector::parse_with(text, n_actions, l).map_err(|e| e.to_string())?,
         })
     }
 

@@ -177,7 +177,12 @@ fn ctql_prefers_the_better_arm() {
 #[test]
 fn selector_strings() {
     assert_eq!(Selector::parse("fixed:1", 2), Ok(Selector::Fixed(1)));
-    assert!(Selector::parse("fixed:2", 2).unwrap_err().contains("0..2"));
+    assert!(
+        Selector::parse("fixed:2", 2)
+            .unwrap_err()
+            .to_string()
+            .contains("0..2")
+    );
     assert_eq!(
         Selector::parse("individual_mix:0.3", 2),
         Ok(Selector::IndividualMix(vec![0.3, 0.7]))
@@ -190,16 +195,19 @@ fn selector_strings() {
     assert!(
         Selector::parse("individual_mix:0.5,0.6", 2)
             .unwrap_err()
+            .to_string()
             .contains("sum")
     );
     assert!(
         Selector::parse("population_mix:1.5", 2)
             .unwrap_err()
+            .to_string()
             .contains("0 <= p <= 1")
     );
     assert!(
         Selector::parse("population_mix:0.5", 3)
             .unwrap_err()
+            .to_string()
             .contains("exactly 2 actions")
     );
     assert_eq!(
@@ -219,6 +227,7 @@ fn selector_strings() {
     assert!(
         Selector::parse("roulette", 2)
             .unwrap_err()
+            .to_string()
             .contains("allowed")
     );
 }
