@@ -57,92 +57,37 @@ pub fn size(width: f64, height: f64, scale: f64) -> (u32, u32) {
     )
 }
 
-/// The still of the arena now, at `scale` px per cm.
+/// Mapping from table centimetres to picture pixels (y grows upwards on
+/// the table, downwards in the picture).
+#[derive(Debug, Clone, Copy)]
+struct View {
+    scale: f64,
+    height: f64,
+}
+
+impl View {
+    fn p(&self, v: DVec2) -> (f64, f64) {
+        (
+            MARGIN + v.x * self.scale,
+            HEADER + MARGIN + (self.height - v.y) * self.scale,
+        )
+    }
+}
+
+/// The still of the arena now, at `scale` px per cm. Drawn bottom layer
+/// first: header, table, home light, walls, stations, robots, legend.
 pub fn picture(a: &Arena, scale: f64) -> Picture {
     let f = &a.params;
     let (width, height) = size(f.width, f.height, scale);
-    let p = |v: DVec2| {
-        (
-            MARGIN + v.x * scale,
-            HEADER + MARGIN + (f.height - v.y) * scale,
-        )
+    let v = View {
+        scale,
+        height: f.height,
     };
     let mut sh = Vec::new();
-    let text = |x: f64, y: f64, text: String| Shape::Text {
-        x,
-        y,
-        text,
-        size: 12.0,
-        color: style::INK,
-        anchor: Anchor::Start,
-    };
-    sh.push(text(
-        MARGIN,
-        12.0,
-        format!(
-            "broth · \"{}\" · seed {} · {} robots · foraging arena {} × {} cm",
-            a.scenario.name,
-            a.scenario.seed,
-            a.bots.len(),
-            f.width,
-            f.height
-        ),
-    ));
-    sh.push(text(
-        MARGIN,
-        30.0,
-        format!(
-            "t = {:.1} s · items collected {} · carried {}",
-            a.t,
-            a.items_delivered,
-            a.bots.iter().filter(|b| b.carrying).count()
-        ),
-    ));
-    let (x0, y0) = p(DVec2::new(0.0, f.height));
-    sh.push(Shape::Rect {
-        x: x0,
-        y: y0,
-        w: f.width * scale,
-        h: f.height * scale,
-        fill: Some(TABLE),
-        stroke: None,
-    });
-    // The home light: quarter discs round the corner, brighter inwards.
-    let rings = 5;
-    for k in 0..rings {
-        let r = f.home_radius * (1.0 + 0.6 * (rings - 1 - k) as f64 / rings as f64);
-        let r = r.min(f.width).min(f.height);
-        let mut pts = vec![p(DVec2::ZERO)];
-        pts.extend((0..=24).map(|s| {
-            let ang = std::f64::consts::FRAC_PI_2 * s as f64 / 24.0;
-            p(DVec2::from_angle(ang) * r)
-        }));
-        sh.push(Shape::Polygon {
-            pts,
-            fill: glow(k, rings),
-        });
-    }
-    let mut arc: Vec<(f64, f64)> = (0..=24)
-        .map(|s| {
-            p(DVec2::from_angle(std::f64::consts::FRAC_PI_2 * s as f64 / 24.0) * f.home_radius)
-        })
-        .collect();
-    arc.dedup();
-    sh.push(Shape::Line {
-        pts: arc,
-        color: Rgb(200, 150, 0),
-        width: 1.0,
-    });
-    sh.push(Shape::Rect {
-        x: x0,
-        y: y0,
-        w: f.width * scale,
-        h: f.height * scale,
-        fill: None,
-        stroke: Some((style::WALL, (0.8 * scale).max(2.0))),
-    });
+    header_shapes(&mut sh, a);
+    table_shapes(&mut sh, &v, a);
     for s in &a.stations {
-        let (cx, cy) = p(*s);
+        let (cx, cy) = v.p(*s);
         sh.push(Shape::Circle {
             cx,
             cy,
@@ -151,23 +96,104 @@ pub fn picture(a: &Arena, scale: f64) -> Picture {
             stroke: Some((STATION_EDGE, 1.0)),
         });
     }
+    robot_shapes(&mut sh, &v, a);
+    legend_shapes(&mut sh, f64::from(height) - LEGEND / 2.0);
+    Picture {
+        width,
+        height,
+        background: style::PAPER,
+        shapes: sh,
+    }
+}
+
+/// The two header lines: scenario, seed, robots and table; clock and items.
+fn header_shapes(out: &mut Vec<Shape>, a: &Arena) {
+    let f = &a.params;
+    let lines = [
+        format!(
+            "broth · \"{}\" · seed {} · {} robots · foraging arena {} × {} cm",
+            a.scenario.name,
+            a.scenario.seed,
+            a.bots.len(),
+            f.width,
+            f.height
+        ),
+        format!(
+            "t = {:.1} s · items collected {} · carried {}",
+            a.t,
+            a.items_delivered,
+            a.bots.iter().filter(|b| b.carrying).count()
+        ),
+    ];
+    super::still::header_lines(out, lines);
+}
+
+/// The table, the home light round its corner (quarter discs, brighter
+/// inwards, and the arc of the home radius) and the walls over them.
+fn table_shapes(out: &mut Vec<Shape>, v: &View, a: &Arena) {
+    let f = &a.params;
+    let (x0, y0) = v.p(DVec2::new(0.0, f.height));
+    let (w, h) = (f.width * v.scale, f.height * v.scale);
+    out.push(Shape::Rect {
+        x: x0,
+        y: y0,
+        w,
+        h,
+        fill: Some(TABLE),
+        stroke: None,
+    });
+    let quarter = |r: f64| {
+        (0..=24).map(move |s| DVec2::from_angle(std::f64::consts::FRAC_PI_2 * s as f64 / 24.0) * r)
+    };
+    let rings = 5;
+    for k in 0..rings {
+        let r = f.home_radius * (1.0 + 0.6 * (rings - 1 - k) as f64 / rings as f64);
+        let r = r.min(f.width).min(f.height);
+        let mut pts = vec![v.p(DVec2::ZERO)];
+        pts.extend(quarter(r).map(|q| v.p(q)));
+        out.push(Shape::Polygon {
+            pts,
+            fill: glow(k, rings),
+        });
+    }
+    let mut arc: Vec<(f64, f64)> = quarter(f.home_radius).map(|q| v.p(q)).collect();
+    arc.dedup();
+    out.push(Shape::Line {
+        pts: arc,
+        color: Rgb(200, 150, 0),
+        width: 1.0,
+    });
+    out.push(Shape::Rect {
+        x: x0,
+        y: y0,
+        w,
+        h,
+        fill: None,
+        stroke: Some((style::WALL, (0.8 * v.scale).max(2.0))),
+    });
+}
+
+/// The robots in their LED colours, with a heading tick and, while
+/// carrying, the item.
+fn robot_shapes(out: &mut Vec<Shape>, v: &View, a: &Arena) {
+    let f = &a.params;
+    let r = f.robot_radius * v.scale;
     for b in &a.bots {
-        let (cx, cy) = p(b.pos);
-        let r = f.robot_radius * scale;
-        sh.push(Shape::Circle {
+        let (cx, cy) = v.p(b.pos);
+        out.push(Shape::Circle {
             cx,
             cy,
             r,
             fill: Some(led(b.state, b.avoiding.is_some())),
             stroke: Some((style::ROBOT_EDGE, 1.0)),
         });
-        sh.push(Shape::Line {
-            pts: vec![(cx, cy), p(b.pos + b.heading() * f.robot_radius)],
+        out.push(Shape::Line {
+            pts: vec![(cx, cy), v.p(b.pos + b.heading() * f.robot_radius)],
             color: style::HEADING,
-            width: (0.3 * scale).max(1.0),
+            width: (0.3 * v.scale).max(1.0),
         });
         if b.carrying {
-            sh.push(Shape::Circle {
+            out.push(Shape::Circle {
                 cx,
                 cy,
                 r: 0.35 * r,
@@ -176,8 +202,10 @@ pub fn picture(a: &Arena, scale: f64) -> Picture {
             });
         }
     }
-    // Legend.
-    let ly = f64::from(height) - LEGEND / 2.0;
+}
+
+/// The legend row centred at height `y`.
+fn legend_shapes(out: &mut Vec<Shape>, y: f64) {
     let mut x = MARGIN;
     for (label, c) in [
         ("wander", WANDER),
@@ -187,27 +215,21 @@ pub fn picture(a: &Arena, scale: f64) -> Picture {
         ("station", STATION),
         ("home light", LIGHT),
     ] {
-        sh.push(Shape::Circle {
+        out.push(Shape::Circle {
             cx: x + 5.0,
-            cy: ly,
+            cy: y,
             r: 5.0,
             fill: Some(c),
             stroke: Some((style::ROBOT_EDGE, 0.5)),
         });
-        sh.push(Shape::Text {
+        out.push(Shape::Text {
             x: x + 14.0,
-            y: ly,
+            y,
             text: label.to_string(),
             size: 11.0,
             color: style::INK,
             anchor: Anchor::Start,
         });
         x += 24.0 + 6.5 * label.len() as f64;
-    }
-    Picture {
-        width,
-        height,
-        background: style::PAPER,
-        shapes: sh,
     }
 }

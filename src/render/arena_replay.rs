@@ -9,6 +9,7 @@
 //! bit 2 carrying).
 
 use super::arena::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
+use super::error::RenderError;
 use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, base64};
 use super::style;
 use crate::foraging::{Arena, State};
@@ -30,7 +31,12 @@ fn page_estimate(frames: f64, robots: usize) -> f64 {
 /// asked one (rounded to whole steps) when its page stays under
 /// [`MAX_PAGE_BYTES`], refused otherwise; by default 0.1 s, or the smallest
 /// multiple of it that keeps the page under [`PLAN_BYTES`].
-pub fn plan_every(span: f64, dt: f64, robots: usize, asked: Option<f64>) -> Result<f64, String> {
+pub fn plan_every(
+    span: f64,
+    dt: f64,
+    robots: usize,
+    asked: Option<f64>,
+) -> Result<f64, RenderError> {
     let whole = |e: f64| (e / dt).round().max(1.0) * dt;
     let frames = |e: f64| (span / e + 1e-9).floor() + 1.0;
     if let Some(e) = asked {
@@ -40,13 +46,13 @@ pub fn plan_every(span: f64, dt: f64, robots: usize, asked: Option<f64>) -> Resu
             let per = frame_bytes(robots) as f64 * 4.0 / 3.0;
             let room = (MAX_PAGE_BYTES as f64 - page_estimate(0.0, robots)) / per;
             let least = span / (room - 1.0).max(1.0);
-            return Err(format!(
+            return Err(RenderError::PageTooBig(format!(
                 "--every {e}: {:.0} frames over {span} s would make a page of about {:.0} MB; at most {:.0} MB are allowed: sample every {:.2} s or more, or shorten --from/--to",
                 frames(e),
                 page / 1e6,
                 MAX_PAGE_BYTES as f64 / 1e6,
                 (least * 100.0).ceil() / 100.0
-            ));
+            )));
         }
         return Ok(e);
     }

@@ -3,6 +3,7 @@
 //! encoder), so that both formats of a picture come from one drawing.
 //! Above `raster` and `font`; below the drawings (`still`).
 
+use super::error::{RenderError, Result};
 use super::font::{SVG_FONT, register_font};
 use super::raster::Raster;
 use super::style::Rgb;
@@ -175,14 +176,14 @@ impl Picture {
     }
 
     /// The picture rasterised to RGB pixels (3 bytes a pixel, row-major).
-    pub fn to_rgb(&self) -> Result<Vec<u8>, String> {
+    pub fn to_rgb(&self) -> Result<Vec<u8>> {
         register_font();
         let (w, h) = (self.width, self.height);
         let mut buf = vec![0u8; w as usize * h as usize * 3];
         {
             let root = Raster::new(&mut buf, (w, h)).into_drawing_area();
             let rgb = |c: Rgb| RGBColor(c.0, c.1, c.2);
-            let e = |e: DrawingAreaErrorKind<_>| format!("drawing failed: {e}");
+            let e = |e: DrawingAreaErrorKind<_>| RenderError::Draw(e.to_string());
             root.fill(&rgb(self.background)).map_err(e)?;
             let p = |x: f64, y: f64| (x.round() as i32, y.round() as i32);
             let width = |w: f64| (w.round() as u32).max(1);
@@ -266,24 +267,21 @@ impl Picture {
     }
 
     /// The picture as PNG bytes.
-    pub fn to_png(&self) -> Result<Vec<u8>, String> {
+    pub fn to_png(&self) -> Result<Vec<u8>> {
         let rgb = self.to_rgb()?;
         encode_png(&rgb, self.width, self.height)
     }
 }
 
 /// Encodes RGB pixels (3 bytes a pixel) as a PNG file.
-pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String> {
+pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, width, height);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc
-            .write_header()
-            .map_err(|e| format!("PNG encoding failed: {e}"))?;
-        w.write_image_data(rgb)
-            .map_err(|e| format!("PNG encoding failed: {e}"))?;
+        let mut w = enc.write_header()?;
+        w.write_image_data(rgb)?;
     }
     Ok(out)
 }

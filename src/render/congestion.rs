@@ -27,8 +27,9 @@ pub const MAX_CELLS: f64 = 65_536.0;
 /// Robot-seconds per unit of a cell's count (counts are robot-milliseconds).
 pub const SECONDS_PER_COUNT: f64 = 0.001;
 
-/// Which counts a picture shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// Which counts a picture shows; parsed from its name (`all`, `blocked`,
+/// `avoiding`) by `FromStr`, which the binary's `--congestion` uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HeatLayer {
     /// Blocked and avoiding robot-steps together.
     All,
@@ -39,6 +40,9 @@ pub enum HeatLayer {
 }
 
 impl HeatLayer {
+    /// Every layer, in the order of its names.
+    pub const ALL: [HeatLayer; 3] = [HeatLayer::All, HeatLayer::Blocked, HeatLayer::Avoiding];
+
     /// The layer's name, as on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -47,6 +51,11 @@ impl HeatLayer {
             HeatLayer::Avoiding => "avoiding",
         }
     }
+    /// The layers' names, for messages: `all, blocked, avoiding`.
+    pub fn names() -> String {
+        HeatLayer::ALL.map(HeatLayer::name).join(", ")
+    }
+
     /// What the layer counts, for legends.
     pub fn describe(self) -> &'static str {
         match self {
@@ -54,6 +63,22 @@ impl HeatLayer {
             HeatLayer::Blocked => "blocked (refused move or waiting)",
             HeatLayer::Avoiding => "avoiding",
         }
+    }
+}
+
+/// A name that is no [`HeatLayer`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown congestion layer `{0}`; allowed: {names}", names = HeatLayer::names())]
+pub struct UnknownLayer(pub String);
+
+impl std::str::FromStr for HeatLayer {
+    type Err = UnknownLayer;
+
+    fn from_str(s: &str) -> Result<HeatLayer, UnknownLayer> {
+        HeatLayer::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| UnknownLayer(s.to_string()))
     }
 }
 
@@ -180,6 +205,18 @@ impl Congestion {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn layers_parse_from_their_names() {
+        for l in HeatLayer::ALL {
+            assert_eq!(l.name().parse(), Ok(l));
+        }
+        let e = "heat".parse::<HeatLayer>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "unknown congestion layer `heat`; allowed: all, blocked, avoiding"
+        );
+    }
     use crate::scenario::builtin;
 
     #[test]

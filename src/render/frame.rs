@@ -18,6 +18,39 @@ pub struct Lane {
     pub one_way: bool,
 }
 
+/// What a waypoint is, for drawing. [`Waypoint::code`] is its form in the
+/// replay page's `nodes.kind` column, which `viewer.html` reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Waypoint {
+    /// A waypoint of the travel rows, columns and aisles.
+    Travel,
+    /// A storage spot, drawn as a square outline.
+    Storage,
+    /// A waypoint of a station's queue.
+    Queue,
+}
+
+impl Waypoint {
+    /// The viewer's code: 0 travel, 1 storage spot, 2 station queue.
+    pub fn code(self) -> u8 {
+        match self {
+            Waypoint::Travel => 0,
+            Waypoint::Storage => 1,
+            Waypoint::Queue => 2,
+        }
+    }
+}
+
+impl From<NodeKind> for Waypoint {
+    fn from(k: NodeKind) -> Waypoint {
+        match k {
+            NodeKind::Travel => Waypoint::Travel,
+            NodeKind::Storage => Waypoint::Storage,
+            NodeKind::Queue(..) => Waypoint::Queue,
+        }
+    }
+}
+
 /// A station's fixed site.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Site {
@@ -41,8 +74,8 @@ pub struct Scene {
     pub bucket_radius: f64,
     pub station_radius: f64,
     pub bucket_capacity: u32,
-    /// Waypoints and their kind: 0 travel, 1 storage spot, 2 station queue.
-    pub nodes: Vec<(DVec2, u8)>,
+    /// Waypoints: position and what the waypoint is.
+    pub nodes: Vec<(DVec2, Waypoint)>,
     /// Each lane once; a two-way lane is listed once with `one_way` false.
     pub lanes: Vec<Lane>,
     pub sites: Vec<Site>,
@@ -58,14 +91,7 @@ impl Scene {
         let l = &sim.world.layout;
         let w = &sim.scenario.world;
         let nodes = (0..l.n_nodes())
-            .map(|i| {
-                let k = match l.kind[i] {
-                    NodeKind::Travel => 0,
-                    NodeKind::Storage => 1,
-                    NodeKind::Queue(..) => 2,
-                };
-                (l.pos[i], k)
-            })
+            .map(|i| (l.pos[i], Waypoint::from(l.kind[i])))
             .collect();
         let mut lanes = Vec::new();
         for a in 0..l.n_nodes() {

@@ -23,6 +23,7 @@ pub mod arena;
 pub mod arena_replay;
 pub mod canvas;
 pub mod congestion;
+pub mod error;
 pub mod font;
 pub mod frame;
 pub mod plot;
@@ -32,6 +33,7 @@ pub mod still;
 pub mod style;
 
 pub use canvas::{Picture, Shape};
+pub use error::RenderError;
 pub use frame::{Frame, Scene};
 pub use plot::{Plot, PlotSpec};
 pub use replay::Recorder;

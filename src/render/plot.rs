@@ -22,6 +22,7 @@
 //! Series and x values are grouped and ordered by
 //! [`crate::sweep::summary::group`], the path `broth summarize` uses.
 
+use super::error::RenderError;
 use super::font::register_font;
 use super::style::series_color;
 use crate::output::dataset::{part_files, partition_of, read_dataset};
@@ -34,6 +35,8 @@ use plotters::prelude::*;
 use polars::prelude::{DataType, IdxCa, IdxSize, NamedFrom};
 use std::collections::BTreeSet;
 use std::path::Path;
+
+type Result<T> = std::result::Result<T, RenderError>;
 
 /// Picture size of a plot, px.
 pub const SIZE: (u32, u32) = (960, 640);
@@ -80,8 +83,11 @@ pub struct SweepRuns {
 /// The runs of a sweep folder (`DIR/runs/…`, partition columns from the
 /// paths) or of a single run folder (`DIR/runs.parquet`), as one table, and
 /// the names of the parameter columns.
-fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>), String> {
-    let at = |e: crate::output::OutputError| format!("{}: {e}", dir.display());
+fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)> {
+    let at = |e: crate::output::OutputError| RenderError::Runs {
+        dir: dir.to_path_buf(),
+        message: e.to_string(),
+    };
     let manifest = crate::output::read_manifest(dir).ok();
     let kind = manifest
         .as_ref()
@@ -90,12 +96,12 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         .map(str::to_string);
     if let (Some(m), Some("sweep")) = (&manifest, kind.as_deref()) {
         // A sweep folder: only its plan's runs whose parts read back whole.
-        let (plan, _) = crate::sweep::folder_plan(dir, m)?;
+        let (plan, _) = crate::sweep::folder_plan(dir, m).map_err(RenderError::Plot)?;
         let id = plan.identity();
         let mut parameters: BTreeSet<String> = id.keys.into_iter().collect();
         parameters.extend(id.fixed.into_keys());
         parameters.insert("seed".into());
-        let st = crate::sweep::folder_status(dir)?;
+        let st = crate::sweep::folder_status(dir).map_err(RenderError::Plot)?;
         let note = (st.finished.len() < st.planned || !st.unknown.is_empty()).then(|| {
             format!(
                 "{}: {} of {} planned runs finished ({} missing, {} damaged, {} stray parts left out); plotting the finished ones (`broth status` lists the rest)",
@@ -127,24 +133,33 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         if let (Some(m), Some("run")) = (&manifest, kind.as_deref()) {
             let label = crate::output::manifest_path(dir).display().to_string();
             let s = crate::scenario::load_str(&m.scenario_toml, &label, &[])
-                .map_err(|e| format!("its scenario does not load: {e}"))?;
+                .map_err(|e| RenderError::Plot(format!("its scenario does not load: {e}")))?;
             parameters.extend(crate::scenario::flat_params(&s).into_iter().map(|(k, _)| k));
         }
-        let runs = read_parquet(&single).map_err(|e| format!("{}: {e}", single.display()))?;
+        let runs = read_parquet(&single).map_err(|e| RenderError::Runs {
+            dir: single.clone(),
+            message: e.to_string(),
+        })?;
         return Ok((runs, parameters, None));
     }
-    Err(format!(
-        "{}: no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
-        dir.display(),
-        dir.join("runs").display()
-    ))
+    Err(RenderError::Runs {
+        dir: dir.to_path_buf(),
+        message: format!(
+            "no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
+            dir.join("runs").display()
+        ),
+    })
 }
 
 /// Reads `columns` of every run of a sweep folder: one row per run.
-pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns, String> {
+pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns> {
     let (table, parameters, note) = read_runs(dir)?;
+    let at = |message: String| RenderError::Runs {
+        dir: dir.to_path_buf(),
+        message,
+    };
     for &c in columns {
-        require(&table, c, "its runs").map_err(|e| format!("{}: {e}", dir.display()))?;
+        require(&table, c, "its runs").map_err(at)?;
     }
     // Each column once, even when --x, --y or --by name the same one.
     let mut unique: Vec<&str> = Vec::new();
@@ -153,9 +168,7 @@ pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns, String> {
             unique.push(c);
         }
     }
-    let table = table
-        .select(unique)
-        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    let table = table.select(unique).map_err(|e| at(e.to_string()))?;
     Ok(SweepRuns {
         table,
         parameters,
@@ -193,122 +206,172 @@ pub struct Plot {
 }
 
 /// The rows `rows` of `table`.
-fn take(table: &DataFrame, rows: &[IdxSize]) -> Result<DataFrame, String> {
+fn take(table: &DataFrame, rows: &[IdxSize]) -> Result<DataFrame> {
     table
         .take(&IdxCa::new("rows".into(), rows))
-        .map_err(|e| e.to_string())
+        .map_err(|e| RenderError::Plot(e.to_string()))
 }
 
-/// Builds the plot of `spec` from a sweep's runs (columns x, y[, by]).
-pub fn build(runs: &SweepRuns, spec: &PlotSpec) -> Result<Plot, String> {
+/// Builds the plot of `spec` from a sweep's runs (columns x, y[, by]): the
+/// columns checked and the chart's kind chosen, x placed, the runs split
+/// into series, and each series reduced to points (with a trend line) or to
+/// means with their intervals.
+pub fn build(runs: &SweepRuns, spec: &PlotSpec) -> Result<Plot> {
     let t = &runs.table;
     let n_runs = t.height();
-    for c in [Some(&spec.x), Some(&spec.y), spec.by.as_ref()]
-        .into_iter()
-        .flatten()
-    {
-        require(t, c, "the runs table")?;
-    }
-    let categorical = t.column(&spec.x).map_err(|e| e.to_string())?.dtype() == &DataType::String;
-    let is_param = categorical || runs.parameters.contains(&spec.x);
-    let scatter = spec.points || !is_param;
-    if categorical && scatter {
-        return Err(format!(
-            "--x {}: a text column cannot be drawn as points; drop --points",
-            spec.x
-        ));
-    }
-    let x_key = [spec.x.clone()];
-    // Categories in sorted order; x positions 0, 1, … along them.
-    let cats: Vec<String> = if categorical {
-        let g = group(t, &x_key)?;
-        crate::output::frame::values(&g.keys, &spec.x)
-            .map_err(|e| e.to_string())?
-            .iter()
-            .map(label)
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let xs: Vec<f64> = if categorical {
-        crate::output::frame::values(t, &spec.x)
-            .map_err(|e| e.to_string())?
-            .iter()
-            .map(|v| cats.iter().position(|c| *c == label(v)).unwrap_or(0) as f64)
-            .collect()
-    } else {
-        numbers(t, &spec.x).map_err(|e| e.to_string())?
-    };
+    let (categorical, scatter) = chart_kind(runs, spec)?;
+    let (cats, xs) = x_positions(t, &spec.x, categorical)?;
     // A text y has no numbers: every run is left out.
     let ys: Vec<f64> = numbers(t, &spec.y).unwrap_or_else(|_| vec![f64::NAN; n_runs]);
-    let (labels, members): (Vec<String>, Vec<Vec<IdxSize>>) = match &spec.by {
-        Some(b) => {
-            let g = group(t, std::slice::from_ref(b))?;
-            let keys = crate::output::frame::values(&g.keys, b).map_err(|e| e.to_string())?;
-            (
-                keys.iter().map(|k| format!("{b} = {}", label(k))).collect(),
-                g.rows,
-            )
-        }
-        None => (
-            vec!["all runs".to_string()],
-            vec![(0..n_runs as IdxSize).collect()],
-        ),
-    };
     let mut series = Vec::new();
     let mut used = 0;
-    for (label, rows) in labels.into_iter().zip(members) {
+    for (label, rows) in members(t, spec.by.as_deref())? {
         let mine: Vec<IdxSize> = rows
             .into_iter()
             .filter(|&i| xs[i as usize].is_finite() && ys[i as usize].is_finite())
             .collect();
         used += mine.len();
-        if scatter {
-            let pts: Vec<(f64, f64)> = mine
-                .iter()
-                .map(|&i| (xs[i as usize], ys[i as usize]))
-                .collect();
-            let n = pts.len() as f64;
-            let (mx, my) = (
-                pts.iter().map(|p| p.0).sum::<f64>() / n,
-                pts.iter().map(|p| p.1).sum::<f64>() / n,
-            );
-            let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-            let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-            let trend = (pts.len() >= 2 && sxx > 0.0).then(|| (sxy / sxx, my - sxy / sxx * mx));
-            let points = pts.iter().map(|&(x, y)| (x, y, f64::NAN, 1)).collect();
-            series.push(Series {
-                label,
-                points,
-                trend,
-            });
+        series.push(if scatter {
+            points_series(label, &mine, &xs, &ys)
         } else {
-            // Per x value (in sorted order) the mean of y and its interval.
-            let sub = take(t, &mine)?;
-            let g = group(&sub, &x_key)?;
-            let points = g
-                .rows
-                .iter()
-                .map(|r| {
-                    let at: Vec<usize> = r.iter().map(|&k| mine[k as usize] as usize).collect();
-                    let (m, h) = mean_ci(&at.iter().map(|&i| ys[i]).collect::<Vec<_>>());
-                    (xs[at[0]], m, h, at.len())
-                })
-                .collect();
-            series.push(Series {
-                label,
-                points,
-                trend: None,
-            });
-        }
+            means_series(label, t, &spec.x, &mine, &xs, &ys)?
+        });
     }
     if used == 0 {
-        return Err(format!(
+        return Err(RenderError::Plot(format!(
             "no run has a numeric `{}` together with `{}`: nothing to plot",
             spec.y, spec.x
-        ));
+        )));
     }
-    let title = spec.title.clone().unwrap_or_else(|| {
+    Ok(Plot {
+        title: title(spec, scatter, n_runs),
+        x_label: spec.x.clone(),
+        y_label: spec.y.clone(),
+        x_categories: cats,
+        series,
+        scatter,
+        runs: n_runs,
+    })
+}
+
+/// Checks that the columns exist and chooses the chart: (x is text, each
+/// run a point). A parameter on x gives means; a metric, or `--points`,
+/// gives points; text cannot be drawn as points.
+fn chart_kind(runs: &SweepRuns, spec: &PlotSpec) -> Result<(bool, bool)> {
+    let t = &runs.table;
+    for c in [Some(&spec.x), Some(&spec.y), spec.by.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        require(t, c, "the runs table").map_err(RenderError::Plot)?;
+    }
+    let polars = |e: polars::error::PolarsError| RenderError::Plot(e.to_string());
+    let categorical = t.column(&spec.x).map_err(polars)?.dtype() == &DataType::String;
+    let is_param = categorical || runs.parameters.contains(&spec.x);
+    let scatter = spec.points || !is_param;
+    if categorical && scatter {
+        return Err(RenderError::Plot(format!(
+            "--x {}: a text column cannot be drawn as points; drop --points",
+            spec.x
+        )));
+    }
+    Ok((categorical, scatter))
+}
+
+/// Where each run sits on the x axis: its number, or for a text column the
+/// position of its value among the sorted categories (also returned).
+fn x_positions(t: &DataFrame, x: &str, categorical: bool) -> Result<(Vec<String>, Vec<f64>)> {
+    let polars = |e: crate::output::OutputError| RenderError::Plot(e.to_string());
+    if !categorical {
+        return Ok((Vec::new(), numbers(t, x).map_err(polars)?));
+    }
+    let g = group(t, &[x.to_string()]).map_err(RenderError::Plot)?;
+    let cats: Vec<String> = crate::output::frame::values(&g.keys, x)
+        .map_err(polars)?
+        .iter()
+        .map(label)
+        .collect();
+    let xs = crate::output::frame::values(t, x)
+        .map_err(polars)?
+        .iter()
+        .map(|v| cats.iter().position(|c| *c == label(v)).unwrap_or(0) as f64)
+        .collect();
+    Ok((cats, xs))
+}
+
+/// The series: per value of `by` (in sorted order) its label and rows, or
+/// every run in one series.
+fn members(t: &DataFrame, by: Option<&str>) -> Result<Vec<(String, Vec<IdxSize>)>> {
+    let Some(b) = by else {
+        return Ok(vec![(
+            "all runs".to_string(),
+            (0..t.height() as IdxSize).collect(),
+        )]);
+    };
+    let g = group(t, &[b.to_string()]).map_err(RenderError::Plot)?;
+    let keys =
+        crate::output::frame::values(&g.keys, b).map_err(|e| RenderError::Plot(e.to_string()))?;
+    Ok(keys
+        .iter()
+        .map(|k| format!("{b} = {}", label(k)))
+        .zip(g.rows)
+        .collect())
+}
+
+/// Each run of `rows` a point, with the least-squares line through them.
+fn points_series(label: String, rows: &[IdxSize], xs: &[f64], ys: &[f64]) -> Series {
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|&i| (xs[i as usize], ys[i as usize]))
+        .collect();
+    Series {
+        label,
+        points: pts.iter().map(|&(x, y)| (x, y, f64::NAN, 1)).collect(),
+        trend: least_squares(&pts),
+    }
+}
+
+/// The least-squares line (slope, intercept) through `pts`; None with fewer
+/// than two points or when every x is the same.
+pub fn least_squares(pts: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (pts.len() >= 2 && sxx > 0.0).then(|| (sxy / sxx, my - sxy / sxx * mx))
+}
+
+/// Per x value of `rows` (in sorted order) the mean of y and its interval.
+fn means_series(
+    label: String,
+    t: &DataFrame,
+    x: &str,
+    rows: &[IdxSize],
+    xs: &[f64],
+    ys: &[f64],
+) -> Result<Series> {
+    let sub = take(t, rows)?;
+    let g = group(&sub, &[x.to_string()]).map_err(RenderError::Plot)?;
+    let points = g
+        .rows
+        .iter()
+        .map(|r| {
+            let at: Vec<usize> = r.iter().map(|&k| rows[k as usize] as usize).collect();
+            let (m, h) = mean_ci(&at.iter().map(|&i| ys[i]).collect::<Vec<_>>());
+            (xs[at[0]], m, h, at.len())
+        })
+        .collect();
+    Ok(Series {
+        label,
+        points,
+        trend: None,
+    })
+}
+
+/// The title asked for, or one saying what is drawn.
+fn title(spec: &PlotSpec, scatter: bool, n_runs: usize) -> String {
+    spec.title.clone().unwrap_or_else(|| {
         let by = spec
             .by
             .as_ref()
@@ -320,15 +383,6 @@ pub fn build(runs: &SweepRuns, spec: &PlotSpec) -> Result<Plot, String> {
             "mean and 95% CI"
         };
         format!("{} vs {}{by} ({how}; {n_runs} runs)", spec.y, spec.x)
-    });
-    Ok(Plot {
-        title,
-        x_label: spec.x.clone(),
-        y_label: spec.y.clone(),
-        x_categories: cats,
-        series,
-        scatter,
-        runs: n_runs,
     })
 }
 
@@ -344,11 +398,11 @@ fn range(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, p: &Plot) -> Result<(), String>
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, p: &Plot) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("drawing the plot failed: {e}");
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| RenderError::Draw(e.to_string());
     root.fill(&WHITE).map_err(e)?;
     let all = p.series.iter().flat_map(|s| s.points.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (
@@ -486,7 +540,7 @@ where
 }
 
 /// The plot as an SVG document.
-pub fn to_svg(p: &Plot) -> Result<String, String> {
+pub fn to_svg(p: &Plot) -> Result<String> {
     register_font();
     let mut s = String::new();
     draw(SVGBackend::with_string(&mut s, SIZE).into_drawing_area(), p)?;
@@ -494,7 +548,7 @@ pub fn to_svg(p: &Plot) -> Result<String, String> {
 }
 
 /// The plot as PNG bytes.
-pub fn to_png(p: &Plot) -> Result<Vec<u8>, String> {
+pub fn to_png(p: &Plot) -> Result<Vec<u8>> {
     register_font();
     let mut buf = vec![0u8; SIZE.0 as usize * SIZE.1 as usize * 3];
     draw(
@@ -509,6 +563,14 @@ mod tests {
     use super::*;
     use crate::output::frame::frame;
     use polars::prelude::Column;
+
+    #[test]
+    fn the_trend_is_the_least_squares_line() {
+        let (slope, intercept) = least_squares(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]).unwrap();
+        assert!((slope - 2.0).abs() < 1e-12 && (intercept - 1.0).abs() < 1e-12);
+        assert_eq!(least_squares(&[(1.0, 1.0)]), None);
+        assert_eq!(least_squares(&[(1.0, 1.0), (1.0, 2.0)]), None);
+    }
 
     #[test]
     fn confidence_interval_uses_student_t() {
@@ -572,9 +634,12 @@ mod tests {
         assert!(
             build(&runs(&[]), &points)
                 .unwrap_err()
+                .to_string()
                 .contains("cannot be drawn as points")
         );
-        let err = build(&runs(&[]), &spec("nope", None)).unwrap_err();
+        let err = build(&runs(&[]), &spec("nope", None))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("no column `nope`"), "{err}");
     }
 }

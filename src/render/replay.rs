@@ -30,6 +30,7 @@
 //! the page (`meta.notes`, shown in the panel) and by the CLI on stderr.
 
 use super::congestion::Congestion;
+use super::error::RenderError;
 use super::frame::{Frame, Look, STAGES, Scene, stage_code, stage_name};
 use super::style;
 use crate::sim::Simulation;
@@ -155,7 +156,7 @@ fn whole_steps(every: f64, dt: f64) -> f64 {
 /// docs. With `asked` (an explicit `--every`) the interval is kept and only
 /// the detail may drop; an interval whose page cannot fit is refused with
 /// the finest one that would.
-pub fn plan(sizes: &Sizes, span: f64, dt: f64, asked: Option<f64>) -> Result<Plan, String> {
+pub fn plan(sizes: &Sizes, span: f64, dt: f64, asked: Option<f64>) -> Result<Plan, RenderError> {
     let fits =
         |every: f64, d: Detail| sizes.page_estimate(frames_over(span, every), d) <= PLAN_BYTES;
     let mb = |b: f64| b / 1e6;
@@ -178,7 +179,7 @@ pub fn plan(sizes: &Sizes, span: f64, dt: f64, asked: Option<f64>) -> Result<Pla
             let per = (sizes.frame_bytes(Detail::Lean) + sizes.change_bytes()) as f64;
             let room = (PLAN_BYTES - sizes.page_estimate(0.0, Detail::Lean)) / (4.0 / 3.0);
             let frames = frames_over(span, e);
-            return Err(if room < 2.0 * per {
+            return Err(RenderError::PageTooBig(if room < 2.0 * per {
                 too_big(sizes)
             } else {
                 let least = span / (room / per - 1.0).max(1.0);
@@ -188,7 +189,7 @@ pub fn plan(sizes: &Sizes, span: f64, dt: f64, asked: Option<f64>) -> Result<Pla
                     mb(MAX_PAGE_BYTES as f64),
                     (least * 100.0).ceil() / 100.0
                 )
-            });
+            }));
         }
     } else {
         let first = whole_steps(DEFAULT_EVERY, dt);
@@ -212,7 +213,7 @@ pub fn plan(sizes: &Sizes, span: f64, dt: f64, asked: Option<f64>) -> Result<Pla
                     notes.push(lean_note());
                     (e, Detail::Lean)
                 }
-                None => return Err(too_big(sizes)),
+                None => return Err(RenderError::PageTooBig(too_big(sizes))),
             },
         };
         if chosen.0 > first + 1e-9 {
@@ -447,7 +448,7 @@ fn scene_columns(sc: &Scene) -> Vec<(String, Col)> {
         ),
         (
             "nodes.kind".to_string(),
-            Col::U8(sc.nodes.iter().map(|&(_, k)| k).collect()),
+            Col::U8(sc.nodes.iter().map(|&(_, k)| k.code()).collect()),
         ),
     ];
     debug_assert!(sc.lanes.windows(2).all(|w| w[0].a <= w[1].a));
@@ -867,7 +868,7 @@ mod tests {
     #[test]
     fn an_explicit_interval_is_kept_or_refused_with_the_least_that_fits() {
         let s = sizes(10_000, 500);
-        let e = plan(&s, 600.0, 0.01, Some(0.1)).unwrap_err();
+        let e = plan(&s, 600.0, 0.01, Some(0.1)).unwrap_err().to_string();
         assert!(
             e.starts_with("--every 0.1:") && e.contains("or more"),
             "{e}"
@@ -888,7 +889,7 @@ mod tests {
             fixed: 8_000_000,
             ..s
         };
-        let e = plan(&huge, 600.0, 0.01, None).unwrap_err();
+        let e = plan(&huge, 600.0, 0.01, None).unwrap_err().to_string();
         assert!(e.contains("broth snapshot"), "{e}");
     }
 

@@ -14,7 +14,7 @@
 
 use super::canvas::{Anchor, Picture, Shape};
 use super::congestion::{Congestion, HeatLayer};
-use super::frame::{BucketView, Frame, Look, Scene};
+use super::frame::{BucketView, Frame, Look, Scene, Waypoint};
 use super::style::{self, Rgb};
 use crate::world::StationKind;
 use glam::DVec2;
@@ -231,7 +231,9 @@ fn heat_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, heat: &Heat) -> u3
 }
 
 /// The still of `frame` at `scale` px per u, with the congestion layer
-/// when `heat` is given.
+/// when `heat` is given. Drawn bottom layer first: header, floor, the
+/// congestion cells, lanes, storage spots, stations, buckets and robots,
+/// then the legend.
 pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> Picture {
     let (width, height) = size(scene, scale, heat.is_some());
     let v = View {
@@ -241,29 +243,7 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> 
         length: scene.length,
     };
     let mut sh = Vec::new();
-    // Header.
-    sh.push(Shape::Text {
-        x: MARGIN,
-        y: 12.0,
-        text: format!(
-            "broth · \"{}\" · seed {} · {} robots",
-            scene.name, scene.seed, scene.n_robots
-        ),
-        size: 12.0,
-        color: style::INK,
-        anchor: Anchor::Start,
-    });
-    sh.push(Shape::Text {
-        x: MARGIN,
-        y: 30.0,
-        text: format!(
-            "t = {:.1} s · letters placed {}",
-            frame.t, frame.letters_placed
-        ),
-        size: 12.0,
-        color: style::INK,
-        anchor: Anchor::Start,
-    });
+    header_shapes(&mut sh, scene, frame);
     // Floor and walls.
     let (mx, my) = v.p(DVec2::new(0.0, scene.length));
     sh.push(Shape::Rect {
@@ -275,37 +255,87 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> 
         stroke: Some((style::WALL, 1.0)),
     });
     let heat_max = heat.as_ref().map(|h| heat_shapes(&mut sh, &v, scene, h));
-    // Lanes, with an arrow at the middle of each one-way lane.
-    let lane_w = (0.25 * scale).max(1.0);
+    lane_shapes(&mut sh, &v, scene);
+    spot_shapes(&mut sh, &v, scene);
+    station_shapes(&mut sh, &v, scene, frame);
+    moving_shapes(&mut sh, &v, scene, frame);
+    let y = legend_shapes(&mut sh, scene, scale, width as f64);
+    if let (Some(h), Some(max)) = (heat, heat_max) {
+        heat_legend(&mut sh, y, &h, max);
+    }
+    Picture {
+        width,
+        height,
+        background: style::PAPER,
+        shapes: sh,
+    }
+}
+
+/// The two header lines: scenario, seed and robots; clock and letters placed.
+fn header_shapes(out: &mut Vec<Shape>, scene: &Scene, frame: &Frame) {
+    let lines = [
+        format!(
+            "broth · \"{}\" · seed {} · {} robots",
+            scene.name, scene.seed, scene.n_robots
+        ),
+        format!(
+            "t = {:.1} s · letters placed {}",
+            frame.t, frame.letters_placed
+        ),
+    ];
+    header_lines(out, lines);
+}
+
+/// A still's two header lines, in the [`HEADER`] band (the arena's still
+/// uses them too).
+pub(super) fn header_lines(out: &mut Vec<Shape>, lines: [String; 2]) {
+    for (text, y) in lines.into_iter().zip([12.0, 30.0]) {
+        out.push(Shape::Text {
+            x: MARGIN,
+            y,
+            text,
+            size: 12.0,
+            color: style::INK,
+            anchor: Anchor::Start,
+        });
+    }
+}
+
+/// Lanes, with an arrow (1.3 u from its centre to its tip) at the middle of
+/// each one-way lane.
+fn lane_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene) {
+    let lane_w = (0.25 * v.s).max(1.0);
     for l in &scene.lanes {
-        sh.push(Shape::Line {
+        out.push(Shape::Line {
             pts: vec![v.p(l.from), v.p(l.to)],
             color: style::LANE,
             width: lane_w,
         });
     }
-    let arrow = 1.3 * scale;
+    let a = 1.3;
     for l in scene.lanes.iter().filter(|l| l.one_way) {
         let d = (l.to - l.from).normalize_or_zero();
         let m = (l.from + l.to) * 0.5;
         let n = DVec2::new(-d.y, d.x);
-        let a = arrow / scale;
         let pts = [
             m + d * a,
             m - d * a * 0.8 + n * a * 0.8,
             m - d * a * 0.8 - n * a * 0.8,
         ];
-        sh.push(Shape::Polygon {
+        out.push(Shape::Polygon {
             pts: pts.iter().map(|&q| v.p(q)).collect(),
             fill: style::ARROW,
         });
     }
-    // Storage spots.
-    let half = scene.bucket_radius * scale;
+}
+
+/// Storage spots, as square outlines a bucket wide.
+fn spot_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene) {
+    let half = scene.bucket_radius * v.s;
     for &(p, k) in &scene.nodes {
-        if k == 1 {
+        if k == Waypoint::Storage {
             let (x, y) = v.p(p);
-            sh.push(Shape::Rect {
+            out.push(Shape::Rect {
                 x: x - half,
                 y: y - half,
                 w: 2.0 * half,
@@ -315,16 +345,19 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> 
             });
         }
     }
-    // Stations: filled when busy, the number of queued robots inside.
+}
+
+/// Stations: filled when busy, the number of queued robots inside.
+fn station_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, frame: &Frame) {
     for (site, st) in scene.sites.iter().zip(&frame.stations) {
         let c = v.p(site.pos);
         let col = match site.kind {
             StationKind::Word => style::WORD_STATION,
             StationKind::Letter => style::LETTER_STATION,
         };
-        let r = scene.station_radius * scale;
+        let r = scene.station_radius * v.s;
         let fill = if st.busy { col } else { style::PAPER };
-        sh.push(Shape::Circle {
+        out.push(Shape::Circle {
             cx: c.0,
             cy: c.1,
             r,
@@ -333,7 +366,7 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> 
         });
         if st.queue > 0 {
             let tc = if st.busy { style::PAPER } else { col };
-            sh.push(Shape::Text {
+            out.push(Shape::Text {
                 x: c.0,
                 y: c.1,
                 text: st.queue.to_string(),
@@ -343,63 +376,37 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> 
             });
         }
     }
-    // Stored buckets.
+}
+
+/// Stored buckets, then the robots, each carried bucket under its robot.
+fn moving_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, frame: &Frame) {
+    let half = scene.bucket_radius * v.s;
     let cap = scene.bucket_capacity.max(1) as f64;
     for b in frame.buckets.iter().filter(|b| b.carrier.is_none()) {
-        bucket_shapes(&mut sh, v.p(b.pos), half, b.count as f64 / cap);
+        bucket_shapes(out, v.p(b.pos), half, b.count as f64 / cap);
     }
-    // Robots, each carried bucket under its robot.
     let carried: Vec<Option<&BucketView>> = (0..frame.robots.len())
         .map(|i| frame.buckets.iter().find(|b| b.carrier == Some(i as u32)))
         .collect();
-    let r = scene.robot_radius * scale;
+    let r = scene.robot_radius * v.s;
     for (i, rv) in frame.robots.iter().enumerate() {
         let c = v.p(rv.pos);
         if let Some(b) = carried[i] {
-            bucket_shapes(&mut sh, c, half, b.count as f64 / cap);
+            bucket_shapes(out, c, half, b.count as f64 / cap);
         }
-        robot_shapes(&mut sh, c, r, rv.look, rv.heading, rv.action, rv.carrying);
+        robot_shapes(out, c, r, rv.look, rv.heading, rv.action, rv.carrying);
     }
-    // Legend.
+}
+
+/// The legend rows under the map drawn at `scale` px per u, in a picture
+/// `width` px wide; returns the height of the row after them.
+fn legend_shapes(out: &mut Vec<Shape>, scene: &Scene, scale: f64, width: f64) -> f64 {
     let mut y = HEADER + scene.length * scale + 2.0 * MARGIN + LEGEND_ROW / 2.0 - 2.0;
-    for row in legend_items(scene, width as f64) {
+    for row in legend_items(scene, width) {
         let mut x = MARGIN;
         for (label, sw) in row {
-            let c = (x + 6.0, y);
-            match sw {
-                Swatch::Robot(col) => {
-                    robot_shapes(&mut sh, c, 6.0, look_of(col), DVec2::X, None, false)
-                }
-                Swatch::Carrying => {
-                    bucket_shapes(&mut sh, c, 6.0, 0.5);
-                    robot_shapes(&mut sh, c, 6.0, Look::Program, DVec2::X, None, true);
-                }
-                Swatch::Action(col) => {
-                    sh.push(Shape::Circle {
-                        cx: c.0,
-                        cy: c.1,
-                        r: 6.0,
-                        fill: Some(style::AVOIDANCE),
-                        stroke: Some((style::ROBOT_EDGE, 1.0)),
-                    });
-                    sh.push(Shape::Circle {
-                        cx: c.0,
-                        cy: c.1,
-                        r: 2.6,
-                        fill: Some(col),
-                        stroke: None,
-                    });
-                }
-                Swatch::Bucket => bucket_shapes(&mut sh, c, 6.0, 0.5),
-                Swatch::Station(col, busy) => sh.push(Shape::Circle {
-                    cx: c.0,
-                    cy: c.1,
-                    r: 6.0,
-                    fill: Some(if busy { col } else { style::PAPER }),
-                    stroke: Some((col, 2.0)),
-                }),
-            }
-            sh.push(Shape::Text {
+            swatch_shapes(out, (x + 6.0, y), sw);
+            out.push(Shape::Text {
                 x: x + 15.0,
                 y,
                 text: label.clone(),
@@ -411,14 +418,41 @@ pub fn picture(scene: &Scene, frame: &Frame, scale: f64, heat: Option<Heat>) -> 
         }
         y += LEGEND_ROW;
     }
-    if let (Some(h), Some(max)) = (heat, heat_max) {
-        heat_legend(&mut sh, y, &h, max);
-    }
-    Picture {
-        width,
-        height,
-        background: style::PAPER,
-        shapes: sh,
+    y
+}
+
+/// A legend entry's swatch centred at `c`.
+fn swatch_shapes(out: &mut Vec<Shape>, c: (f64, f64), sw: Swatch) {
+    match sw {
+        Swatch::Robot(col) => robot_shapes(out, c, 6.0, look_of(col), DVec2::X, None, false),
+        Swatch::Carrying => {
+            bucket_shapes(out, c, 6.0, 0.5);
+            robot_shapes(out, c, 6.0, Look::Program, DVec2::X, None, true);
+        }
+        Swatch::Action(col) => {
+            out.push(Shape::Circle {
+                cx: c.0,
+                cy: c.1,
+                r: 6.0,
+                fill: Some(style::AVOIDANCE),
+                stroke: Some((style::ROBOT_EDGE, 1.0)),
+            });
+            out.push(Shape::Circle {
+                cx: c.0,
+                cy: c.1,
+                r: 2.6,
+                fill: Some(col),
+                stroke: None,
+            });
+        }
+        Swatch::Bucket => bucket_shapes(out, c, 6.0, 0.5),
+        Swatch::Station(col, busy) => out.push(Shape::Circle {
+            cx: c.0,
+            cy: c.1,
+            r: 6.0,
+            fill: Some(if busy { col } else { style::PAPER }),
+            stroke: Some((col, 2.0)),
+        }),
     }
 }
 

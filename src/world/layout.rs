@@ -181,7 +181,9 @@ pub struct Layout {
     /// Waypoint positions, indexed by `NodeId`.
     pub pos: Vec<DVec2>,
     pub kind: Vec<NodeKind>,
-    /// The waypoint graph; node index `i` is `NodeId(i)`; edge weight is length, u.
+    /// The waypoint graph as petgraph; node index `i` is `NodeId(i)`; edge
+    /// weight is length, u. Nothing in broth reads it today: the planner and
+    /// the pictures use the CSR arrays below, which hold the same edges.
     pub graph: DiGraph<(), f64>,
     /// Outgoing neighbours per node (CSR form of `graph`, sorted by target id).
     pub out_start: Vec<u32>,
@@ -340,71 +342,105 @@ pub fn check_fits(w: &WorldParams) -> Result<(), String> {
     Ok(())
 }
 
-impl Layout {
-    /// Generates the layout. Fails with the message of `check_fits`.
-    pub fn generate(w: &WorldParams) -> Result<Layout, String> {
-        check_fits(w)?;
-        let d = dims(w)?;
+/// The tiled grid's geometry: the tile's pattern of `Dims` repeated over the
+/// floor's tiles, with every column's x and every row's y.
+struct Tiled<'a> {
+    d: &'a Dims,
+    /// Columns and rows of one tile.
+    tc: usize,
+    tr: usize,
+    /// Columns and rows of the whole floor.
+    cols: usize,
+    rows: usize,
+    col_x: Vec<f64>,
+    row_y: Vec<f64>,
+    /// Per row of a tile: a travel row running +x.
+    plus_x_in_tile: Vec<bool>,
+}
+
+impl<'a> Tiled<'a> {
+    fn new(d: &'a Dims, w: &WorldParams) -> Tiled<'a> {
         let (tc, tr, s) = (d.cols.len(), d.rows.len(), d.s);
-        let size = d.size;
-        let (nx, ny) = (size.tiles_x, size.tiles_y);
-        let (cols, rows) = (tc * nx, tr * ny);
-        let (tile_w, tile_l) = (w.width, w.length);
+        let (cols, rows) = (tc * d.size.tiles_x, tr * d.size.tiles_y);
         // Tile offset plus the position inside the tile (exactly the
         // unscaled coordinates in tile 0).
-        let col_x: Vec<f64> = (0..cols)
-            .map(|c| (c / tc) as f64 * tile_w + (d.x0 + (c % tc) as f64 * s))
+        let col_x = (0..cols)
+            .map(|c| (c / tc) as f64 * w.width + (d.x0 + (c % tc) as f64 * s))
             .collect();
-        let row_y: Vec<f64> = (0..rows)
-            .map(|r| (r / tr) as f64 * tile_l + (d.y0 + (r % tr) as f64 * s))
+        let row_y = (0..rows)
+            .map(|r| (r / tr) as f64 * w.length + (d.y0 + (r % tr) as f64 * s))
             .collect();
-        let col_kind = |c: usize| d.cols[c % tc];
-        let row_travel = |r: usize| d.rows[r % tr];
         // Travel rows alternate −x, +x, … from the bottom of each tile.
-        let plus_x_in_tile: Vec<bool> = {
-            let mut travel_index = 0;
-            d.rows
-                .iter()
-                .map(|&travel| {
-                    let plus = travel && travel_index % 2 == 1;
-                    if travel {
-                        travel_index += 1;
-                    }
-                    plus
-                })
-                .collect()
-        };
-        let n_grid = cols * rows;
-        let n_queue = 3 * (size.word_stations + size.letter_stations);
-        let mut pos = Vec::with_capacity(n_grid + n_queue);
-        let mut kind = Vec::with_capacity(n_grid + n_queue);
-        let mut grid = vec![None; n_grid];
-        for r in 0..rows {
-            let travel = row_travel(r);
-            for c in 0..cols {
-                let k = if !travel && col_kind(c) == ColKind::Storage {
+        let mut travel_index = 0;
+        let plus_x_in_tile = d
+            .rows
+            .iter()
+            .map(|&travel| {
+                let plus = travel && travel_index % 2 == 1;
+                if travel {
+                    travel_index += 1;
+                }
+                plus
+            })
+            .collect();
+        Tiled {
+            d,
+            tc,
+            tr,
+            cols,
+            rows,
+            col_x,
+            row_y,
+            plus_x_in_tile,
+        }
+    }
+
+    fn col_kind(&self, c: usize) -> ColKind {
+        self.d.cols[c % self.tc]
+    }
+
+    fn row_travel(&self, r: usize) -> bool {
+        self.d.rows[r % self.tr]
+    }
+
+    /// The grid node at column `c`, row `r` (grid nodes come first, row-major).
+    fn at(&self, c: usize, r: usize) -> NodeId {
+        NodeId((r * self.cols + c) as u32)
+    }
+
+    /// The grid's waypoints, row-major: storage spots where a storage row
+    /// meets a storage column, travel waypoints elsewhere.
+    fn grid_nodes(&self, pos: &mut Vec<DVec2>, kind: &mut Vec<NodeKind>) -> Vec<Option<NodeId>> {
+        let mut grid = vec![None; self.cols * self.rows];
+        for r in 0..self.rows {
+            let travel = self.row_travel(r);
+            for c in 0..self.cols {
+                let k = if !travel && self.col_kind(c) == ColKind::Storage {
                     NodeKind::Storage
                 } else {
                     NodeKind::Travel
                 };
-                grid[r * cols + c] = Some(NodeId(pos.len() as u32));
-                pos.push(DVec2::new(col_x[c], row_y[r]));
+                grid[r * self.cols + c] = Some(NodeId(pos.len() as u32));
+                pos.push(DVec2::new(self.col_x[c], self.row_y[r]));
                 kind.push(k);
             }
         }
-        let at = |c: usize, r: usize| NodeId((r * cols + c) as u32);
-        let mut edges: Vec<(NodeId, NodeId)> = Vec::with_capacity(5 * n_grid);
-        // Rows: travel rows one-way, storage rows two-way across the tile.
-        // Between tiles side by side only each tile's bottom row (−x) and
-        // top row (+x) cross the station strip.
-        for r in 0..rows {
-            let (travel, plus_x) = (row_travel(r), plus_x_in_tile[r % tr]);
+        grid
+    }
+
+    /// Rows: travel rows one-way, storage rows two-way across the tile.
+    /// Between tiles side by side only each tile's bottom row (−x) and top
+    /// row (+x) cross the station strip.
+    fn row_edges(&self, edges: &mut Vec<(NodeId, NodeId)>) {
+        let tr = self.tr;
+        for r in 0..self.rows {
+            let (travel, plus_x) = (self.row_travel(r), self.plus_x_in_tile[r % tr]);
             let crosses = r % tr == 0 || r % tr == tr - 1;
-            for c in 0..cols - 1 {
-                if (c + 1) % tc == 0 && !crosses {
+            for c in 0..self.cols - 1 {
+                if (c + 1) % self.tc == 0 && !crosses {
                     continue;
                 }
-                let (a, b) = (at(c, r), at(c + 1, r));
+                let (a, b) = (self.at(c, r), self.at(c + 1, r));
                 match (travel, plus_x) {
                     (true, true) => edges.push((a, b)),
                     (true, false) => edges.push((b, a)),
@@ -412,12 +448,15 @@ impl Layout {
                 }
             }
         }
-        // Columns: one-way columns over the full height, storage columns
-        // two-way; both run on into the tile above.
-        for c in 0..cols {
-            let ck = col_kind(c);
-            for r in 0..rows - 1 {
-                let (a, b) = (at(c, r), at(c, r + 1));
+    }
+
+    /// Columns: one-way columns over the full height, storage columns
+    /// two-way; both run on into the tile above.
+    fn column_edges(&self, edges: &mut Vec<(NodeId, NodeId)>) {
+        for c in 0..self.cols {
+            let ck = self.col_kind(c);
+            for r in 0..self.rows - 1 {
+                let (a, b) = (self.at(c, r), self.at(c, r + 1));
                 match ck {
                     ColKind::Up => edges.push((a, b)),
                     ColKind::Down => edges.push((b, a)),
@@ -425,10 +464,24 @@ impl Layout {
                 }
             }
         }
-        // Stations: in each tile, word stations on its right (queues flowing
-        // −y beside the right outer column, which runs −y), letter stations
-        // on its left (flowing +y beside the left outer column, which runs
-        // +y). All word stations come first, then all letter stations.
+    }
+
+    /// Stations: in each tile, word stations on its right (queues flowing
+    /// −y beside the right outer column, which runs −y), letter stations on
+    /// its left (flowing +y beside the left outer column, which runs +y).
+    /// All word stations come first, then all letter stations; each adds
+    /// its three queue waypoints and their links to the outer column.
+    fn stations(
+        &self,
+        w: &WorldParams,
+        pos: &mut Vec<DVec2>,
+        kind: &mut Vec<NodeKind>,
+        edges: &mut Vec<(NodeId, NodeId)>,
+    ) -> Vec<StationSite> {
+        let size = &self.d.size;
+        let (nx, ny) = (size.tiles_x, size.tiles_y);
+        let (tc, tr) = (self.tc, self.tr);
+        let (tile_w, tile_l) = (w.width, w.length);
         let mut stations = Vec::with_capacity(size.word_stations + size.letter_stations);
         for (kind_s, n, side_x, local_col, dir) in [
             (
@@ -456,12 +509,12 @@ impl Layout {
                     rows_of_tile
                         .clone()
                         .min_by(|&a, &b| {
-                            (row_y[a] - p.y)
+                            (self.row_y[a] - p.y)
                                 .abs()
-                                .total_cmp(&(row_y[b] - p.y).abs())
+                                .total_cmp(&(self.row_y[b] - p.y).abs())
                                 .then(a.cmp(&b))
                         })
-                        .map(|r| at(col, r))
+                        .map(|r| self.at(col, r))
                         .expect("rows")
                 };
                 for k in 1..=n {
@@ -497,25 +550,59 @@ impl Layout {
                 }
             }
         }
-        let mut graph = DiGraph::<(), f64>::with_capacity(pos.len(), edges.len());
-        for _ in 0..pos.len() {
-            graph.add_node(());
-        }
-        edges.sort_unstable();
-        edges.dedup();
-        let mut out_start = vec![0u32; pos.len() + 1];
-        let mut out_to = Vec::with_capacity(edges.len());
-        let mut out_len = Vec::with_capacity(edges.len());
-        for &(a, b) in &edges {
-            let len = pos[a.idx()].distance(pos[b.idx()]);
-            graph.add_edge(NodeIndex::new(a.idx()), NodeIndex::new(b.idx()), len);
-            out_start[a.idx() + 1] += 1;
-            out_to.push(b);
-            out_len.push(len);
-        }
-        for i in 0..pos.len() {
-            out_start[i + 1] += out_start[i];
-        }
+        stations
+    }
+}
+
+/// The waypoint graph as petgraph and as CSR arrays (`out_start`, `out_to`, `out_len`).
+type Graphs = (DiGraph<(), f64>, Vec<u32>, Vec<NodeId>, Vec<f64>);
+
+/// The graph of `edges` (sorted and deduplicated here) over the waypoints at
+/// `pos`, each edge as long as the distance it spans, in both forms; the CSR
+/// edges of a node sorted by target id.
+fn graphs(pos: &[DVec2], mut edges: Vec<(NodeId, NodeId)>) -> Graphs {
+    let mut graph = DiGraph::<(), f64>::with_capacity(pos.len(), edges.len());
+    for _ in 0..pos.len() {
+        graph.add_node(());
+    }
+    edges.sort_unstable();
+    edges.dedup();
+    let mut out_start = vec![0u32; pos.len() + 1];
+    let mut out_to = Vec::with_capacity(edges.len());
+    let mut out_len = Vec::with_capacity(edges.len());
+    for &(a, b) in &edges {
+        let len = pos[a.idx()].distance(pos[b.idx()]);
+        graph.add_edge(NodeIndex::new(a.idx()), NodeIndex::new(b.idx()), len);
+        out_start[a.idx() + 1] += 1;
+        out_to.push(b);
+        out_len.push(len);
+    }
+    for i in 0..pos.len() {
+        out_start[i + 1] += out_start[i];
+    }
+    (graph, out_start, out_to, out_len)
+}
+
+impl Layout {
+    /// Generates the layout. Fails with the message of `check_fits`.
+    ///
+    /// In five parts: the tiled grid's lines ([`Tiled::new`]), its waypoints,
+    /// the row and column edges, the station queues, and the graph in both
+    /// forms ([`graphs`]).
+    pub fn generate(w: &WorldParams) -> Result<Layout, String> {
+        check_fits(w)?;
+        let d = dims(w)?;
+        let t = Tiled::new(&d, w);
+        let n_grid = t.cols * t.rows;
+        let n_queue = 3 * (d.size.word_stations + d.size.letter_stations);
+        let mut pos = Vec::with_capacity(n_grid + n_queue);
+        let mut kind = Vec::with_capacity(n_grid + n_queue);
+        let grid = t.grid_nodes(&mut pos, &mut kind);
+        let mut edges: Vec<(NodeId, NodeId)> = Vec::with_capacity(5 * n_grid);
+        t.row_edges(&mut edges);
+        t.column_edges(&mut edges);
+        let stations = t.stations(w, &mut pos, &mut kind, &mut edges);
+        let (graph, out_start, out_to, out_len) = graphs(&pos, edges);
         let storage = (0..pos.len())
             .filter(|&i| kind[i] == NodeKind::Storage)
             .map(|i| NodeId(i as u32))
@@ -525,15 +612,15 @@ impl Layout {
             .map(|i| NodeId(i as u32))
             .collect();
         Ok(Layout {
-            size,
-            spacing: s,
-            cols,
-            rows,
-            tile_cols: tc,
-            tile_rows: tr,
-            origin: DVec2::new(col_x[0], row_y[0]),
-            col_x,
-            row_y,
+            size: d.size,
+            spacing: d.s,
+            cols: t.cols,
+            rows: t.rows,
+            tile_cols: t.tc,
+            tile_rows: t.tr,
+            origin: DVec2::new(t.col_x[0], t.row_y[0]),
+            col_x: t.col_x,
+            row_y: t.row_y,
             pos,
             kind,
             graph,

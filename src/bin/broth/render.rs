@@ -55,7 +55,7 @@ pub struct SnapshotArgs {
     /// Paint the congestion map: per floor cell, robot-seconds spent blocked
     /// or avoiding from the start of the run to --at (`all`, the default
     /// when the flag is given bare), or only `blocked` or `avoiding`.
-    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "all")]
+    #[arg(long, num_args = 0..=1, default_missing_value = "all")]
     pub congestion: Option<HeatLayer>,
 }
 
