@@ -3,8 +3,7 @@
 use std::path::PathBuf;
 
 /// Why a picture could not be made. The messages are the ones the CLI prints
-/// after its context; [`RenderError::is_input`] tells refusals of what was
-/// asked (exit status 2) apart from failures.
+/// after its context.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     /// plotters refused a drawing operation.
@@ -23,14 +22,6 @@ pub enum RenderError {
     /// The columns asked for cannot be plotted so.
     #[error("{0}")]
     Plot(String),
-}
-
-impl RenderError {
-    /// Is this a refusal of the input (bad options, folder or columns)
-    /// rather than a failure to draw or encode?
-    pub fn is_input(&self) -> bool {
-        !matches!(self, RenderError::Draw(_) | RenderError::Png(_))
-    }
 }
 
 /// The `Result` of this module's fallible functions.

@@ -22,7 +22,7 @@
 //! Series and x values are grouped and ordered by
 //! [`crate::sweep::summary::group`], the path `broth summarize` uses.
 
-use super::error::RenderError;
+use super::error::{RenderError, Result};
 use super::font::register_font;
 use super::style::series_color;
 use crate::output::dataset::{part_files, partition_of, read_dataset};
@@ -35,8 +35,6 @@ use plotters::prelude::*;
 use polars::prelude::{DataType, IdxCa, IdxSize, NamedFrom};
 use std::collections::BTreeSet;
 use std::path::Path;
-
-type Result<T> = std::result::Result<T, RenderError>;
 
 /// Picture size of a plot, px.
 pub const SIZE: (u32, u32) = (960, 640);
