@@ -1,7 +1,7 @@
 //! Bounded inputs: every size that drives memory has an upper bound that
 //! `validate` enforces with a clear message (exit 2), the largest allowed
 //! scale builds, `duration` is at least one step, method strings are
-//! canonical, sweep values are distinct, and the plan is streamed; issue 26:
+//! canonical, sweep values are distinct, the plan is streamed, and
 //! series bins, threads, dt and conflict distances bounded, special files
 //! refused as `--out`, the two environments' keys kept apart, messages.
 
@@ -281,7 +281,7 @@ fn cli_refused(args: &[&str], wanted: &[&str]) {
 }
 
 #[test]
-fn issue_26_series_bins_and_threads_are_bounded() {
+fn series_bins_and_threads_are_bounded() {
     let tmp = super::TempDir::new("bounds-26");
     let d = tmp.path().join("out");
     let d = d.to_str().unwrap();
@@ -341,7 +341,7 @@ fn issue_26_series_bins_and_threads_are_bounded() {
 }
 
 #[test]
-fn issue_26_dt_and_conflict_distances_are_bounded() {
+fn dt_and_conflict_distances_are_bounded() {
     // dt = 1e-300 made a 5 s run endless; 1e6 radii made each step look at every robot.
     refused(&["dt=1e-300"], &["dt", "0.0001"]);
     refused(
@@ -354,7 +354,7 @@ fn issue_26_dt_and_conflict_distances_are_bounded() {
 
 #[cfg(unix)]
 #[test]
-fn issue_26_special_files_are_not_replaced() {
+fn special_files_are_not_replaced() {
     use std::os::unix::fs::FileTypeExt;
     let tmp = super::TempDir::new("special-out");
     let fifo = tmp.path().join("pipe.html");
@@ -460,7 +460,7 @@ fn validate(file: &str, sets: &[&str]) -> (Option<i32>, String) {
 }
 
 #[test]
-fn issue_26_keys_of_the_other_environment_are_refused() {
+fn keys_of_the_other_environment_are_refused() {
     let arena = "scenarios/foraging/krembot.toml";
     let (code, err) = validate(arena, &["world.robots=8"]);
     assert_eq!(code, Some(2), "{err}");
@@ -507,7 +507,7 @@ fn issue_26_keys_of_the_other_environment_are_refused() {
 }
 
 #[test]
-fn issue_26_messages_name_what_is_wrong() {
+fn messages_name_what_is_wrong() {
     let (code, err) = validate("scenarios/default.toml", &["world.robots.x=5"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(

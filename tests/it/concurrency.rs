@@ -97,7 +97,7 @@ fn manifest(dir: &Path) -> serde_json::Value {
 }
 
 #[test]
-fn issue_26_sweeps_of_different_plans_started_together_do_not_mix() {
+fn sweeps_of_different_plans_started_together_do_not_mix() {
     for attempt in 0..4 {
         let (tmp, file) = setup("plans-together");
         let out = tmp.path().join("out");
@@ -132,7 +132,7 @@ fn issue_26_sweeps_of_different_plans_started_together_do_not_mix() {
 }
 
 #[test]
-fn issue_26_sweeps_of_one_plan_share_a_folder() {
+fn sweeps_of_one_plan_share_a_folder() {
     let (tmp, file) = setup("one-plan");
     let whole = tmp.path().join("whole");
     let o = broth(
@@ -175,7 +175,7 @@ fn issue_26_sweeps_of_one_plan_share_a_folder() {
 }
 
 #[test]
-fn issue_26_a_run_and_a_sweep_at_once_keep_apart() {
+fn a_run_and_a_sweep_at_once_keep_apart() {
     for attempt in 0..3 {
         let (tmp, file) = setup("run-and-sweep");
         let out = tmp.path().join("out");
@@ -216,7 +216,7 @@ fn lock_held(dir: &Path) -> bool {
 }
 
 #[test]
-fn issue_26_a_second_run_into_a_busy_folder_is_refused_at_once() {
+fn a_second_run_into_a_busy_folder_is_refused_at_once() {
     let tmp = TempDir::new("busy-run");
     let out = tmp.path().join("out");
     let d = out.to_str().unwrap();
@@ -278,7 +278,7 @@ fn set_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
 }
 
 #[test]
-fn issue_26_kill_during_run_force_leaves_one_whole_set() {
+fn kill_during_run_force_leaves_one_whole_set() {
     let tmp = TempDir::new("kill");
     let run = |seed: &str, dir: &Path| {
         args(&[
@@ -373,7 +373,7 @@ fn flip_middle(path: &Path) {
 }
 
 #[test]
-fn issue_26_damaged_data_pages_are_caught_and_left_out() {
+fn damaged_data_pages_are_caught_and_left_out() {
     let (tmp, file) = setup("data-pages");
     let out = tmp.path().join("out");
     let d = out.to_str().unwrap();
@@ -477,7 +477,7 @@ fn issue_26_damaged_data_pages_are_caught_and_left_out() {
 }
 
 #[test]
-fn issue_26_folder_messages_say_what_the_folder_is() {
+fn folder_messages_say_what_the_folder_is() {
     let (tmp, file) = setup("messages");
     let single = tmp.path().join("single");
     let s = single.to_str().unwrap();

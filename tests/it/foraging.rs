@@ -147,7 +147,7 @@ fn an_empty_foraging_table_selects_the_arena_with_defaults() {
 
 #[test]
 fn warehouse_keys_in_an_arena_scenario_are_refused_or_left_out() {
-    // A warehouse value the arena would ignore is refused, naming the arena's key (issue 26).
+    // A warehouse value the arena would ignore is refused, naming the arena's key.
     let e = load_str(
         "[world]\nrobots = 8\n\n[foraging]\nrobots = 4\n",
         "arena.toml",
