@@ -4,8 +4,10 @@
 //!
 //! Both environments run the same conflicts, cycles, avoidance methods,
 //! selectors, learners and metrics collector; they differ in the world and
-//! its step. The CLI, the sweep runner and the tables see only
-//! [`Environment`] and [`RunOutput`].
+//! its step. `broth run`, the sweep runner and the tables see only
+//! [`Environment`] and [`RunOutput`]; `broth replay` and `snapshot` still
+//! build [`Simulation`] and [`Arena`] directly (they read each world's own
+//! state for its pictures).
 
 use crate::foraging::Arena;
 use crate::learning::Learner;
