@@ -11,4 +11,4 @@ pub mod layout;
 pub mod params;
 
 pub use geometry::{Hit, Statics};
-pub use params::ForagingParams;
+pub use params::{ForagingParams, MethodClock};

@@ -43,6 +43,36 @@ pub struct ForagingParams {
     pub escape_time: f64,
     /// Time a robot stands still after bumping into another robot, s (default 0.2).
     pub collision_penalty: f64,
+    /// When a running method's time starts counting (default `start`).
+    pub method_clock: MethodClock,
+}
+
+/// When a method's duration starts counting in the arena
+/// (`foraging.method_clock`): the robot turns in place to the method's
+/// direction before it drives off, and the paper does not say whether its
+/// "BestEvade for 500 ms" counts that turn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodClock {
+    /// From the conflict: the turn in place is part of the method's time.
+    #[default]
+    Start,
+    /// From when the robot faces the method's direction: a decision in
+    /// which the robot only turns in place toward it does not count.
+    Facing,
+}
+
+impl MethodClock {
+    /// Every clock, in the order of `NAMES`.
+    pub const ALL: [MethodClock; 2] = [MethodClock::Start, MethodClock::Facing];
+    /// The names `foraging.method_clock` accepts, in the order of `ALL`
+    /// (the names serde reads and writes).
+    pub const NAMES: [&'static str; 2] = ["start", "facing"];
+
+    /// The clock's scenario name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
 }
 
 impl Default for ForagingParams {
@@ -64,6 +94,23 @@ impl Default for ForagingParams {
             wander_angle: 1.2,
             escape_time: 0.6,
             collision_penalty: 0.2,
+            method_clock: MethodClock::Start,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `NAMES` are the names serde reads and writes.
+    #[test]
+    fn method_clock_names_are_serde_names() {
+        for c in MethodClock::ALL {
+            let text = toml::Value::try_from(c).unwrap();
+            assert_eq!(text.as_str(), Some(c.name()));
+            let back: MethodClock = text.try_into().unwrap();
+            assert_eq!(back, c);
         }
     }
 }

@@ -21,7 +21,7 @@
 //! 5. **record** — time accounting and events into the metrics collector;
 //!    invariants checked when enabled (always in debug builds).
 
-pub use crate::arena::ForagingParams;
+pub use crate::arena::{ForagingParams, MethodClock};
 
 use crate::arena::{Statics, layout};
 use crate::avoidance::conflict::{Cause, ConflictParams, in_cone};
@@ -38,6 +38,9 @@ use glam::DVec2;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_3, PI, TAU};
+
+#[cfg(test)]
+mod tests;
 
 /// Proximity sensors in the ring (and light sensors round the body).
 pub const RING: usize = 8;
@@ -298,8 +301,9 @@ impl Arena {
         if let Some(mut active) = self.bots[i].avoiding {
             let cmd = self.method_step(i, t, &mut active);
             if cmd != Command::Done {
-                self.bots[i].avoiding = Some(active);
                 self.apply(i, cmd);
+                self.hold_clock_while_turning(i, &mut active, cmd);
+                self.bots[i].avoiding = Some(active);
                 if !(self.bots[i].speed > 0.0 && self.wall_ahead(i)) {
                     return;
                 }
@@ -545,11 +549,27 @@ impl Arena {
         let mut active = method.start(action, &sense, &mut rngs[i]);
         let cmd = method.step(&mut active, &sense, &mut rngs[i]);
         self.rng_methods = rngs;
-        self.bots[i].avoiding = Some(active);
         if cmd == Command::Done {
+            self.bots[i].avoiding = Some(active);
             self.end_avoidance(i, t);
         } else {
             self.apply(i, cmd);
+            self.hold_clock_while_turning(i, &mut active, cmd);
+            self.bots[i].avoiding = Some(active);
+        }
+    }
+
+    /// Under `foraging.method_clock = "facing"`, a decision in which robot
+    /// `i` (after `apply`) still does not face the direction its method
+    /// drives in — it only turned in place toward it — does not count
+    /// toward the method's time: the end of the method's phase moves on by
+    /// one step. Under `"start"` nothing changes.
+    fn hold_clock_while_turning(&self, i: usize, active: &mut Active, cmd: Command) {
+        if self.params.method_clock == MethodClock::Facing
+            && let Command::Move(dir) = cmd
+            && wrap(dir.to_angle() - self.bots[i].theta).abs() >= ALIGNED
+        {
+            active.until += self.scenario.dt;
         }
     }
 

@@ -71,7 +71,8 @@ pub fn flat_params(s: &Scenario) -> Vec<(String, toml::Value)> {
 /// The canonical text of a scenario: its TOML serialisation (keys sorted)
 /// without `seeds` and `sweep`, and without `seed` unless `with_seed`.
 /// An empty `avoidance.groups` is left out too, so scenarios without groups
-/// keep the hashes they had before groups existed.
+/// keep the hashes they had before groups existed, and so is
+/// `foraging.method_clock` at its default.
 pub(super) fn canonical_text(s: &Scenario, with_seed: bool) -> String {
     let mut table = to_table(s);
     table.remove("seeds");
@@ -83,6 +84,14 @@ pub(super) fn canonical_text(s: &Scenario, with_seed: bool) -> String {
         && let Some(toml::Value::Table(avoidance)) = table.get_mut("avoidance")
     {
         avoidance.remove("groups");
+    }
+    // Likewise the arena's method clock at its default, so arena scenarios
+    // keep the hashes they had before the key existed.
+    if s.foraging
+        .is_some_and(|f| f.method_clock == crate::arena::MethodClock::default())
+        && let Some(toml::Value::Table(foraging)) = table.get_mut("foraging")
+    {
+        foraging.remove("method_clock");
     }
     toml::to_string(&table).unwrap_or_else(|e| format!("unserialisable scenario: {e}"))
 }

@@ -22,7 +22,7 @@ mod tests;
 mod validate;
 mod value;
 
-pub use crate::arena::ForagingParams;
+pub use crate::arena::{ForagingParams, MethodClock};
 pub use defaults::defaults_toml;
 pub use error::{Location, ScenarioError, ScenarioErrors};
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! The parameter table: one spec per leaf key (unit, doc, allowed values) and the commented defaults file.
 
+use crate::arena::MethodClock;
 use crate::avoidance::CollisionRule;
 use crate::learning::{A0Estimator, RewardKind};
 use crate::scenario::params::Clock;
@@ -627,6 +628,12 @@ pub const FORAGING_PARAMS: &[ParamSpec] = &[
             lo: Bound::Incl(0.0),
             hi: Bound::Incl(60.0),
         },
+    ),
+    p(
+        "foraging.method_clock",
+        "",
+        "When a running method's duration starts counting: \"start\" (at the conflict, so the turn in place toward the method's direction is part of it) or \"facing\" (once the robot faces that direction: decisions spent only turning in place toward it are not counted).",
+        Kind::Choice(&MethodClock::NAMES),
     ),
 ];
 

@@ -639,6 +639,34 @@ fn groups_are_one_column_and_part_of_the_hash() {
     assert!(canonical_text(&s, false).contains("[[avoidance.groups]]"));
 }
 
+/// `foraging.method_clock` at its default is left out of the canonical
+/// text, so arena scenarios keep the hashes and run ids they had before the
+/// key existed; `"facing"` names another configuration. The runs table
+/// carries the key either way.
+#[test]
+fn the_method_clock_at_its_default_keeps_the_arena_hash() {
+    let start = load_str("[foraging]\n", "a.toml", &[]).unwrap();
+    let written = load_str("[foraging]\nmethod_clock = \"start\"\n", "a.toml", &[]).unwrap();
+    let facing = load_str("[foraging]\nmethod_clock = \"facing\"\n", "a.toml", &[]).unwrap();
+    assert_eq!(start, written);
+    assert_eq!(
+        facing.foraging.map(|f| f.method_clock),
+        Some(MethodClock::Facing)
+    );
+    assert!(!canonical_text(&start, true).contains("method_clock"));
+    assert!(canonical_text(&facing, false).contains("method_clock = \"facing\""));
+    assert_ne!(scenario_hash(&start), scenario_hash(&facing));
+    assert_ne!(run_id(&start), run_id(&facing));
+    let column = |s: &Scenario| {
+        flat_params(s)
+            .into_iter()
+            .find(|(k, _)| k == "foraging.method_clock")
+            .map(|(_, v)| v)
+    };
+    assert_eq!(column(&start), Some(toml::Value::String("start".into())));
+    assert_eq!(column(&facing), Some(toml::Value::String("facing".into())));
+}
+
 #[test]
 fn groups_cannot_be_swept_but_are_kept_by_sweeps() {
     let text = format!(

@@ -80,6 +80,7 @@ invalid_files! {
     group_unknown_key => "group_unknown_key.toml",
     groups_too_many_robots => "groups_too_many_robots.toml",
     bad_group_selector => "bad_group_selector.toml",
+    bad_method_clock => "bad_method_clock.toml",
 }
 
 #[test]
