@@ -87,11 +87,15 @@ fn foraging_section() -> String {
             .iter()
             .find(|(k, _)| k == spec.key)
             .map_or_else(String::new, |(_, v)| v.to_string());
+        let unit = if spec.unit.is_empty() {
+            "none"
+        } else {
+            spec.unit
+        };
         let _ = writeln!(
             out,
-            "# {} Unit: {}. Default: {value}. Allowed: {}.\n# {} = {value}",
+            "# {} Unit: {unit}. Default: {value}. Allowed: {}.\n# {} = {value}",
             spec.doc,
-            spec.unit,
             spec.allowed(),
             spec.leaf()
         );
