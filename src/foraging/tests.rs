@@ -64,7 +64,10 @@ fn a_method_lasts_its_duration_from_its_start_or_from_facing() {
     for d in [0.5, 1.0] {
         let (start, facing, end, driven) = first_evasion(&mut nose_to_nose(d, "start"));
         assert!((facing - start - 9.0 * dt).abs() < 1e-9, "{start} {facing}");
-        assert!((end - start - d).abs() < 1e-9, "start clock: {start} → {end}");
+        assert!(
+            (end - start - d).abs() < 1e-9,
+            "start clock: {start} → {end}"
+        );
         assert_eq!(driven, (d / dt).round() as u32 - 9);
 
         let (start, facing, end, driven) = first_evasion(&mut nose_to_nose(d, "facing"));
