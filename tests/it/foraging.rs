@@ -377,9 +377,9 @@ fn items_are_counted_in_the_window_only() {
 /// The paper's Figure 8 (bottom): with 8 robots a heterogeneous swarm beats
 /// the homogeneous all-BE500 one. In broth's arena a quarter of the robots on
 /// BE500 (population_mix:0.25) collects far more in the last 15 min of an
-/// hour than all on BE500: 235.4 against 136.9 items over 30 seeds
-/// (`broth sweep scenarios/paper/fig8-population-mix.toml`). Here 8 fixed
-/// seeds of the full protocol, with Welch's t.
+/// hour than all on BE500: 210 against 152 items over 10 seeds
+/// (docs/validation.md, "The arena's unmeasured assumptions"). Here 8
+/// fixed seeds of the full protocol, with Welch's t.
 #[test]
 fn eight_robots_a_mixed_swarm_beats_all_be500() {
     let items = |selector: &str| -> Vec<f64> {
