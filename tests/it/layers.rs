@@ -148,10 +148,12 @@ fn module_of(file: &str) -> Vec<String> {
     parts
 }
 
-/// The text that counts: no `//` comments, nothing from `#[cfg(test)] mod tests` on.
+/// The text that counts: no `//` comments, nothing from an inline
+/// `#[cfg(test)] mod tests {` on (a `mod tests;` declaration only names
+/// `tests.rs`, which is left out by its name, and code may follow it).
 fn code(text: &str) -> String {
     let body = text
-        .find("#[cfg(test)]\nmod tests")
+        .find("#[cfg(test)]\nmod tests {")
         .map_or(text, |i| &text[..i]);
     body.lines()
         .map(|l| l.find("//").map_or(l, |i| &l[..i]))
@@ -420,7 +422,10 @@ fn the_layer_check_catches_upward_and_peer_imports() {
         ("low/mod.rs", "use crate::mid::Thing;\n"),
         ("mid/mod.rs", "use crate::peer::x;\nuse crate::low::y;\n"),
         ("peer/mod.rs", ""),
-        ("top.rs", "use crate::{mid::z, peer::w};\n"),
+        (
+            "top.rs",
+            "#[cfg(test)]\nmod tests;\nuse crate::{mid::z, peer::w};\n#[cfg(test)]\nmod tests {\nuse crate::top::t;\n}\n",
+        ),
         ("stray.rs", ""),
     ]
     .into_iter()
