@@ -65,6 +65,12 @@ fn setup(tag: &str) -> (TempDir, PathBuf) {
     (tmp, file)
 }
 
+/// `broth sweep` of `file` into `out` with `extra` arguments, to its end.
+fn sweep(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let args = sweep_args(file, out, extra);
+    broth(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 fn sweep_args(file: &Path, out: &Path, extra: &[&str]) -> Vec<String> {
     let mut a = args(&[
         "sweep",
@@ -135,12 +141,7 @@ fn sweeps_of_different_plans_started_together_do_not_mix() {
 fn sweeps_of_one_plan_share_a_folder() {
     let (tmp, file) = setup("one-plan");
     let whole = tmp.path().join("whole");
-    let o = broth(
-        &sweep_args(&file, &whole, &["--cycles"])
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = sweep(&file, &whole, &["--cycles"]);
     assert!(o.status.success(), "{}", stderr(&o));
     // A Slurm array's tasks start at the same moment; two more repeat the whole plan.
     let out = tmp.path().join("out");
@@ -377,12 +378,7 @@ fn damaged_data_pages_are_caught_and_left_out() {
     let (tmp, file) = setup("data-pages");
     let out = tmp.path().join("out");
     let d = out.to_str().unwrap();
-    let o = broth(
-        &sweep_args(&file, &out, &["--cycles"])
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = sweep(&file, &out, &["--cycles"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let good: Vec<_> = ["runs", "robots", "cycles"]
         .iter()
@@ -424,12 +420,7 @@ fn damaged_data_pages_are_caught_and_left_out() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("2 damaged"), "{}", stderr(&o));
     // A resume runs exactly the damaged runs again and restores the bits.
-    let o = broth(
-        &sweep_args(&file, &out, &["--cycles"])
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = sweep(&file, &out, &["--cycles"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("ran 2 (2 of them damaged before)"),
