@@ -14,6 +14,7 @@
 //!
 //! Run: `cargo bench --bench planning -- --warm-up-time 1 --measurement-time 3`
 
+use broth::engine::Engine;
 use broth::motion::Grid;
 use broth::planning::Planner;
 use broth::scenario::{Scenario, builtin};
@@ -92,7 +93,7 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
     ])
     .expect("scaled built-in scenario");
     let mut sim = Simulation::new(&s);
-    sim.check_invariants = false;
+    sim.core_mut().check_invariants(false);
     for _ in 0..500 {
         sim.step();
     }

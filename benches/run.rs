@@ -10,6 +10,7 @@
 //!
 //! Run: `cargo bench --bench run -- --warm-up-time 1 --measurement-time 5`
 
+use broth::engine::Engine;
 use broth::scenario::{Scenario, builtin};
 use broth::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -17,9 +18,9 @@ use std::hint::black_box;
 
 fn whole_run(s: &Scenario) -> u64 {
     let mut sim = Simulation::new(s);
-    sim.check_invariants = false;
+    sim.core_mut().check_invariants(false);
     sim.run(|_| {});
-    sim.metrics.letters_placed
+    sim.core().metrics().letters_placed
 }
 
 fn run(c: &mut Criterion) {

@@ -13,6 +13,7 @@
 //! (building and warming the 10,000-robot world takes a few seconds; a filter
 //! such as `-- 'step/(20|200)$'` skips the big worlds).
 
+use broth::engine::Engine;
 use broth::scenario::builtin;
 use broth::sim::Simulation;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -35,7 +36,7 @@ fn warmed(robots: u32) -> Simulation {
     ])
     .expect("scaled built-in scenario");
     let mut sim = Simulation::new(&s);
-    sim.check_invariants = false;
+    sim.core_mut().check_invariants(false);
     let warm = (WARMUP_S / s.dt).round() as u64;
     for _ in 0..warm {
         sim.step();
@@ -59,7 +60,7 @@ fn step(c: &mut Criterion) {
             let sim = sim.get_or_insert_with(|| warmed(n));
             b.iter(|| {
                 sim.step();
-                black_box(sim.steps)
+                black_box(sim.core().steps())
             })
         });
         if n >= 2_000 {
@@ -69,7 +70,7 @@ fn step(c: &mut Criterion) {
                 sim.set_threads(2).expect("two threads");
                 b.iter(|| {
                     sim.step();
-                    black_box(sim.steps)
+                    black_box(sim.core().steps())
                 })
             });
         }

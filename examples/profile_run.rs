@@ -9,6 +9,7 @@
 //! times (more samples for `perf`), with ROBOTS robots in a layout scaled by
 //! ROBOTS / 20, for DURATION simulated seconds. Defaults: 1, 20, 600.
 
+use broth::engine::Engine;
 use broth::scenario::builtin;
 use broth::sim::Simulation;
 use std::time::Instant;
@@ -31,16 +32,16 @@ fn main() {
     for _ in 0..reps {
         let t0 = Instant::now();
         let mut sim = Simulation::new(&s);
-        sim.check_invariants = false;
+        sim.core_mut().check_invariants(false);
         let built = t0.elapsed().as_secs_f64();
         sim.run(|_| {});
         let wall = t0.elapsed().as_secs_f64();
         eprintln!(
             "{robots} robots, {} steps, {} letters placed, {} conflicts: {built:.3} s to build, {wall:.3} s wall, {:.1} µs/step",
-            sim.steps,
-            sim.metrics.letters_placed,
-            sim.metrics.conflicts,
-            (wall - built) / sim.steps as f64 * 1e6
+            sim.core().steps(),
+            sim.core().metrics().letters_placed,
+            sim.core().metrics().conflicts,
+            (wall - built) / sim.core().steps() as f64 * 1e6
         );
     }
 }

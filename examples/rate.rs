@@ -5,6 +5,7 @@
 //! cargo run --release --example rate -- world.robots=30
 //! ```
 
+use broth::engine::Engine;
 use broth::sim::Simulation;
 
 fn main() {
@@ -13,12 +14,12 @@ fn main() {
         let mut s = broth::scenario::builtin(&overrides).unwrap_or_else(|e| panic!("{e}"));
         s.seed = seed;
         let mut sim = Simulation::new(&s);
-        sim.check_invariants = false;
+        sim.core_mut().check_invariants(false);
         let per_window = (50.0 / s.dt).round() as u64;
         let (mut last, mut row) = (0, Vec::new());
         while !sim.finished() {
             sim.step();
-            if sim.steps.is_multiple_of(per_window) {
+            if sim.core().steps().is_multiple_of(per_window) {
                 row.push(sim.world.letters_placed - last);
                 last = sim.world.letters_placed;
             }

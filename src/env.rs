@@ -2,20 +2,22 @@
 //! arena — as one closed set, and what every finished run offers the output
 //! layer whatever its environment.
 //!
-//! Both environments run the same conflicts, cycles, avoidance methods,
-//! selectors, learners and metrics collector; they differ in the world and
-//! its step. `broth run`, the sweep runner and the tables see only
-//! [`Environment`] and [`RunOutput`]; `broth replay` and `snapshot` still
-//! build [`Simulation`] and [`Arena`] directly (they read each world's own
-//! state for its pictures).
+//! Both environments are built on the engine core (`engine`): the same
+//! conflicts, cycles, decision point, avoidance methods, selectors,
+//! learners and metrics collector; they differ in the world and its step.
+//! The CLI, the sweep runner and the tables see only [`Environment`] (an
+//! [`Engine`]) and [`RunOutput`]; the pictures read each world's own state
+//! through [`Environment::world`].
 
+use crate::engine::{Core, Engine, Progress};
 use crate::foraging::Arena;
 use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::scenario::Scenario;
 use crate::sim::{Cycle, Simulation};
 
-/// What the tables read of a finished run.
+/// What the tables read of a finished run: the engine core's record,
+/// whatever the environment.
 pub trait RunOutput {
     /// The run's scenario.
     fn scenario(&self) -> &Scenario;
@@ -29,39 +31,21 @@ pub trait RunOutput {
     fn cycle_log(&self) -> Option<&[Cycle]>;
 }
 
-impl RunOutput for Simulation {
+impl<E: Engine + ?Sized> RunOutput for E {
     fn scenario(&self) -> &Scenario {
-        &self.scenario
+        self.core().scenario()
     }
     fn metrics(&self) -> &Collector {
-        &self.metrics
+        self.core().metrics()
     }
     fn learners(&self) -> &[Learner] {
-        &self.learners
+        self.core().learners()
     }
     fn groups(&self) -> &[u32] {
-        &self.groups
+        self.core().groups()
     }
     fn cycle_log(&self) -> Option<&[Cycle]> {
-        self.keep_cycles.then_some(self.cycle_log.as_slice())
-    }
-}
-
-impl RunOutput for Arena {
-    fn scenario(&self) -> &Scenario {
-        &self.scenario
-    }
-    fn metrics(&self) -> &Collector {
-        &self.metrics
-    }
-    fn learners(&self) -> &[Learner] {
-        &self.learners
-    }
-    fn groups(&self) -> &[u32] {
-        &self.groups
-    }
-    fn cycle_log(&self) -> Option<&[Cycle]> {
-        self.keep_cycles.then_some(self.cycle_log.as_slice())
+        self.core().cycle_log()
     }
 }
 
@@ -69,6 +53,28 @@ impl RunOutput for Arena {
 pub enum Environment {
     Warehouse(Box<Simulation>),
     Foraging(Box<Arena>),
+}
+
+/// Which world an environment runs, to read its own state (for pictures).
+pub enum World<'a> {
+    Warehouse(&'a Simulation),
+    Foraging(&'a Arena),
+}
+
+/// Why an environment could not be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum EnvError {
+    /// The arena's layout does not fit its table.
+    #[error("{0}")]
+    Arena(String),
+    /// A number of threads that cannot be had.
+    #[error("{0}")]
+    Threads(String),
+    /// A run with no program to answer its decision points.
+    #[error(
+        "{key} = \"external\": its robots take their actions from a program that drives the run through its decision points (the library's `Engine::advance` and `Engine::answer`); `broth run`, `replay`, `snapshot` and sweeps run built-in selectors only"
+    )]
+    External { key: String },
 }
 
 /// Calls `$body` with `$x` bound to the run, whichever environment it is.
@@ -84,89 +90,90 @@ macro_rules! each {
 impl Environment {
     /// Builds the initial state: the arena when the scenario has a
     /// `[foraging]` table, the warehouse otherwise.
-    pub fn new(s: &Scenario) -> Result<Environment, String> {
+    pub fn new(s: &Scenario) -> Result<Environment, EnvError> {
         Ok(match s.foraging {
-            Some(_) => Environment::Foraging(Box::new(Arena::new(s)?)),
+            Some(_) => Environment::Foraging(Box::new(Arena::new(s).map_err(EnvError::Arena)?)),
             None => Environment::Warehouse(Box::new(Simulation::new(s))),
         })
+    }
+
+    /// [`Environment::new`] for a run that nobody drives from outside (the
+    /// command line, a sweep): refused when a selector is `external`.
+    pub fn unattended(s: &Scenario) -> Result<Environment, EnvError> {
+        if let Some(key) = s.external_selector() {
+            return Err(EnvError::External { key });
+        }
+        Environment::new(s)
+    }
+
+    /// The world, to read its own state.
+    pub fn world(&self) -> World<'_> {
+        match self {
+            Environment::Warehouse(x) => World::Warehouse(x),
+            Environment::Foraging(x) => World::Foraging(x),
+        }
     }
 
     /// Runs the warehouse's decide phase on `threads` threads (see
     /// [`Simulation::set_threads`]); the arena steps on the calling thread
     /// whatever the number. Results do not depend on it.
-    pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), EnvError> {
         match self {
-            Environment::Warehouse(x) => x.set_threads(threads),
-            Environment::Foraging(_) if threads == 0 => {
-                Err("the number of threads must be at least 1".into())
-            }
+            Environment::Warehouse(x) => x.set_threads(threads).map_err(EnvError::Threads),
+            Environment::Foraging(_) if threads == 0 => Err(EnvError::Threads(
+                "the number of threads must be at least 1".into(),
+            )),
             Environment::Foraging(_) => Ok(()),
         }
     }
 
     /// Keeps the cycle log (for the `cycles` table).
     pub fn keep_cycles(&mut self, keep: bool) {
-        each!(self, x => x.keep_cycles = keep)
+        self.core_mut().keep_cycles(keep)
     }
 
     /// Checks invariants after every step (on by default in debug builds).
     pub fn check_invariants(&mut self, check: bool) {
-        each!(self, x => x.check_invariants = check)
+        self.core_mut().check_invariants(check)
     }
 
     /// Keeps a time series in bins of `width` s (for the `series` table).
     pub fn keep_series(&mut self, width: f64) {
-        each!(self, x => x.metrics.keep_series(width))
+        self.core_mut().metrics_mut().keep_series(width)
     }
 
     /// The run's length in the units [`Environment::run`] reports progress
     /// in: milliseconds of simulated time.
     pub fn progress_total(&self) -> u64 {
-        (self.scenario().duration * 1000.0).round() as u64
+        (self.core().scenario().duration * 1000.0).round() as u64
     }
 
     /// Steps taken.
     pub fn steps(&self) -> u64 {
-        each!(self, x => x.steps)
+        self.core().steps()
     }
 
     /// Simulated time, s.
     pub fn t(&self) -> f64 {
-        each!(self, x => x.t)
-    }
-
-    /// One time step.
-    pub fn step(&mut self) {
-        each!(self, x => x.step())
-    }
-
-    /// Runs to the end, calling `progress(ms_done)` (milliseconds of
-    /// simulated time) now and then.
-    pub fn run(&mut self, mut progress: impl FnMut(u64) + Send) {
-        match self {
-            Environment::Warehouse(x) => x.run(progress),
-            Environment::Foraging(x) => {
-                let dt = x.scenario.dt;
-                x.run(|steps| progress((steps as f64 * dt * 1000.0) as u64))
-            }
-        }
+        self.core().t()
     }
 }
 
-impl RunOutput for Environment {
-    fn scenario(&self) -> &Scenario {
-        each!(self, x => x.scenario())
+impl Engine for Environment {
+    fn core(&self) -> &Core {
+        each!(self, x => x.core())
     }
-    fn metrics(&self) -> &Collector {
-        each!(self, x => x.metrics())
+    fn core_mut(&mut self) -> &mut Core {
+        each!(self, x => x.core_mut())
     }
-    fn learners(&self) -> &[Learner] {
-        each!(self, x => RunOutput::learners(x.as_ref()))
+    fn advance(&mut self) -> Progress {
+        each!(self, x => x.advance())
     }
-    fn groups(&self) -> &[u32] {
-        each!(self, x => RunOutput::groups(x.as_ref()))
+    fn finished(&self) -> bool {
+        each!(self, x => x.finished())
     }
-    fn cycle_log(&self) -> Option<&[Cycle]> {
-        each!(self, x => RunOutput::cycle_log(x.as_ref()))
+    /// The warehouse runs on its threads ([`Simulation`]'s `run`).
+    fn run(&mut self, progress: impl FnMut(u64) + Send) {
+        each!(self, x => x.run(progress))
     }
 }

@@ -6,6 +6,7 @@
 //! compared at the same times.
 
 use super::*;
+use crate::engine::Engine;
 use crate::scenario::builtin;
 use crate::sim::Simulation;
 use crate::world::{LetterType, ReqState};
@@ -217,7 +218,7 @@ fn check_indexes(a: &Allocator, world: &World) {
 fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let mut sim = Simulation::new(&builtin(&overrides).expect("scenario"));
-    sim.check_invariants = false;
+    sim.core_mut().check_invariants(false);
     let (mut found, mut empty) = (0, 0);
     // One set of lists for every search, as the allocator keeps its own.
     let mut scratch = Scratch::default();

@@ -46,6 +46,74 @@ pub fn in_cone(pos: DVec2, heading: DVec2, other: DVec2, p: &ConflictParams) -> 
     l2 <= p.evade_distance * p.evade_distance && d.dot(heading) >= p.cone_cos * l2.sqrt()
 }
 
+/// What a robot can see of the other robots alone: their positions at the
+/// start of the step, in a grid. Both environments query it; the
+/// warehouse's [`Neighbourhood`] adds the stored buckets.
+#[derive(Debug, Clone, Copy)]
+pub struct Crowd<'a> {
+    pub grid: &'a Grid,
+    /// Robot positions at the start of the step, by robot index.
+    pub pos: &'a [DVec2],
+}
+
+impl Crowd<'_> {
+    /// The nearest other robot within the evade distance in the cone of
+    /// robot `i` heading along `heading`; ties broken by the lower index.
+    pub fn nearest_in_cone(&self, i: usize, heading: DVec2, p: &ConflictParams) -> Option<u32> {
+        let pos = self.pos[i];
+        let mut best: Option<(f64, u32)> = None;
+        self.grid.for_each_near(pos, p.evade_distance, |j| {
+            if j as usize != i {
+                let q = self.pos[j as usize];
+                if in_cone(pos, heading, q, p) {
+                    let d2 = q.distance_squared(pos);
+                    if best.is_none_or(|(bd, bj)| d2 < bd || (d2 == bd && j < bj)) {
+                        best = Some((d2, j));
+                    }
+                }
+            }
+        });
+        best.map(|(_, j)| j)
+    }
+
+    /// Robots other than `i` within `radius` of robot `i` (n_a).
+    pub fn count_within(&self, i: usize, radius: f64) -> u32 {
+        let pos = self.pos[i];
+        let mut n = 0;
+        let r2 = radius * radius;
+        self.grid.for_each_near(pos, radius, |j| {
+            if j as usize != i && self.pos[j as usize].distance_squared(pos) <= r2 {
+                n += 1;
+            }
+        });
+        n
+    }
+
+    /// The positions of robots other than `i` within `radius` of robot `i`,
+    /// in grid order, into `out` (cleared first).
+    pub fn collect_within(&self, i: usize, radius: f64, out: &mut Vec<DVec2>) {
+        let pos = self.pos[i];
+        let r2 = radius * radius;
+        out.clear();
+        self.grid.for_each_near(pos, radius, |j| {
+            let q = self.pos[j as usize];
+            if j as usize != i && q.distance_squared(pos) <= r2 {
+                out.push(q);
+            }
+        });
+    }
+
+    /// Is some robot other than `i` closer than `d` to `p`?
+    pub fn occupied(&self, i: usize, p: DVec2, d: f64) -> bool {
+        let mut hit = false;
+        let d2 = d * d;
+        self.grid.for_each_near(p, d, |j| {
+            hit |= j as usize != i && self.pos[j as usize].distance_squared(p) < d2;
+        });
+        hit
+    }
+}
+
 /// What a robot can see of the others: robot positions at the start of the
 /// step and stored buckets, each with its grid (built in the sense phase).
 #[derive(Debug, Clone, Copy)]
@@ -137,17 +205,17 @@ impl Neighbourhood<'_> {
         (None, seen)
     }
 
+    /// The robots alone.
+    pub fn crowd(&self) -> Crowd<'_> {
+        Crowd {
+            grid: self.robots,
+            pos: self.robot_pos,
+        }
+    }
+
     /// Robots other than `i` within `radius` of robot `i` (n_a).
     pub fn count_within(&self, i: usize, radius: f64) -> u32 {
-        let pos = self.robot_pos[i];
-        let mut n = 0;
-        let r2 = radius * radius;
-        self.robots.for_each_near(pos, radius, |j| {
-            if j as usize != i && self.robot_pos[j as usize].distance_squared(pos) <= r2 {
-                n += 1;
-            }
-        });
-        n
+        self.crowd().count_within(i, radius)
     }
 
     /// The positions of robots other than `i` within `radius` of robot `i`
@@ -162,13 +230,7 @@ impl Neighbourhood<'_> {
     ) {
         let pos = self.robot_pos[i];
         let r2 = radius * radius;
-        robots.clear();
-        self.robots.for_each_near(pos, radius, |j| {
-            let q = self.robot_pos[j as usize];
-            if j as usize != i && q.distance_squared(pos) <= r2 {
-                robots.push(q);
-            }
-        });
+        self.crowd().collect_within(i, radius, robots);
         buckets.clear();
         if loaded {
             self.buckets.for_each_near(pos, radius, |b| {
@@ -182,11 +244,6 @@ impl Neighbourhood<'_> {
 
     /// Is some robot other than `i` closer than `d` to `p`?
     pub fn occupied(&self, i: usize, p: DVec2, d: f64) -> bool {
-        let mut hit = false;
-        let d2 = d * d;
-        self.robots.for_each_near(p, d, |j| {
-            hit |= j as usize != i && self.robot_pos[j as usize].distance_squared(p) < d2;
-        });
-        hit
+        self.crowd().occupied(i, p, d)
     }
 }

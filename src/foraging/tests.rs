@@ -14,7 +14,7 @@ fn nose_to_nose(d: f64, clock: &str) -> Arena {
     );
     let s = load_str(&text, "t.toml", &[]).unwrap_or_else(|e| panic!("{e}"));
     let mut a = Arena::new(&s).unwrap();
-    a.check_invariants = true;
+    a.core_mut().check_invariants(true);
     // Midway between the stations of the middle and top rows, clear of walls.
     let p0 = DVec2::new(75.0, 53.0);
     for (i, (pos, theta)) in [(p0, 0.0), (p0 + DVec2::new(8.0, 0.0), PI)]
@@ -34,7 +34,7 @@ fn nose_to_nose(d: f64, clock: &str) -> Arena {
 fn first_evasion(a: &mut Arena) -> (f64, f64, f64, u32) {
     let (mut start, mut facing, mut driven) = (None, None, 0);
     while !a.finished() {
-        let t = a.t;
+        let t = a.core().t();
         a.step();
         let b = &a.bots[0];
         match (b.avoiding, start) {

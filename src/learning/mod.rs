@@ -14,7 +14,7 @@ pub mod reward;
 mod selector;
 mod update;
 
-pub use learner::Learner;
+pub use learner::{Learner, Policy};
 pub use params::LearningParams;
 pub use reward::{A0Estimator, CycleHistory, RewardKind, RewardSpec, UnknownName};
 pub use selector::{LearningDefaults, Selector, SelectorError, SelectorSpec, allowed};

@@ -19,6 +19,9 @@ pub enum Selector {
     QLearning { alpha: f64, epsilon: f64 },
     /// Continuous-time Q-learning (Algorithm 1) with the `[learning]` τ, ε, γ.
     Ctql { tau: f64, epsilon: f64, gamma: f64 },
+    /// Chosen outside the engine: at every conflict the run stops and a
+    /// caller (the Python environment) gives the action.
+    External,
 }
 
 /// The closed set of selector names.
@@ -32,11 +35,12 @@ enum Name {
     Ctql,
     EiAdaptation,
     EiLearning,
+    External,
 }
 
 /// Each selector name with its text and what follows it in the allowed
 /// list; the parser and the allowed list read this table.
-const NAMES: [(Name, &str, &str); 8] = [
+const NAMES: [(Name, &str, &str); 9] = [
     (Name::Fixed, "fixed", ":K (0 <= K < number of actions)"),
     (Name::Random, "random", ""),
     (
@@ -60,6 +64,11 @@ const NAMES: [(Name, &str, &str); 8] = [
         Name::EiLearning,
         "ei_learning",
         " (q_learning with alpha 0.05, epsilon 0.02)",
+    ),
+    (
+        Name::External,
+        "external",
+        " (the run stops at each conflict for an action from the program driving it)",
     ),
 ];
 
@@ -231,6 +240,7 @@ impl Selector {
                 alpha: 0.05,
                 epsilon: 0.02,
             }),
+            (Name::External, None) => Ok(Selector::External),
             _ => Err(unexpected()),
         }
     }
@@ -266,6 +276,7 @@ impl fmt::Display for Selector {
                 epsilon,
                 gamma,
             } => write!(f, "ctql(tau={tau}, epsilon={epsilon}, gamma={gamma})"),
+            Selector::External => write!(f, "external"),
         }
     }
 }

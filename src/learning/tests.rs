@@ -134,12 +134,12 @@ fn bandit_wins(selector: Selector) -> usize {
         .filter(|&seed| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let mut l = Learner::new(
-                selector.clone(),
+                Policy::for_robot(&selector, false),
                 2,
                 spec(RewardKind::Ei, A0Estimator::Zero, 0),
             );
             for _ in 0..2000 {
-                let k = l.choose(&mut rng);
+                let k = l.choose(&mut rng).expect("a built-in policy chooses");
                 let p = if k == 0 {
                     rng.random_range(2.0..4.0)
                 } else {
@@ -237,15 +237,42 @@ fn selector_strings() {
 fn individual_mix_rate() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut l = Learner::new(
-        Selector::IndividualMix(vec![0.3, 0.7]),
+        Policy::IndividualMix(vec![0.3, 0.7]),
         2,
         spec(RewardKind::Ei, A0Estimator::Zero, 0),
     );
     let n = 10_000;
-    let zeros = (0..n).filter(|_| l.choose(&mut rng) == 0).count() as f64;
+    let zeros = (0..n).filter(|_| l.choose(&mut rng) == Some(0)).count() as f64;
     let sd = (n as f64 * 0.3 * 0.7).sqrt();
     assert!(
         (zeros - 0.3 * n as f64).abs() < 4.0 * sd,
         "{zeros} zeros of {n}"
     );
+}
+
+/// An external policy leaves the choice to the caller, and still scores
+/// the cycles it is told about (its rewards are the built-in ones).
+#[test]
+fn an_external_policy_does_not_choose_but_scores_cycles() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut l = Learner::new(
+        Policy::for_robot(&Selector::parse("external", 2).unwrap(), false),
+        2,
+        spec(RewardKind::Ei, A0Estimator::Zero, 0),
+    );
+    let before = rng.clone().random::<u64>();
+    assert_eq!(l.choose(&mut rng), None);
+    assert_eq!(rng.random::<u64>(), before, "no number drawn");
+    let costs = l.observe(1, 1.0, 3.0, 2);
+    assert_eq!(costs.ei, 0.25);
+    assert_eq!(l.policy.to_string(), "external");
+    assert!(!l.policy.learns());
+}
+
+/// A population mix becomes a fixed action per robot, written as `fixed:K`.
+#[test]
+fn a_population_mix_is_fixed_per_robot() {
+    let mix = Selector::PopulationMix(0.5);
+    assert_eq!(Policy::for_robot(&mix, true), Policy::Fixed(0));
+    assert_eq!(Policy::for_robot(&mix, false).to_string(), "fixed:1");
 }

@@ -528,7 +528,7 @@ impl Collector {
                     ("group".into(), Value::I64(groups[i] as i64)),
                     (
                         "selector".into(),
-                        Value::Str(learners[i].selector.to_string()),
+                        Value::Str(learners[i].policy.to_string()),
                     ),
                     ("distance".into(), Value::F64(r.distance)),
                     ("letters_placed".into(), Value::I64(r.letters_placed as i64)),

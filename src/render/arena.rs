@@ -7,6 +7,7 @@
 
 use super::canvas::{Anchor, Picture, Shape};
 use super::style::{self, Rgb};
+use crate::engine::Engine;
 use crate::foraging::{Arena, State};
 use glam::DVec2;
 
@@ -112,15 +113,15 @@ fn header_shapes(out: &mut Vec<Shape>, a: &Arena) {
     let lines = [
         format!(
             "broth · \"{}\" · seed {} · {} robots · foraging arena {} × {} cm",
-            a.scenario.name,
-            a.scenario.seed,
+            a.core().scenario().name,
+            a.core().scenario().seed,
             a.bots.len(),
             f.width,
             f.height
         ),
         format!(
             "t = {:.1} s · items collected {} · carried {}",
-            a.t,
+            a.core().t(),
             a.items_delivered,
             a.bots.iter().filter(|b| b.carrying).count()
         ),

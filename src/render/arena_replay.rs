@@ -12,6 +12,7 @@ use super::arena::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
 use super::error::RenderError;
 use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, base64};
 use super::style;
+use crate::engine::Engine;
 use crate::foraging::{Arena, State};
 
 const VIEWER: &str = include_str!("arena_viewer.html");
@@ -83,8 +84,8 @@ impl Recorder {
         let f = &a.params;
         let h = |c: style::Rgb| serde_json::Value::String(c.hex());
         let scene = serde_json::json!({
-            "name": a.scenario.name,
-            "seed": a.scenario.seed,
+            "name": a.core().scenario().name,
+            "seed": a.core().scenario().seed,
             "width": f.width,
             "height": f.height,
             "robotRadius": f.robot_radius,
@@ -92,7 +93,7 @@ impl Recorder {
             "homeRadius": f.home_radius,
             "stations": a.stations.iter().map(|s| [s.x, s.y]).collect::<Vec<_>>(),
             "robots": a.bots.len(),
-            "actions": a.scenario.avoidance.actions,
+            "actions": a.core().scenario().avoidance.actions,
             "colors": {
                 "wander": h(WANDER), "goHome": h(GO_HOME), "resolve": h(RESOLVE),
                 "table": h(TABLE), "station": h(STATION), "light": h(LIGHT),
@@ -123,12 +124,12 @@ impl Recorder {
 
     /// Records a frame when the run has reached the next sampling time.
     pub fn observe(&mut self, a: &Arena) {
-        if a.t + 1e-9 < self.next || a.t > self.to + 1e-9 {
+        if a.core().t() + 1e-9 < self.next || a.core().t() > self.to + 1e-9 {
             return;
         }
         self.next = self.from + (self.frames + 1) as f64 * self.every;
         self.frames += 1;
-        self.data.extend((a.t as f32).to_le_bytes());
+        self.data.extend((a.core().t() as f32).to_le_bytes());
         self.data.extend((a.items_delivered as u32).to_le_bytes());
         for b in &a.bots {
             self.data.extend((b.pos.x as f32).to_le_bytes());

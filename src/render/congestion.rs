@@ -16,6 +16,7 @@
 //! holds at most about [`MAX_CELLS`] cells (a still's; the replay uses
 //! fewer).
 
+use crate::engine::Engine;
 use crate::sim::Simulation;
 use crate::world::{Robot, Stage};
 use glam::DVec2;
@@ -134,7 +135,8 @@ impl Congestion {
     pub fn with_cells(sim: &Simulation, max_cells: f64) -> Congestion {
         let size = sim.world.layout.size;
         let (w, l) = (size.width, size.length);
-        let mut cell = (2.0 * sim.scenario.world.robot_radius).max((w * l / max_cells).sqrt());
+        let mut cell =
+            (2.0 * sim.core().scenario().world.robot_radius).max((w * l / max_cells).sqrt());
         let cells = |c: f64| (((w / c).ceil()).max(1.0), ((l / c).ceil()).max(1.0));
         // Rounding up each side can pass the bound on a long, thin floor:
         // widen the cells until the whole grid fits.
@@ -149,8 +151,8 @@ impl Congestion {
             blocked: vec![0; nx * ny],
             avoiding: vec![0; nx * ny],
             steps: 0,
-            from: sim.t,
-            to: sim.t,
+            from: sim.core().t(),
+            to: sim.core().t(),
         }
     }
 
@@ -164,13 +166,13 @@ impl Congestion {
     /// Counts every robot's state after the step just taken.
     pub fn observe(&mut self, sim: &Simulation) {
         if self.steps == 0 {
-            self.from = sim.t - sim.last_dt;
+            self.from = sim.core().t() - sim.last_dt;
         }
         let ms = (sim.last_dt / SECONDS_PER_COUNT).round() as u32;
         self.steps += 1;
-        self.to = sim.t;
+        self.to = sim.core().t();
         for r in &sim.world.robots {
-            let Some(c) = classify(r, sim.t) else {
+            let Some(c) = classify(r, sim.core().t()) else {
                 continue;
             };
             let k = self.cell_of(r.pos);
@@ -253,7 +255,7 @@ mod tests {
             c.observe(&sim);
             let ms = (sim.last_dt * 1000.0).round() as u64;
             for r in &sim.world.robots {
-                match classify(r, sim.t) {
+                match classify(r, sim.core().t()) {
                     Some(Congested::Blocked) => blocked += ms,
                     Some(Congested::Avoiding) => avoiding += ms,
                     None => {}
@@ -264,7 +266,7 @@ mod tests {
         assert_eq!(sum(&c.blocked), blocked);
         assert_eq!(sum(&c.avoiding), avoiding);
         assert!(blocked > 0 && avoiding > 0, "{blocked} {avoiding}");
-        assert_eq!(c.steps, sim.steps);
+        assert_eq!(c.steps, sim.core().steps());
         let all = c.total_seconds(HeatLayer::All);
         assert!((all - (blocked + avoiding) as f64 / 1000.0).abs() < 1e-6);
     }

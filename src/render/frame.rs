@@ -2,6 +2,7 @@
 //! stations) and a [`Frame`] of the moving state, both read from a
 //! [`Simulation`] without changing it.
 
+use crate::engine::Engine;
 use crate::sim::Simulation;
 use crate::world::{Mode, NodeKind, Stage, StationKind, Task, TaskKind};
 use glam::DVec2;
@@ -89,7 +90,7 @@ impl Scene {
     /// Reads the fixed part of a run.
     pub fn of(sim: &Simulation) -> Scene {
         let l = &sim.world.layout;
-        let w = &sim.scenario.world;
+        let w = &sim.core().scenario().world;
         let nodes = (0..l.n_nodes())
             .map(|i| (l.pos[i], Waypoint::from(l.kind[i])))
             .collect();
@@ -126,9 +127,9 @@ impl Scene {
             })
             .collect();
         Scene {
-            name: sim.scenario.name.clone(),
-            seed: sim.scenario.seed,
-            duration: sim.scenario.duration,
+            name: sim.core().scenario().name.clone(),
+            seed: sim.core().scenario().seed,
+            duration: sim.core().scenario().duration,
             width: l.size.width,
             length: l.size.length,
             robot_radius: w.robot_radius,
@@ -138,7 +139,7 @@ impl Scene {
             nodes,
             lanes,
             sites,
-            actions: sim.methods.iter().map(|m| m.to_string()).collect(),
+            actions: sim.core().methods().iter().map(|m| m.to_string()).collect(),
             n_robots: sim.world.robots.len(),
             n_buckets: sim.world.buckets.len(),
         }
@@ -214,7 +215,7 @@ pub fn task_station(task: &Task) -> Option<usize> {
 impl Frame {
     /// Reads the current state of a run.
     pub fn capture(sim: &Simulation) -> Frame {
-        let t = sim.t;
+        let t = sim.core().t();
         let w = &sim.world;
         let robots = w
             .robots

@@ -33,6 +33,7 @@ use super::congestion::Congestion;
 use super::error::RenderError;
 use super::frame::{Frame, Look, STAGES, Scene, stage_code, stage_name};
 use super::style;
+use crate::engine::Engine;
 use crate::sim::Simulation;
 use crate::world::{StationKind, TaskKind};
 use serde_json::json;
@@ -511,7 +512,7 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder of frames as `plan` says over [`from`, `to`].
     pub fn new(sim: &Simulation, plan: &Plan, from: f64, to: f64) -> Recorder {
-        let n_actions = sim.methods.len();
+        let n_actions = sim.core().methods().len();
         Recorder {
             scene: Scene::of(sim),
             detail: plan.detail,
@@ -570,9 +571,9 @@ impl Recorder {
     /// avoidance time and the congestion map, and records a frame when one
     /// is due.
     pub fn observe(&mut self, sim: &Simulation) {
-        let t = sim.t;
+        let t = sim.core().t();
         let dt = sim.last_dt;
-        if sim.steps > 0 {
+        if sim.core().steps() > 0 {
             for (i, r) in sim.world.robots.iter().enumerate() {
                 if let crate::world::Mode::Avoidance(a) = &r.mode {
                     self.avoid_time[i * self.n_actions + a.action as usize] += dt;
@@ -615,15 +616,20 @@ impl Recorder {
             self.action.push(r.action.map_or(255, |a| a.min(254) as u8));
             self.stage.push(stage_code(r.stage));
             if self.detail == Detail::Full {
-                let m = &sim.metrics.robots[i];
+                let m = &sim.core().metrics().robots[i];
                 for x in [m.letters_placed, m.conflicts, m.collisions] {
                     self.rstats.push(x.min(u16::MAX as u64) as u16);
                 }
                 for k in 0..self.n_actions {
                     self.atime
                         .push(self.avoid_time[i * self.n_actions + k] as f32);
-                    self.q
-                        .push(sim.learners[i].q.get(k).copied().unwrap_or(f64::NAN) as f32);
+                    self.q.push(
+                        sim.core().learners()[i]
+                            .q
+                            .get(k)
+                            .copied()
+                            .unwrap_or(f64::NAN) as f32,
+                    );
                 }
             }
         }

@@ -510,6 +510,7 @@ fn look_of(c: Rgb) -> Look {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::Engine;
     use crate::scenario::builtin;
     use crate::sim::Simulation;
 

@@ -154,6 +154,23 @@ impl Scenario {
             None => self.world.robots,
         }
     }
+
+    /// The key of the first selector whose actions come from outside the
+    /// engine (`external`): `avoidance.selector` or
+    /// `avoidance.groups[i].selector`; None when every robot's selector is
+    /// built in.
+    pub fn external_selector(&self) -> Option<String> {
+        let external = |s: &SelectorSpec| *s.selector() == crate::learning::Selector::External;
+        if let Some(i) = self
+            .avoidance
+            .groups
+            .iter()
+            .position(|g| external(&g.selector))
+        {
+            return Some(format!("avoidance.groups[{i}].selector"));
+        }
+        external(&self.avoidance.selector).then(|| "avoidance.selector".to_string())
+    }
 }
 
 impl Default for Scenario {

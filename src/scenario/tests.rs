@@ -1,6 +1,7 @@
 //! Unit tests of the scenario module: defaults, overrides, spans, error collection, sweeps and hashes.
 
 use super::*;
+use crate::engine::Engine;
 
 fn set(items: &[&str]) -> Vec<String> {
     items.iter().map(|s| s.to_string()).collect()
@@ -845,5 +846,5 @@ fn validation_refuses_what_the_simulation_could_not_build() {
 fn simulation_new_cannot_fail() {
     let new: fn(&Scenario) -> crate::sim::Simulation = crate::sim::Simulation::new;
     let sim = new(&builtin(&set(&["duration=0.1"])).expect("loads"));
-    assert_eq!(sim.progress_total(), 100);
+    assert_eq!(sim.core().scenario().duration, 0.1);
 }

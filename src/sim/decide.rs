@@ -9,13 +9,13 @@
 //! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
 use crate::avoidance::{Active, CollisionRule, Command, Method, Phase, Sense, UNIT_MIN, unit_or};
-use crate::events::{Cycle, Event};
+use crate::engine::{close_cycle, open_cycle};
+use crate::events::Event;
 use crate::learning::Learner;
 use crate::motion::{
     Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, near_radius, steer,
 };
 use crate::planning::Planner;
-use crate::world::robot::OpenCycle;
 use crate::world::{
     BucketId, Layout, Mode, NodeId, ParkStage, Plan, Robot, RobotId, ServiceStage, StationId,
     StoreStage, Task,
@@ -177,6 +177,9 @@ pub(super) struct Intent {
     /// The robots that move could touch (`MoveCheck::list_near`), checked
     /// at their current positions in the move phase.
     pub near: Vec<u32>,
+    /// The decision declared a conflict and waits at the decision point
+    /// for its action ([`resume`] goes on with it).
+    pub declared: bool,
 }
 
 /// One robot's own state, which its decision changes.
@@ -185,7 +188,6 @@ pub(super) struct Agent<'a> {
     pub robot: &'a mut Robot,
     pub learner: &'a mut Learner,
     pub rng_method: &'a mut ChaCha8Rng,
-    pub rng_learner: &'a mut ChaCha8Rng,
 }
 
 /// A decision in progress: the context, the robot and where its effects go.
@@ -285,18 +287,18 @@ impl Decision<'_, '_> {
         cause
     }
 
-    /// A conflict: close the cycle, choose an action, start its method.
+    /// A conflict: the cycle closes and the conflict is declared; the
+    /// decision stops here until the step's decision point has the action
+    /// ([`Decision::begin_chosen`]).
     fn start_avoidance(&mut self, cause: Cause) {
         let (i, t) = (self.a.i, self.c.t);
-        close_cycle(self.a.robot, self.a.learner, t, &mut self.out.events);
-        let action = self.a.learner.choose(self.a.rng_learner);
-        let conflict = &self.c.p.conflict;
-        let pos = self.c.near.robot_pos[i];
         let r = &mut *self.a.robot;
+        close_cycle(&mut r.cycle, r.id, self.a.learner, t, &mut self.out.events);
+        let pos = self.c.near.robot_pos[i];
         let (point, blocker) = match cause {
             Cause::Robot(j) => (self.c.near.robot_pos[j as usize], Some(RobotId(j))),
             Cause::Bucket(p) => (p, None),
-            Cause::Stuck => (pos + r.heading * conflict.evade_distance, None),
+            Cause::Stuck => (pos + r.heading * self.c.p.conflict.evade_distance, None),
         };
         r.conflict_point = point;
         r.blocker = blocker;
@@ -304,17 +306,20 @@ impl Decision<'_, '_> {
             robot: RobotId(i as u32),
             t,
         });
-        self.a.robot.cycle = Some(OpenCycle {
-            start: t,
-            action,
-            n_a: 0,
-            avoid_end: None,
-        });
+        self.out.declared = true;
+    }
+
+    /// The declared conflict's action is chosen: the cycle opens and its
+    /// method starts.
+    fn begin_chosen(&mut self, action: u16) {
+        let t = self.c.t;
+        self.a.robot.cycle = Some(open_cycle(t, action, 0));
         // n_a: the other robots within the vicinity radius, which the
         // method's sense gathers (`Neighbourhood::count_within` would count
         // the same).
         let n_a = self.begin_method(action);
-        debug_assert_eq!(n_a, self.c.near.count_within(i, conflict.vicinity_radius));
+        let vicinity = self.c.p.conflict.vicinity_radius;
+        debug_assert_eq!(n_a, self.c.near.count_within(self.a.i, vicinity));
         if let Some(c) = &mut self.a.robot.cycle {
             c.n_a = n_a;
         }
@@ -568,15 +573,6 @@ impl Decision<'_, '_> {
     }
 }
 
-/// Closes the robot's open cycle at time `t` (a new conflict, or a
-/// collision during avoidance): the learner observes it and a `CycleEnd`
-/// event carries it to the metrics.
-pub(super) fn close_cycle(r: &mut Robot, learner: &mut Learner, t: f64, events: &mut Vec<Event>) {
-    if let Some(c) = r.cycle.take() {
-        events.push(Event::CycleEnd(Cycle::close(c, r.id, t, learner)));
-    }
-}
-
 /// After avoidance a robot does not drive straight back to the waypoint
 /// it was heading for: it takes the waypoint geometrically nearest to
 /// where it is now (ignoring edge directions), occupied or not, as the
@@ -616,8 +612,33 @@ pub(super) fn decide_one(
         out,
     };
     d.run();
-    // Waypoints unchanged: nothing for the apply phase to move.
-    if (d.a.robot.last, d.a.robot.next) == before {
+    // Waypoints unchanged: nothing for the apply phase to move (a declared
+    // conflict's decision goes on in `resume`, which checks).
+    if !d.out.declared && (d.a.robot.last, d.a.robot.next) == before {
+        d.out.before = None;
+    }
+}
+
+/// A decision that declared a conflict goes on with the chosen `action`,
+/// after the step's decision point: the method begins, in the same context
+/// (nothing has moved since the decide phase).
+pub(super) fn resume(
+    c: &Ctx<'_>,
+    loads: &[u16],
+    a: Agent<'_>,
+    ws: &mut Workspace,
+    out: &mut Intent,
+    action: u16,
+) {
+    let mut d = Decision {
+        c,
+        a,
+        loads,
+        ws,
+        out,
+    };
+    d.begin_chosen(action);
+    if d.out.before == Some((d.a.robot.last, d.a.robot.next)) {
         d.out.before = None;
     }
 }

@@ -7,11 +7,12 @@
 
 use super::Simulation;
 use super::loads::NodeLoads;
+use crate::engine::Engine;
 
 impl Simulation {
     /// Returns the first broken invariant, if any.
     pub fn check(&self) -> Result<(), String> {
-        let w = &self.scenario.world;
+        let w = &self.core().scenario().world;
         let size = self.world.layout.size;
         let r = w.robot_radius;
         let min_d2 = (2.0 * r) * (2.0 * r) - 1e-9;
@@ -129,10 +130,10 @@ impl Simulation {
     /// bucket set down near a robot without resetting its horizon is caught
     /// even when nothing comes of it.
     fn check_horizons(&self) -> Result<(), String> {
-        if self.steps == 0 {
+        if self.core().steps() == 0 {
             return Ok(());
         }
-        let start = self.t - self.last_dt;
+        let start = self.core().t() - self.last_dt;
         let evade = self.params.conflict.evade_distance;
         let h = &self.params.horizon;
         let reach = h.reach(self.last_dt) + 1e-9;

@@ -1,7 +1,8 @@
-//! The simulation: the step pipeline over the world, and the RNG tree.
+//! The warehouse engine: the step pipeline over the world, on the engine
+//! core (`engine`).
 //!
-//! [`Simulation::step`] runs these phases, in order, each over the parts of
-//! the state it needs:
+//! A step ([`Engine::advance`] until it returns [`Progress::Stepped`]) runs
+//! these phases, in order, each over the parts of the state it needs:
 //!
 //! 1. **stations** ([`stations`]), in robot-id order — the timed parts of
 //!    tasks: pickup and set-down ending, service of letters and bundles;
@@ -11,13 +12,21 @@
 //! 3. **decide** ([`decide`]), per robot, in parallel when the run has
 //!    threads — reading only the state as it stands after phase 2 (the
 //!    snapshot, node loads, stored buckets): waypoint driving or the running
-//!    avoidance method, conflict detection (which opens and closes cycles
-//!    and asks the selector for an action); each writes its own robot's
-//!    velocity, mode and waypoints and an [`decide::Intent`];
+//!    avoidance method, conflict detection (which closes the open cycle and
+//!    declares the conflict); each writes its own robot's velocity, mode
+//!    and waypoints and an [`decide::Intent`];
+//!
+//!    — **decision point 1**: the robots that declared a conflict get their
+//!    actions (their learners', or from outside), and their decisions go
+//!    on: the cycle opens and the method begins;
 //! 4. **apply** — the intents in robot-id order: node loads, service points
 //!    taken, events;
 //! 5. **move** ([`moves`]) — in robot-id order against the positions already
 //!    updated: refused moves are physical collisions;
+//!
+//!    — **decision point 2** (under `avoidance.collision_rule =
+//!    "redeclare"` only): a collision during a method declared a new
+//!    conflict; its action is chosen here;
 //! 6. **allocate** ([`allocate`]) — idle robots get tasks from the greedy
 //!    allocator, in id order;
 //! 7. **record** — time accounting and events into the metrics collector;
@@ -34,27 +43,28 @@ mod decide;
 mod invariants;
 mod loads;
 mod moves;
-pub mod rng;
 mod sense;
 mod stations;
 
+pub use crate::engine::{Engine, Progress};
 pub use crate::events::{Cycle, Event};
 
 use crate::allocation::Allocator;
 use crate::avoidance::conflict::ConflictParams;
 use crate::avoidance::{CollisionRule, Method};
-use crate::learning::{Learner, RewardSpec, Selector};
+use crate::engine::rng::{self, Stream};
+use crate::engine::{Core, Occasion, Request, close_cycle, drain_events, open_cycle};
+use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::motion::{Kinematics, MoveCheck};
 use crate::planning::Planner;
 use crate::scenario::Clock;
 use crate::scenario::Scenario;
-use crate::world::World;
+use crate::world::{RobotId, World};
 use decide::{Agent, Ctx, Horizon, Intent, StepParams, Workspace, decide_one, prepare_move};
 use glam::DVec2;
 use loads::NodeLoads;
 use moves::Moves;
-use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use sense::Spatial;
@@ -72,8 +82,8 @@ macro_rules! step_ctx {
             &$s.world.layout,
             &$s.world.stored_at,
             &$s.spatial,
-            &$s.scenario.world,
-            &$s.methods,
+            &$s.core.scenario.world,
+            &$s.core.methods,
             $reach,
         )
     };
@@ -87,30 +97,15 @@ const MAX_HORIZON_STEPS: f64 = 16.0;
 
 /// A run in progress.
 pub struct Simulation {
-    pub scenario: Scenario,
+    /// What is not the warehouse: scenario, actions, agents, clock,
+    /// metrics, events, the decision point.
+    core: Core,
     pub world: World,
     pub alloc: Allocator,
-    /// The action set.
-    pub methods: Vec<Method>,
-    /// One learner per robot.
-    pub learners: Vec<Learner>,
-    /// Each robot's selector group: index into `avoidance.groups`, or
-    /// `groups.len()` for robots on the default selector.
-    pub groups: Vec<u32>,
-    /// Simulated time at the start of the next step, s.
-    pub t: f64,
-    /// Steps taken.
-    pub steps: u64,
     /// Length of the last step taken, s (0 before the first).
     pub last_dt: f64,
-    pub metrics: Collector,
-    /// Events of the current step (drained into the metrics each step).
-    pub events: Vec<Event>,
-    /// Closed cycles, kept when `keep_cycles` is set.
-    pub cycle_log: Vec<Cycle>,
-    pub keep_cycles: bool,
-    /// Check invariants after every step (default: on in debug builds).
-    pub check_invariants: bool,
+    /// Where the step in progress stands.
+    stage: Stage,
     params: StepParams,
     /// The events clock's shortest and longest step, s.
     floor: f64,
@@ -133,8 +128,20 @@ pub struct Simulation {
     /// them while the simulation is borrowed.
     pool: Option<Arc<rayon::ThreadPool>>,
     rng_words: ChaCha8Rng,
-    rng_methods: Vec<ChaCha8Rng>,
-    rng_learners: Vec<ChaCha8Rng>,
+}
+
+/// Where a step stands: its phases run in three parts, split at its two
+/// decision points (the conflicts of the decide phase; the collisions of
+/// the move phase under the redeclare rule).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stage {
+    /// Before phase 1.
+    Start,
+    /// After phase 3: the conflicts the decisions declared wait for actions.
+    Conflicts,
+    /// After phase 5: the collisions that declared a conflict wait for
+    /// actions; the step ends at `next`.
+    Collisions { next: f64 },
 }
 
 impl Simulation {
@@ -147,16 +154,14 @@ impl Simulation {
         // validation checks with `world::layout::check_fits`.
         let mut world = World::new(
             w,
-            &mut rng::stream(seed, "layout", 0),
-            &mut rng::stream(seed, "stock", 0),
+            &mut rng::stream(seed, Stream::Layout, 0),
+            &mut rng::stream(seed, Stream::Stock, 0),
         )
         .unwrap_or_else(|e| panic!("a validated world builds (layout::check_fits): {e}"));
         let mut alloc = Allocator::new(&world, w);
-        let mut rng_words = rng::stream(seed, "words", 0);
+        let mut rng_words = rng::stream(seed, Stream::Words, 0);
         alloc.stock.open_initial_words(&mut world, &mut rng_words);
-        let methods = scenario.avoidance.actions.clone();
         let n = world.robots.len();
-        let (learners, groups) = build_learners(scenario, n);
         let planner = Planner::new(&world.layout, scenario.planning.crowding_cost);
         let evade = scenario.avoidance.evade_distance * w.robot_radius;
         let conflict = ConflictParams {
@@ -221,23 +226,14 @@ impl Simulation {
             cur_pos.clone(),
             &world.buckets,
         );
-        let mut metrics = Collector::new(scenario, n, methods.len());
+        let mut metrics = Collector::new(scenario, n, scenario.avoidance.actions.len());
         metrics.watch_stations(&world.stations);
         let sim = Simulation {
-            scenario: scenario.clone(),
+            core: Core::new(scenario, n, metrics),
             world,
             alloc,
-            methods,
-            learners,
-            groups,
-            t: 0.0,
-            steps: 0,
             last_dt: 0.0,
-            metrics,
-            events: Vec::new(),
-            cycle_log: Vec::new(),
-            keep_cycles: false,
-            check_invariants: cfg!(debug_assertions),
+            stage: Stage::Start,
             params,
             floor,
             cap,
@@ -254,14 +250,8 @@ impl Simulation {
             intents: vec![Intent::default(); n],
             pool: None,
             rng_words,
-            rng_methods: (0..n as u64)
-                .map(|i| rng::stream(seed, "robot.methods", i))
-                .collect(),
-            rng_learners: (0..n as u64)
-                .map(|i| rng::stream(seed, "robot.learner", i))
-                .collect(),
         };
-        if sim.check_invariants
+        if sim.core.check_invariants
             && let Err(e) = sim.check()
         {
             panic!("invariant broken in the initial state: {e}");
@@ -305,51 +295,10 @@ impl Simulation {
         self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
 
-    /// Has the run reached its duration?
-    pub fn finished(&self) -> bool {
-        self.t >= self.scenario.duration
-    }
-
-    /// The length of the run in the units [`Simulation::run`] reports
-    /// progress in: milliseconds of simulated time.
-    pub fn progress_total(&self) -> u64 {
-        (self.scenario.duration * 1000.0).round() as u64
-    }
-
-    /// Runs to the end, calling `progress(ms_done)` (milliseconds of
-    /// simulated time) now and then.
-    ///
-    /// With threads, the whole loop runs on one of the pool's threads, which
-    /// takes its share of every decide phase and runs the sequential phases
-    /// between them: as many busy threads as the run was given, instead of
-    /// the pool's plus a calling thread that sleeps and wakes at every step.
-    pub fn run(&mut self, progress: impl FnMut(u64) + Send) {
-        match self.pool.clone() {
-            Some(pool) => pool.install(|| self.run_here(progress)),
-            None => self.run_here(progress),
-        }
-    }
-
-    fn run_here(&mut self, mut progress: impl FnMut(u64)) {
-        while !self.finished() {
-            self.step();
-            if self.steps.is_multiple_of(1000) {
-                progress((self.t * 1000.0) as u64);
-            }
-        }
-        progress(self.progress_total());
-    }
-
-    /// Steps until simulated time `until` (or the end of the run).
-    pub fn run_until(&mut self, until: f64) {
-        while !self.finished() && self.t < until - 1e-9 {
-            self.step();
-        }
-    }
-
-    /// One step; see the module docs for its phases.
-    pub fn step(&mut self) {
-        let t = self.t;
+    /// Phases 1 to 3; the conflicts declared are filed at the decision
+    /// point.
+    fn through_decide(&mut self) {
+        let t = self.core.t;
         // 1. Stations.
         for i in 0..self.world.robots.len() {
             let r = &self.world.robots[i];
@@ -362,7 +311,7 @@ impl Simulation {
                 world: &mut self.world,
                 stock: &mut self.alloc.stock,
                 rng_words: &mut self.rng_words,
-                events: &mut self.events,
+                events: &mut self.core.events,
                 stored: &mut self.spatial.stored,
                 set_downs: &mut self.spatial.set_downs,
                 times: self.times,
@@ -377,6 +326,26 @@ impl Simulation {
         (self.spatial).reset_horizons(&mut self.world.robots, reset);
         // 3. Decide.
         self.decide(t);
+        for (i, it) in self.intents.iter_mut().enumerate() {
+            if std::mem::take(&mut it.declared) {
+                self.core.decisions.file(Request {
+                    robot: RobotId(i as u32),
+                    t,
+                    occasion: Occasion::Conflict,
+                });
+            }
+        }
+    }
+
+    /// The chosen methods of the step's conflicts begin (each robot's
+    /// decision goes on where it stopped), then phases 4 and 5; the
+    /// collisions that declared a conflict are filed at the second
+    /// decision point. Returns the time the step ends at.
+    fn through_move(&mut self, chosen: &[(Request, u16)]) -> f64 {
+        let t = self.core.t;
+        if !chosen.is_empty() {
+            self.begin_chosen(t, chosen);
+        }
         // 4. Apply.
         let World {
             robots, stations, ..
@@ -389,7 +358,7 @@ impl Simulation {
                 stations[s.idx()].service_holder = Some(r.id);
             }
             if !it.events.is_empty() {
-                self.events.append(&mut it.events);
+                self.core.events.append(&mut it.events);
             }
         }
         // The step's length: the clock's next update, now that every robot
@@ -401,26 +370,38 @@ impl Simulation {
         let collided = Moves {
             world: &mut self.world,
             cur_pos: &mut self.cur_pos,
-            metrics: &mut self.metrics,
-            events: &mut self.events,
+            metrics: &mut self.core.metrics,
+            events: &mut self.core.events,
         }
-        .run(&self.intents, &self.scenario.world, t);
+        .run(&self.intents, &self.core.scenario.world, t);
         if self.params.rule == CollisionRule::Redeclare {
             for i in collided {
                 self.redeclare(i, t);
             }
         }
+        next
+    }
+
+    /// The chosen methods of the redeclared conflicts are set to begin,
+    /// then phases 6 and 7; the clock moves on to `next`.
+    fn finish_step(&mut self, chosen: &[(Request, u16)], next: f64) {
+        let t = self.core.t;
+        let dt = next - t;
+        for &(req, action) in chosen {
+            self.begin_after_penalty(req.robot.idx(), action, t);
+        }
         // 6. Allocate and 7. record. They read no robot position, so with
         // threads the robot grid of the next step's sense phase is built
         // from the positions they leave alone, on another thread meanwhile.
+        let core = &mut self.core;
         let closing = Closing {
             world: &mut self.world,
             alloc: &mut self.alloc,
             loads: &self.loads,
-            metrics: &mut self.metrics,
-            events: &mut self.events,
-            cycle_log: &mut self.cycle_log,
-            keep_cycles: self.keep_cycles,
+            metrics: &mut core.metrics,
+            events: &mut core.events,
+            cycle_log: &mut core.cycle_log,
+            keep_cycles: core.keep_cycles,
         };
         match &self.pool {
             Some(pool) if self.cur_pos.len() > CHUNK => {
@@ -430,16 +411,11 @@ impl Simulation {
             }
             _ => closing.run(t, dt),
         }
-        self.steps += 1;
-        self.t = next;
+        self.core.steps += 1;
+        self.core.t = next;
         self.last_dt = dt;
-        if self.check_invariants
-            && let Err(e) = self.check()
-        {
-            panic!(
-                "invariant broken after step {} (t = {:.2} s): {e}",
-                self.steps, self.t
-            );
+        if self.core.check_invariants {
+            self.core.assert_invariants(self.check());
         }
     }
 
@@ -450,13 +426,13 @@ impl Simulation {
     /// warm-up is not an event: the measurement window changes only what
     /// is measured; a step that straddles it is counted from it on.)
     fn next_time(&self, t: f64) -> f64 {
-        let end = self.scenario.duration;
-        let next = match self.scenario.clock {
-            Clock::Fixed => (self.steps + 1) as f64 * self.scenario.dt,
+        let end = self.core.scenario.duration;
+        let next = match self.core.scenario.clock {
+            Clock::Fixed => (self.core.steps + 1) as f64 * self.core.scenario.dt,
             Clock::Events => {
                 let a_max = self.params.kin.a_max;
                 let stations = &self.world.stations;
-                let methods = &self.methods;
+                let methods = &self.core.methods;
                 let e = (self.world.robots.iter())
                     .map(|r| decide::next_event(r, stations, methods, t, a_max))
                     .fold(f64::INFINITY, f64::min);
@@ -500,30 +476,31 @@ impl Simulation {
 
     /// Robot `i` collided while running a method, under the paper's rule:
     /// its cycle closes with A = the whole cycle, and a new conflict is
-    /// declared at once, with a fresh choice; the chosen method starts at
-    /// the robot's first decision after the penalty (`Phase::Pending`). The
-    /// conflict's point lies ahead of the robot (as for a stuck robot),
-    /// and n_a counts the robots within the vicinity radius at the start of
-    /// the step.
+    /// declared at once, filed at the step's second decision point. The
+    /// conflict's point lies ahead of the robot (as for a stuck robot).
     fn redeclare(&mut self, i: usize, t: f64) {
         let r = &mut self.world.robots[i];
-        let learner = &mut self.learners[i];
-        decide::close_cycle(r, learner, t, &mut self.events);
-        let action = learner.choose(&mut self.rng_learners[i]);
-        let conflict = &self.params.conflict;
-        let n_a = self
-            .spatial
-            .view()
-            .count_within(i, conflict.vicinity_radius);
-        let r = &mut self.world.robots[i];
-        r.conflict_point = r.pos + r.heading * conflict.evade_distance;
+        let learner = &mut self.core.agents.learners[i];
+        close_cycle(&mut r.cycle, r.id, learner, t, &mut self.core.events);
+        r.conflict_point = r.pos + r.heading * self.params.conflict.evade_distance;
         r.blocker = None;
-        r.cycle = Some(crate::world::robot::OpenCycle {
-            start: t,
-            action,
-            n_a,
-            avoid_end: None,
+        self.core.events.push(Event::Conflict { robot: r.id, t });
+        self.core.decisions.file(Request {
+            robot: r.id,
+            t,
+            occasion: Occasion::Collision,
         });
+    }
+
+    /// A redeclared conflict's action is chosen: its cycle opens, with n_a
+    /// the robots within the vicinity radius at the start of the step, and
+    /// the method starts at the robot's first decision after the penalty
+    /// (`Phase::Pending`).
+    fn begin_after_penalty(&mut self, i: usize, action: u16, t: f64) {
+        let radius = self.params.conflict.vicinity_radius;
+        let n_a = self.spatial.view().count_within(i, radius);
+        let r = &mut self.world.robots[i];
+        r.cycle = Some(open_cycle(t, action, n_a));
         r.mode = crate::world::Mode::Avoidance(crate::world::Active {
             action,
             started: t,
@@ -532,10 +509,26 @@ impl Simulation {
             dir: r.heading,
             frozen: false,
         });
-        self.events.push(Event::Conflict {
-            robot: crate::world::RobotId(i as u32),
-            t,
-        });
+    }
+
+    /// The methods chosen at the first decision point begin: each robot's
+    /// decision of phase 3 goes on from where it filed its request, against
+    /// the same snapshot (nothing has moved since).
+    fn begin_chosen(&mut self, t: f64, chosen: &[(Request, u16)]) {
+        let ctx = step_ctx!(self, t, self.params.horizon.reach(self.params.kin.dt));
+        let loads = &self.loads.0[..];
+        let mut ws = self.workspaces[0].lock().unwrap_or_else(|e| e.into_inner());
+        let agents = &mut self.core.agents;
+        for &(req, action) in chosen {
+            let i = req.robot.idx();
+            let agent = Agent {
+                i,
+                robot: &mut self.world.robots[i],
+                learner: &mut agents.learners[i],
+                rng_method: &mut agents.rng_methods[i],
+            };
+            decide::resume(&ctx, loads, agent, &mut ws, &mut self.intents[i], action);
+        }
     }
 
     /// Phase 3: every robot's decision, on the run's threads in chunks of
@@ -549,7 +542,6 @@ impl Simulation {
                      robots: &mut [crate::world::Robot],
                      learners: &mut [Learner],
                      rng_m: &mut [ChaCha8Rng],
-                     rng_l: &mut [ChaCha8Rng],
                      intents: &mut [Intent]| {
             let w = rayon::current_thread_index().unwrap_or(0) % workspaces.len();
             let mut ws = workspaces[w].lock().unwrap_or_else(|e| e.into_inner());
@@ -559,15 +551,14 @@ impl Simulation {
                     robot,
                     learner: &mut learners[j],
                     rng_method: &mut rng_m[j],
-                    rng_learner: &mut rng_l[j],
                 };
                 decide_one(&ctx, loads, agent, &mut ws, &mut intents[j]);
             }
         };
-        let (learners, rng_m, rng_l, intents) = (
-            &mut self.learners,
-            &mut self.rng_methods,
-            &mut self.rng_learners,
+        let agents = &mut self.core.agents;
+        let (learners, rng_m, intents) = (
+            &mut agents.learners,
+            &mut agents.rng_methods,
             &mut self.intents,
         );
         match &self.pool {
@@ -576,22 +567,77 @@ impl Simulation {
                     robots.par_chunks_mut(CHUNK),
                     learners.par_chunks_mut(CHUNK),
                     rng_m.par_chunks_mut(CHUNK),
-                    rng_l.par_chunks_mut(CHUNK),
                     intents.par_chunks_mut(CHUNK),
                 )
                     .into_par_iter()
                     .enumerate()
-                    .for_each(|(k, (r, l, m, q, it))| chunk(k, r, l, m, q, it))
+                    .for_each(|(k, (r, l, m, it))| chunk(k, r, l, m, it))
             }),
             _ => {
-                for (k, (((r, l), m), (q, it))) in robots
+                for (k, ((r, l), (m, it))) in robots
                     .chunks_mut(CHUNK)
                     .zip(learners.chunks_mut(CHUNK))
-                    .zip(rng_m.chunks_mut(CHUNK))
-                    .zip(rng_l.chunks_mut(CHUNK).zip(intents.chunks_mut(CHUNK)))
+                    .zip(rng_m.chunks_mut(CHUNK).zip(intents.chunks_mut(CHUNK)))
                     .enumerate()
                 {
-                    chunk(k, r, l, m, q, it);
+                    chunk(k, r, l, m, it);
+                }
+            }
+        }
+    }
+}
+
+impl Engine for Simulation {
+    fn core(&self) -> &Core {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut Core {
+        &mut self.core
+    }
+
+    /// Runs to the end, calling `progress(ms_done)` (milliseconds of
+    /// simulated time) now and then.
+    ///
+    /// With threads, the whole loop runs on one of the pool's threads, which
+    /// takes its share of every decide phase and runs the sequential phases
+    /// between them: as many busy threads as the run was given, instead of
+    /// the pool's plus a calling thread that sleeps and wakes at every step.
+    fn run(&mut self, progress: impl FnMut(u64) + Send) {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| self.run_here(progress)),
+            None => self.run_here(progress),
+        }
+    }
+
+    /// The step's phases (see the module docs) up to a decision point at
+    /// which a robot waits for an action from outside, or to the step's
+    /// end.
+    fn advance(&mut self) -> Progress {
+        loop {
+            match self.stage {
+                Stage::Start => {
+                    self.through_decide();
+                    self.stage = Stage::Conflicts;
+                }
+                Stage::Conflicts => {
+                    let core = &mut self.core;
+                    if !core.decisions.ready(&mut core.agents) {
+                        return Progress::Decide;
+                    }
+                    let chosen = core.decisions.take();
+                    let next = self.through_move(&chosen);
+                    self.stage = Stage::Collisions { next };
+                }
+                Stage::Collisions { next } => {
+                    let core = &mut self.core;
+                    if !core.decisions.ready(&mut core.agents) {
+                        return Progress::Decide;
+                    }
+                    let chosen = core.decisions.take();
+                    self.finish_step(&chosen, next);
+                    self.stage = Stage::Start;
+                    return Progress::Stepped;
                 }
             }
         }
@@ -655,60 +701,8 @@ impl Closing<'_> {
             }
         }
         self.metrics.on_step(world, t, dt);
-        for e in self.events.drain(..) {
-            self.metrics.on_event(&e);
-            if let (true, Event::CycleEnd(c)) = (self.keep_cycles, &e) {
-                self.cycle_log.push(*c);
-            }
-        }
+        drain_events(self.events, self.metrics, self.cycle_log, self.keep_cycles);
     }
-}
-
-/// One learner per robot: groups first (lowest ids), then the default
-/// selector; a population mix is resolved within its group by the
-/// `population_mix` stream (round(p · group size) robots on action 0).
-/// Validation resolved the selectors against the action set and checked
-/// that the groups hold at most the `n` robots.
-pub(crate) fn build_learners(s: &Scenario, n: usize) -> (Vec<Learner>, Vec<u32>) {
-    let l = &s.learning;
-    let n_actions = s.avoidance.actions.len();
-    let spec = RewardSpec {
-        kind: l.reward,
-        a0: l.a0,
-        window: l.window as usize,
-    };
-    let mut plan: Vec<(&Selector, usize)> = s
-        .avoidance
-        .groups
-        .iter()
-        .map(|g| (g.selector.selector(), g.robots as usize))
-        .collect();
-    let in_groups: usize = plan.iter().map(|g| g.1).sum();
-    let rest = n
-        .checked_sub(in_groups)
-        .expect("validation: the group sizes sum to at most world.robots");
-    plan.push((s.avoidance.selector.selector(), rest));
-    let mut learners = Vec::with_capacity(n);
-    let mut groups = Vec::with_capacity(n);
-    for (g, (selector, size)) in plan.into_iter().enumerate() {
-        let mut chosen = vec![false; size];
-        if let Selector::PopulationMix(p) = *selector {
-            let mut ids: Vec<usize> = (0..size).collect();
-            ids.shuffle(&mut rng::stream(s.seed, "population_mix", g as u64));
-            for &k in &ids[..(p * size as f64).round() as usize] {
-                chosen[k] = true;
-            }
-        }
-        for &on_zero in &chosen {
-            let own = match selector {
-                Selector::PopulationMix(_) => Selector::Fixed(if on_zero { 0 } else { 1 }),
-                other => other.clone(),
-            };
-            learners.push(Learner::new(own, n_actions, spec));
-            groups.push(g as u32);
-        }
-    }
-    (learners, groups)
 }
 
 #[cfg(test)]

@@ -29,7 +29,7 @@ fn scenario(actions: &[&str], selector: &str, duration: f64) -> Scenario {
 fn freeze_lets_the_method_run_out_standing() {
     let mut sim = Simulation::new(&scenario(&["best_evade:2.0"], "fixed:0", 120.0));
     assert_eq!(sim.params.rule, CollisionRule::Freeze);
-    sim.keep_cycles = true;
+    sim.core_mut().keep_cycles(true);
     let (mut cycles, mut frozen_steps) = (0, 0);
     while !sim.finished() {
         sim.step();
@@ -41,7 +41,7 @@ fn freeze_lets_the_method_run_out_standing() {
                 assert_eq!(r.speed, 0.0, "robot {} moves while frozen", r.id.0);
             }
         }
-        for c in sim.cycle_log.drain(..) {
+        for c in sim.core_mut().take_cycles() {
             cycles += 1;
             assert!(!c.preempted, "a cycle was cut short under the freeze rule");
             assert!(c.a >= 2.0 - 1e-9, "a BE2000 cycle avoided only {} s", c.a);
@@ -66,13 +66,13 @@ fn redeclare_closes_the_cycle_and_opens_the_next_at_once() {
         &["avoidance.collision_rule=redeclare"],
     );
     let mut sim = Simulation::new(&s);
-    sim.keep_cycles = true;
-    let penalty = sim.scenario.world.collision_penalty;
+    sim.core_mut().keep_cycles(true);
+    let penalty = sim.core().scenario().world.collision_penalty;
     let mut log: Vec<Vec<Cycle>> = vec![Vec::new(); sim.world.robots.len()];
     let mut preempted = 0;
     while !sim.finished() {
         sim.step();
-        for c in sim.cycle_log.drain(..) {
+        for c in sim.core_mut().take_cycles() {
             if c.preempted {
                 preempted += 1;
                 assert_eq!(c.p, 0.0);
@@ -114,11 +114,11 @@ fn population_mix_fixes_six_of_twenty() {
         );
         let mut sim = Simulation::new(&s);
         let zero: Vec<usize> = (0..20)
-            .filter(|&i| sim.learners[i].selector == crate::learning::Selector::Fixed(0))
+            .filter(|&i| sim.core().learners()[i].policy == crate::learning::Policy::Fixed(0))
             .collect();
         assert_eq!(zero.len(), 6, "seed {seed}");
         sim.run(|_| {});
-        for (i, r) in sim.metrics.robots.iter().enumerate() {
+        for (i, r) in sim.core().metrics().robots.iter().enumerate() {
             let on_zero = r.actions[0].cycles;
             let on_one = r.actions[1].cycles;
             if zero.contains(&i) {
@@ -142,7 +142,7 @@ fn population_mix_choice_depends_on_seed() {
         );
         let sim = Simulation::new(&s);
         (0..20)
-            .map(|i| sim.learners[i].selector.clone())
+            .map(|i| sim.core().learners()[i].policy.clone())
             .collect::<Vec<_>>()
     };
     assert_ne!(picks(0), picks(1));
@@ -159,9 +159,16 @@ fn individual_mix_swarm_fraction() {
         300.0,
     ));
     sim.run(|_| {});
-    let zero: u64 = sim.metrics.robots.iter().map(|r| r.actions[0].cycles).sum();
+    let zero: u64 = sim
+        .core()
+        .metrics()
+        .robots
+        .iter()
+        .map(|r| r.actions[0].cycles)
+        .sum();
     let all: u64 = sim
-        .metrics
+        .core()
+        .metrics()
         .robots
         .iter()
         .map(|r| r.actions.iter().map(|a| a.cycles).sum::<u64>())
@@ -188,14 +195,14 @@ fn every_method_runs_the_default_world() {
         "dynamic_window:0.5",
     ] {
         let mut sim = Simulation::new(&scenario(&[m], "fixed:0", 600.0));
-        sim.check_invariants = true;
+        sim.core_mut().check_invariants(true);
         sim.run(|_| {});
         assert!(
-            sim.metrics.letters_placed > 20,
+            sim.core().metrics().letters_placed > 20,
             "{m}: only {} letters placed",
-            sim.metrics.letters_placed
+            sim.core().metrics().letters_placed
         );
-        assert!(sim.metrics.conflicts > 0, "{m}: no conflicts");
+        assert!(sim.core().metrics().conflicts > 0, "{m}: no conflicts");
     }
 }
 
@@ -227,17 +234,26 @@ fn every_selector_and_estimator_runs() {
             let a0_key = format!("learning.a0={a0}");
             let s = scenario_with(&actions, sel, 60.0, &["learning.reward=aei", &a0_key]);
             let mut sim = Simulation::new(&s);
-            sim.check_invariants = true;
+            sim.core_mut().check_invariants(true);
             sim.run(|_| {});
             let cycles: u64 = sim
-                .metrics
+                .core()
+                .metrics()
                 .robots
                 .iter()
                 .map(|r| r.actions.iter().map(|a| a.cycles).sum::<u64>())
                 .sum();
             assert!(cycles > 0, "{sel}/{a0}: no cycles");
-            let learned = sim.learners.iter().any(|l| l.q.iter().any(|&q| q != 0.0));
-            assert_eq!(learned, sim.learners[0].selector.learns(), "{sel}/{a0}");
+            let learned = sim
+                .core()
+                .learners()
+                .iter()
+                .any(|l| l.q.iter().any(|&q| q != 0.0));
+            assert_eq!(
+                learned,
+                sim.core().learners()[0].policy.learns(),
+                "{sel}/{a0}"
+            );
         }
     }
 }
@@ -252,18 +268,18 @@ fn groups_assign_selectors_by_id() {
         &[r#"avoidance.groups=[{robots=6, selector="fixed:0"}, {robots=4, selector="random"}]"#],
     );
     let sim = Simulation::new(&s);
-    use crate::learning::Selector;
+    use crate::learning::Policy;
     for i in 0..20 {
         let want = if i < 6 {
-            Selector::Fixed(0)
+            Policy::Fixed(0)
         } else if i < 10 {
-            Selector::Random
+            Policy::Random
         } else {
-            Selector::Fixed(1)
+            Policy::Fixed(1)
         };
-        assert_eq!(sim.learners[i].selector, want, "robot {i}");
+        assert_eq!(sim.core().learners()[i].policy, want, "robot {i}");
         assert_eq!(
-            sim.groups[i],
+            sim.core().groups()[i],
             if i < 6 {
                 0
             } else if i < 10 {
@@ -302,14 +318,14 @@ fn horizons_change_nothing() {
         let s = scenario_with(actions, selector, duration, more);
         let end = |horizons: bool| {
             let mut sim = Simulation::new(&s);
-            sim.check_invariants = true;
+            sim.core_mut().check_invariants(true);
             if !horizons {
                 sim.params.horizon.max_time = 0.0;
             }
             let (mut covered, mut steps) = (0u64, 0u64);
             while !sim.finished() {
                 sim.step();
-                let next = sim.t;
+                let next = sim.core().t();
                 covered += sim
                     .world
                     .robots
@@ -324,7 +340,7 @@ fn horizons_change_nothing() {
                 .iter()
                 .map(|r| format!("{:?} {:?} {:?}", r.pos, r.vel, r.task))
                 .collect();
-            let metrics = format!("{:?}", sim.metrics.run_metrics(1.0));
+            let metrics = format!("{:?}", sim.core().metrics().run_metrics(1.0));
             (robots, metrics, covered as f64 / steps as f64)
         };
         let (on, off) = (end(true), end(false));
@@ -361,7 +377,7 @@ fn a_false_horizon_breaks_the_invariants() {
             "no two robots ever came within the evade distance"
         );
     };
-    sim.world.robots[i].clear_until = sim.t + 0.05;
+    sim.world.robots[i].clear_until = sim.core().t() + 0.05;
     let e = sim
         .check()
         .expect_err("a false horizon passes the invariants");

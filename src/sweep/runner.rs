@@ -16,6 +16,7 @@
 
 use super::error::SweepError;
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
+use crate::engine::Engine;
 use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::digest;
@@ -136,12 +137,13 @@ fn run_one(
     options: &BTreeMap<String, serde_json::Value>,
     threads: usize,
 ) -> Result<(), SweepError> {
-    let mut sim = Environment::new(&r.scenario).map_err(|message| SweepError::Environment {
+    let mut sim = Environment::unattended(&r.scenario).map_err(|e| SweepError::Environment {
         run_id: r.run_id.clone(),
         seed: r.seed,
-        message,
+        message: e.to_string(),
     })?;
-    sim.set_threads(threads).map_err(SweepError::Threads)?;
+    sim.set_threads(threads)
+        .map_err(|e| SweepError::Threads(e.to_string()))?;
     sim.check_invariants(false);
     sim.keep_cycles(tables.contains(&"cycles"));
     if tables.contains(&"series") {

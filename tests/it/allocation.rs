@@ -4,8 +4,9 @@
 
 use super::scenario;
 use broth::allocation::Allocator;
+use broth::engine::rng;
 use broth::scenario::WorldParams;
-use broth::sim::{Simulation, rng};
+use broth::sim::Simulation;
 use broth::world::{ReqState, RobotId, StationKind, Task, World};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -172,8 +173,8 @@ fn empty_buckets_world() -> (World, Allocator) {
     let w = WorldParams::default();
     let mut world = World::new(
         &w,
-        &mut rng::stream(0, "layout", 0),
-        &mut rng::stream(0, "stock", 0),
+        &mut rng::stream(0, rng::Stream::Layout, 0),
+        &mut rng::stream(0, rng::Stream::Stock, 0),
     )
     .expect("world");
     for b in &mut world.buckets {
@@ -184,7 +185,7 @@ fn empty_buckets_world() -> (World, Allocator) {
     let mut alloc = Allocator::new(&world, &w);
     alloc
         .stock
-        .open_initial_words(&mut world, &mut rng::stream(0, "words", 0));
+        .open_initial_words(&mut world, &mut rng::stream(0, rng::Stream::Words, 0));
     (world, alloc)
 }
 

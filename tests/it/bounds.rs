@@ -94,7 +94,7 @@ fn stocking_draws_are_those_of_a_scan_over_the_buckets_with_room() {
         s.seed = seed;
         let sim = broth::sim::Simulation::new(&s);
         let w = &s.world;
-        let mut stock = broth::sim::rng::stream(seed, "stock", 0);
+        let mut stock = broth::engine::rng::stream(seed, broth::engine::rng::Stream::Stock, 0);
         let alphabet = broth::world::Alphabet::new(w.colors);
         let mut counts = vec![0u32; sim.world.buckets.len()];
         let mut letters: Vec<Vec<(broth::world::LetterType, u32)>> = vec![Vec::new(); counts.len()];

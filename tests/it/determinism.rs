@@ -3,6 +3,7 @@
 //! through the CLI's Parquet files; a different seed gives a different run.
 
 use super::{TempDir, run, scenario};
+use broth::engine::Engine;
 use broth::output::frame::value;
 use broth::output::{DataFrame, RunTables, first_difference, identical, read_parquet, run_tables};
 use std::process::Command;
@@ -94,8 +95,8 @@ fn invariant_checks_and_cycle_log_do_not_change_the_run() {
     let s = scenario(&["duration=30", "seed=5"]);
     let a = run(&s);
     let mut b = broth::sim::Simulation::new(&s);
-    b.check_invariants = false;
-    b.keep_cycles = true;
+    b.core_mut().check_invariants(false);
+    b.core_mut().keep_cycles(true);
     b.run(|_| {});
     let (ta, tb) = (run_tables(&a, 1.0).unwrap(), run_tables(&b, 1.0).unwrap());
     assert_same(&ta.runs, &tb.runs, "runs");
@@ -103,9 +104,9 @@ fn invariant_checks_and_cycle_log_do_not_change_the_run() {
     // The kept cycle log agrees with the metrics.
     let cycles = value(&ta.runs, "cycles", 0);
     assert!(
-        matches!(cycles, Some(broth::output::Value::I64(n)) if n as usize == b.cycle_log.len()),
+        matches!(cycles, Some(broth::output::Value::I64(n)) if n as usize == b.core().cycle_log().expect("the cycle log is kept").len()),
         "cycles column {cycles:?} vs {} logged cycles",
-        b.cycle_log.len()
+        b.core().cycle_log().expect("the cycle log is kept").len()
     );
 }
 
@@ -172,8 +173,8 @@ fn crowd() -> broth::scenario::Scenario {
 /// runs inside the pool), or `stepped`, by calling `step` from this thread.
 fn tables_on(threads: usize, stepped: bool) -> (RunTables, Vec<broth::sim::Cycle>, u64) {
     let mut sim = broth::sim::Simulation::new(&crowd());
-    sim.check_invariants = false;
-    sim.keep_cycles = true;
+    sim.core_mut().check_invariants(false);
+    sim.core_mut().keep_cycles(true);
     sim.set_threads(threads).unwrap();
     assert_eq!(sim.threads(), threads);
     if stepped {
@@ -183,8 +184,16 @@ fn tables_on(threads: usize, stepped: bool) -> (RunTables, Vec<broth::sim::Cycle
     } else {
         sim.run(|_| {});
     }
-    let log = sim.cycle_log.clone();
-    (run_tables(&sim, 1.0).unwrap(), log, sim.metrics.conflicts)
+    let log = sim
+        .core()
+        .cycle_log()
+        .expect("the cycle log is kept")
+        .to_vec();
+    (
+        run_tables(&sim, 1.0).unwrap(),
+        log,
+        sim.core().metrics().conflicts,
+    )
 }
 
 /// The same tables, bit for bit, and the same cycle log, on 1, 2 and 4

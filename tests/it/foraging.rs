@@ -3,6 +3,7 @@
 //! input, and a fixed-seed statistical contrast the paper reports.
 
 use super::{TempDir, broth, root};
+use broth::engine::Engine;
 use broth::env::{Environment, RunOutput};
 use broth::foraging::{Arena, State};
 use broth::output::run_tables;
@@ -17,7 +18,7 @@ fn krembot(overrides: &[&str]) -> Scenario {
 /// Runs an arena to the end with invariant checks after every step.
 fn run_checked(s: &Scenario) -> Arena {
     let mut a = Arena::new(s).unwrap_or_else(|e| panic!("Arena::new: {e}"));
-    a.check_invariants = true;
+    a.core_mut().check_invariants(true);
     a.run(|_| {});
     a
 }
@@ -31,8 +32,8 @@ fn the_arena_keeps_its_invariants_and_robots_forage() {
             "warmup=0",
         ]);
         let mut a = Arena::new(&s).unwrap();
-        a.check_invariants = true;
-        a.keep_cycles = true;
+        a.core_mut().check_invariants(true);
+        a.core_mut().keep_cycles(true);
         let (mut taken, mut delivered, mut conflicts) = (0u64, 0u64, 0u64);
         while !a.finished() {
             a.step();
@@ -40,16 +41,21 @@ fn the_arena_keeps_its_invariants_and_robots_forage() {
             taken = a.items_taken;
             delivered = a.items_delivered;
         }
-        conflicts += a.metrics.conflicts;
+        conflicts += a.core().metrics().conflicts;
         let carried = a.bots.iter().filter(|b| b.carrying).count() as u64;
         assert_eq!(taken, delivered + carried, "{robots} robots");
         assert!(
             delivered >= 5,
             "{robots} robots delivered only {delivered} items in 600 s"
         );
-        assert_eq!(a.metrics.items_collected, Some(delivered));
+        assert_eq!(a.core().metrics().items_collected, Some(delivered));
         assert!(conflicts > 0, "{robots} robots never met");
-        assert!(!a.cycle_log.is_empty());
+        assert!(
+            !a.core()
+                .cycle_log()
+                .expect("the cycle log is kept")
+                .is_empty()
+        );
         for b in &a.bots {
             assert_eq!(b.carrying, b.state == State::GoHome);
         }
@@ -358,19 +364,25 @@ fn items_are_counted_in_the_window_only() {
     let mut a = Arena::new(&s).unwrap();
     let mut before = 0;
     while !a.finished() {
-        let start = a.t;
+        let start = a.core().t();
         a.step();
         if start < 200.0 - 1e-9 {
             before = a.items_delivered;
         }
     }
-    let counted = a.metrics.items_collected.unwrap();
+    let counted = a.core().metrics().items_collected.unwrap();
     assert!(
         a.items_delivered > before,
         "nothing delivered in the window"
     );
     assert_eq!(counted, a.items_delivered - before);
-    let per_robot: u64 = a.metrics.robots.iter().map(|r| r.items_collected).sum();
+    let per_robot: u64 = a
+        .core()
+        .metrics()
+        .robots
+        .iter()
+        .map(|r| r.items_collected)
+        .sum();
     assert_eq!(per_robot, counted);
 }
 
@@ -391,9 +403,9 @@ fn eight_robots_a_mixed_swarm_beats_all_be500() {
                     &format!("seed={seed}"),
                 ]);
                 let mut a = Arena::new(&s).unwrap();
-                a.check_invariants = false;
+                a.core_mut().check_invariants(false);
                 a.run(|_| {});
-                a.metrics.items_collected.unwrap() as f64
+                a.core().metrics().items_collected.unwrap() as f64
             })
             .collect()
     };

@@ -4,6 +4,7 @@
 //! does report a broken state.
 
 use super::{run, scenario};
+use broth::engine::Engine;
 use broth::output::frame::value;
 use broth::output::{DataFrame, Value, run_tables};
 use broth::sim::Simulation;
@@ -125,7 +126,7 @@ fn assert_accounting(sim: &Simulation) {
     assert!(int(runs, "words_completed", 0) <= placed);
     assert!(int(runs, "cycles", 0) <= int(runs, "conflicts", 0));
     // Every step of every robot is program, avoidance or blocked.
-    let window = sim.scenario.duration - sim.scenario.warmup;
+    let window = sim.core().scenario().duration - sim.core().scenario().warmup;
     for r in 0..n {
         let total = real(robots, "time_program", r)
             + real(robots, "time_avoidance", r)
@@ -164,7 +165,7 @@ fn default_world_600s_keeps_invariants_seed_1() {
         sim.world.letters_placed
     );
     assert!(
-        sim.metrics.words_completed > 0,
+        sim.core().metrics().words_completed > 0,
         "no word completed in 600 s"
     );
     assert_accounting(&sim);
@@ -201,7 +202,10 @@ fn every_method_keeps_invariants() {
     ] {
         let actions = format!("avoidance.actions=[\"{m}\"]");
         let sim = run(&scenario(&[&actions, "duration=60"]));
-        assert!(sim.metrics.conflicts > 0, "{m}: no conflicts in 60 s");
+        assert!(
+            sim.core().metrics().conflicts > 0,
+            "{m}: no conflicts in 60 s"
+        );
         assert!(
             sim.world.letters_placed > 0,
             "{m}: no letters placed in 60 s"
@@ -229,13 +233,16 @@ fn warmup_excludes_early_letters() {
     let late = run(&scenario(&["duration=60", "warmup=30"]));
     // The warmup changes only what is measured, not what happens.
     assert_eq!(full.world.letters_placed, late.world.letters_placed);
-    assert!(late.metrics.letters_placed <= full.metrics.letters_placed);
-    assert_eq!(full.metrics.letters_placed, full.world.letters_placed);
+    assert!(late.core().metrics().letters_placed <= full.core().metrics().letters_placed);
+    assert_eq!(
+        full.core().metrics().letters_placed,
+        full.world.letters_placed
+    );
 }
 
 fn fresh() -> Simulation {
     let mut sim = Simulation::new(&scenario(&["duration=10"]));
-    sim.check_invariants = true;
+    sim.core_mut().check_invariants(true);
     for _ in 0..50 {
         sim.step();
     }
@@ -332,10 +339,13 @@ fn parallel_crowd_keeps_invariants() {
         "seed=9",
     ]);
     let mut sim = broth::sim::Simulation::new(&s);
-    sim.check_invariants = true;
+    sim.core_mut().check_invariants(true);
     sim.set_threads(2).unwrap();
     while !sim.finished() {
         sim.step();
     }
-    assert!(sim.metrics.conflicts > 0, "no conflict among 2,000 robots");
+    assert!(
+        sim.core().metrics().conflicts > 0,
+        "no conflict among 2,000 robots"
+    );
 }

@@ -21,18 +21,7 @@ type Files = BTreeMap<String, String>;
 
 /// Imports that break the declared order today: (importing top-level
 /// module, imported file, why and which issue removes it).
-const ALLOWED: &[(&str, &str, &str)] = &[
-    (
-        "foraging",
-        "sim/rng.rs",
-        "the arena forks the warehouse's RNG tree; issue 24's shared engine core takes it",
-    ),
-    (
-        "foraging",
-        "sim/mod.rs",
-        "the arena builds its learners with `sim::build_learners`; issue 24's shared engine core takes it",
-    ),
-];
+const ALLOWED: &[(&str, &str, &str)] = &[];
 
 /// The layers declared in the "## Layers" section of `ARCHITECTURE.md`,
 /// bottom first: each numbered line (`3. `scenario` — …`) is one layer, its

@@ -1,6 +1,7 @@
 //! Integration tests of broth, one module per concern, plus the helpers they
 //! share (scenarios, whole runs, temporary folders).
 //!
+//! * `decisions` — the decision point: outside answers, one code path, bad answers.
 //! * `determinism` — same scenario and seed → identical tables; other seeds differ.
 //! * `invariants` — whole runs keep the step invariants; `check()` catches breaks.
 //! * `planning` — A* on the default layout: one-way edges, loaded rule, queues.
@@ -30,6 +31,7 @@ mod bounds;
 mod cli;
 mod cluster;
 mod concurrency;
+mod decisions;
 mod determinism;
 mod folders;
 mod foraging;
@@ -46,6 +48,7 @@ mod scenarios;
 mod stations;
 mod sweep;
 
+use broth::engine::Engine;
 use broth::scenario::{Scenario, builtin};
 use broth::sim::Simulation;
 use std::path::{Path, PathBuf};
@@ -60,7 +63,7 @@ pub fn scenario(overrides: &[&str]) -> Scenario {
 /// Builds a simulation with invariant checks on, and runs it to the end.
 pub fn run(s: &Scenario) -> Simulation {
     let mut sim = Simulation::new(s);
-    sim.check_invariants = true;
+    sim.core_mut().check_invariants(true);
     sim.run(|_| {});
     sim
 }

@@ -10,6 +10,7 @@
 //! terminal (`super::require`). Set
 //! `BROTH_CHROMIUM` to use another binary.
 
+use broth::engine::Engine;
 use broth::render::frame::Look;
 use broth::render::{Frame, Scene, still, style};
 use broth::sim::Simulation;
@@ -169,10 +170,10 @@ fn first_avoidance_time() -> f64 {
     let mut sim = Simulation::new(&s);
     while !sim.finished() {
         sim.step();
-        if sim.steps.is_multiple_of(10) {
+        if sim.core().steps().is_multiple_of(10) {
             let f = Frame::capture(&sim);
             if f.robots.iter().any(|r| r.look == Look::Avoidance) {
-                return sim.t;
+                return sim.core().t();
             }
         }
     }
@@ -796,7 +797,7 @@ fn a_lean_thinned_page_shows_the_same_buckets_and_says_what_it_left_out() {
         sim.step();
         full.observe(&sim);
         lean.observe(&sim);
-        if sim.steps == 1000 {
+        if sim.core().steps() == 1000 {
             at_10 = Some(stored_buckets(&sim));
         }
     }

@@ -3,6 +3,7 @@
 //! built-in default.
 
 use super::root;
+use broth::engine::Engine;
 use broth::env::RunOutput;
 use broth::output::frame::numbers;
 use broth::scenario::{Scenario, builtin, defaults_toml, load, load_str};
@@ -69,17 +70,17 @@ fn every_scenario_file_loads_and_runs() {
         if s.foraging.is_some() {
             let mut a = broth::foraging::Arena::new(&s)
                 .unwrap_or_else(|e| panic!("{}: Arena::new: {e}", p.display()));
-            a.check_invariants = true;
+            a.core_mut().check_invariants(true);
             a.run(|_| {});
             assert_time_accounted(&a, p);
             continue;
         }
         let mut sim = Simulation::new(&s);
-        sim.check_invariants = true;
+        sim.core_mut().check_invariants(true);
         sim.run(|_| {});
         assert_time_accounted(&sim, p);
         assert_eq!(
-            sim.metrics.letters_placed,
+            sim.core().metrics().letters_placed,
             sim.world.letters_placed,
             "{}",
             p.display()

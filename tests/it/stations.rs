@@ -4,6 +4,7 @@
 //! after a word completes, letter stations within their bundle capacity.
 
 use super::scenario;
+use broth::engine::Engine;
 use broth::sim::Simulation;
 use broth::world::{ReqState, Stage, StationKind, Task};
 
@@ -33,7 +34,7 @@ fn station_service_rules_hold_through_a_run() {
     let s = scenario(&["duration=600", "seed=4", "world.initial_inventory=0.5"]);
     let w = s.world.clone();
     let mut sim = Simulation::new(&s);
-    sim.check_invariants = true;
+    sim.core_mut().check_invariants(true);
     let dt = s.dt;
     let n_st = sim.world.stations.len();
     let mut watch = Watch {
@@ -45,7 +46,7 @@ fn station_service_rules_hold_through_a_run() {
     };
     let mut served_refills = 0;
     while !sim.finished() {
-        let t = sim.t;
+        let t = sim.core().t();
         let before = sim.world.requests.len();
         sim.step();
         let world = &sim.world;
@@ -172,7 +173,8 @@ fn station_service_rules_hold_through_a_run() {
         "placements observed vs world"
     );
     assert_eq!(
-        watch.words, sim.metrics.words_completed,
+        watch.words,
+        sim.core().metrics().words_completed,
         "word completions observed vs metrics"
     );
     assert!(
@@ -209,7 +211,7 @@ fn slower_service_places_fewer_letters() {
 /// Runs the default world for 600 s with `seed`, calling `each` after every step.
 fn watch_run(seed: u64, mut each: impl FnMut(&Simulation)) {
     let mut sim = Simulation::new(&scenario(&[&format!("seed={seed}")]));
-    sim.check_invariants = true;
+    sim.core_mut().check_invariants(true);
     while !sim.finished() {
         sim.step();
         each(&sim);
@@ -227,10 +229,10 @@ fn service_goes_on_in_every_100s_window() {
         let mut per_window = [0u64; 6];
         let mut last = 0;
         watch_run(seed, |sim| {
-            let refills: u64 = sim.metrics.robots.iter().map(|r| r.tasks[1]).sum();
+            let refills: u64 = sim.core().metrics().robots.iter().map(|r| r.tasks[1]).sum();
             let done = sim.world.letters_placed + refills;
             if done > last {
-                per_window[((sim.t - sim.last_dt) / 100.0) as usize] += done - last;
+                per_window[((sim.core().t() - sim.last_dt) / 100.0) as usize] += done - last;
                 last = done;
             }
         });
@@ -259,11 +261,11 @@ fn no_robot_waits_at_a_station_queue_for_ever() {
                 let waiting = in_queue && r.stage() == Stage::ToStation && r.speed == 0.0;
                 match (waiting, since[i]) {
                     (false, _) => since[i] = None,
-                    (true, None) => since[i] = Some(sim.t),
+                    (true, None) => since[i] = Some(sim.core().t()),
                     (true, Some(t0)) => assert!(
-                        sim.t - t0 <= 120.0,
+                        sim.core().t() - t0 <= 120.0,
                         "seed {seed}: robot {i} has stood in a station queue since {t0:.1} s (now {:.1} s)",
-                        sim.t
+                        sim.core().t()
                     ),
                 }
             }

@@ -2,6 +2,7 @@
 //! interrupted and resumed, and they are the rows `broth run` gives.
 
 use super::TempDir;
+use broth::engine::Engine;
 use broth::output::dataset::{part_files, read_dataset};
 use broth::output::frame::{value, values};
 use broth::output::{DataFrame, Value, first_difference, run_tables};
@@ -171,7 +172,7 @@ fn sweep_rows_are_the_rows_of_a_single_run() {
     let ids = values(&runs, "run_id").unwrap();
     for r in [p.run(0).unwrap(), p.run(7).unwrap(), p.run(11).unwrap()] {
         let mut sim = Simulation::new(&r.scenario);
-        sim.check_invariants = false;
+        sim.core_mut().check_invariants(false);
         sim.run(|_| {});
         let single = run_tables(&sim, 1.0).unwrap();
         let row = ids

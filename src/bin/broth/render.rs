@@ -4,10 +4,12 @@ use super::Failure;
 use super::RunScenario;
 use super::run::progress_bar;
 use anyhow::{Context, anyhow};
+use broth::engine::Engine;
+use broth::env::Environment;
+use broth::foraging::Arena;
 use broth::output::atomic_write;
 use broth::render::congestion::{Congestion, HeatLayer};
 use broth::render::{Frame, PlotSpec, Recorder, Scene, plot, replay, still};
-use broth::sim::Simulation;
 use std::path::{Path, PathBuf};
 
 /// The largest still `broth snapshot` draws, pixels (a PNG's raster takes
@@ -130,17 +132,22 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The environment the scenario names.
+fn environment(s: &broth::scenario::Scenario) -> Result<Environment, Failure> {
+    Environment::unattended(s).map_err(|e| Failure::input(anyhow!("{e}")))
+}
+
 /// Steps the run until time `until` (or its end), calling `each` after every step.
-fn run_until(sim: &mut Simulation, until: f64, mut each: impl FnMut(&Simulation)) {
-    let until = until.min(sim.scenario.duration);
+fn run_until<E: Engine>(sim: &mut E, until: f64, mut each: impl FnMut(&E)) {
+    let until = until.min(sim.core().scenario().duration);
     let bar = progress_bar((until * 1000.0).round() as u64);
-    while !sim.finished() && sim.t < until - 1e-9 {
+    while !sim.finished() && sim.core().t() < until - 1e-9 {
         sim.step();
         each(sim);
-        if sim.steps.is_multiple_of(1000)
+        if sim.core().steps().is_multiple_of(1000)
             && let Some(b) = &bar
         {
-            b.set_position((sim.t * 1000.0) as u64);
+            b.set_position((sim.core().t() * 1000.0) as u64);
         }
     }
     if let Some(b) = bar {
@@ -168,20 +175,19 @@ fn replay_span(args: &ReplayArgs, duration: f64) -> Result<f64, Failure> {
 }
 
 /// `broth replay` of a foraging run.
-fn replay_arena(args: &ReplayArgs, s: &broth::scenario::Scenario) -> Result<(), Failure> {
-    use broth::foraging::Arena;
+fn replay_arena(args: &ReplayArgs, a: &mut Arena) -> Result<(), Failure> {
     use broth::render::arena_replay;
-    let mut a = Arena::new(s).map_err(|e| Failure::input(anyhow!("{e}")))?;
+    let s = &a.core().scenario().clone();
     let to = replay_span(args, s.duration)?;
     let every = arena_replay::plan_every(to - args.from, s.dt, a.bots.len(), args.every)
         .map_err(|e| Failure::input(anyhow!(e)))?;
     check_writable(&args.out)?;
-    let mut rec = arena_replay::Recorder::new(&a, every, args.from, to);
-    rec.observe(&a);
+    let mut rec = arena_replay::Recorder::new(a, every, args.from, to);
+    rec.observe(a);
     let target = ((to / s.dt).round() as u64).min(a.total_steps);
-    while a.steps < target {
+    while a.core().steps() < target {
         a.step();
-        rec.observe(&a);
+        rec.observe(a);
     }
     let html = rec.html();
     write(&args.out, html.as_bytes())?;
@@ -198,14 +204,9 @@ fn replay_arena(args: &ReplayArgs, s: &broth::scenario::Scenario) -> Result<(), 
 }
 
 /// `broth snapshot` of a foraging run.
-fn snapshot_arena(
-    args: &SnapshotArgs,
-    s: &broth::scenario::Scenario,
-    format: Format,
-) -> Result<(), Failure> {
-    use broth::foraging::Arena;
+fn snapshot_arena(args: &SnapshotArgs, a: &mut Arena, format: Format) -> Result<(), Failure> {
     use broth::render::arena as picture;
-    let mut a = Arena::new(s).map_err(|e| Failure::input(anyhow!("{e}")))?;
+    let s = &a.core().scenario().clone();
     if !(args.at >= 0.0 && args.at <= s.duration) {
         return Err(Failure::input(anyhow!(
             "--at {}: allowed 0 <= at <= duration ({} s)",
@@ -229,10 +230,10 @@ fn snapshot_arena(
     }
     check_writable(&args.out)?;
     let target = ((args.at / s.dt).round() as u64).min(a.total_steps);
-    while a.steps < target {
+    while a.core().steps() < target {
         a.step();
     }
-    let pic = picture::picture(&a, scale);
+    let pic = picture::picture(a, scale);
     let bytes = match format {
         Format::Svg => pic.to_svg().into_bytes(),
         Format::Png => pic.to_png().map_err(|e| anyhow!(e))?,
@@ -243,7 +244,7 @@ fn snapshot_arena(
         args.out.display(),
         pic.width,
         pic.height,
-        a.t
+        a.core().t()
     );
     Ok(())
 }
@@ -251,13 +252,14 @@ fn snapshot_arena(
 /// `broth replay`.
 pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
     let s = args.run.load()?;
-    if s.foraging.is_some() {
-        return replay_arena(args, &s);
-    }
-    let mut sim = Simulation::new(&s);
-    let to = replay_span(args, sim.scenario.duration)?;
+    let sim = match environment(&s)? {
+        Environment::Foraging(mut a) => return replay_arena(args, &mut a),
+        Environment::Warehouse(sim) => sim,
+    };
+    let mut sim = *sim;
+    let to = replay_span(args, sim.core().scenario().duration)?;
     let sizes = replay::Sizes::of(&sim);
-    let plan = replay::plan(&sizes, to - args.from, sim.scenario.dt, args.every)
+    let plan = replay::plan(&sizes, to - args.from, sim.core().scenario().dt, args.every)
         .map_err(|e| Failure::input(anyhow!(e)))?;
     check_writable(&args.out)?;
     for n in &plan.notes {
@@ -343,11 +345,12 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
         )));
     }
     let s = args.run.load()?;
-    if s.foraging.is_some() {
-        return snapshot_arena(args, &s, format);
-    }
-    let mut sim = Simulation::new(&s);
-    let duration = sim.scenario.duration;
+    let sim = match environment(&s)? {
+        Environment::Foraging(mut a) => return snapshot_arena(args, &mut a, format),
+        Environment::Warehouse(sim) => sim,
+    };
+    let mut sim = *sim;
+    let duration = sim.core().scenario().duration;
     if !(args.at >= 0.0 && args.at <= duration) {
         return Err(Failure::input(anyhow!(
             "--at {}: allowed 0 <= at <= duration ({duration} s)",
@@ -381,7 +384,7 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
         args.out.display(),
         pic.width,
         pic.height,
-        sim.t,
+        sim.core().t(),
         match args.congestion {
             Some(l) => format!(", congestion layer `{}`", l.name()),
             None => String::new(),

@@ -2,6 +2,7 @@
 
 use super::{Failure, RunArgs};
 use anyhow::Context;
+use broth::engine::Engine;
 use broth::env::{Environment, RunOutput};
 use broth::output::{self, Manifest, write_manifest_at, write_parquet};
 use broth::scenario::{self, Scenario, scenario_hash};
@@ -129,7 +130,8 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         None => None,
     };
     let started = output::now_rfc3339();
-    let mut sim = Environment::new(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
+    let mut sim =
+        Environment::unattended(&s).map_err(|e| Failure::input(anyhow::anyhow!("{e}")))?;
     sim.set_threads(threads)
         .map_err(|e| Failure::from(anyhow::anyhow!("{e}")))?;
     sim.keep_cycles(args.cycles);
