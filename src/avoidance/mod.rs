@@ -117,39 +117,50 @@ pub fn allowed() -> String {
     )
 }
 
+/// Why a method string is refused; each message quotes the string.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MethodError {
+    /// No method has this name.
+    #[error("unknown avoidance method `{text}`; allowed: {allowed}", allowed = allowed())]
+    Unknown { text: String },
+    /// A parameter given to a method that takes none.
+    #[error("`{text}`: `{name}` takes no parameter; allowed: {allowed}", allowed = allowed())]
+    TakesNoParameter { text: String, name: &'static str },
+    /// A duration that is no number.
+    #[error("`{text}`: the duration `{arg}` is not a number; allowed: {allowed}", allowed = allowed())]
+    NotANumber { text: String, arg: String },
+    /// A duration outside (0, [`MAX_DURATION`]].
+    #[error("`{text}`: duration {duration} s is out of range; allowed 0 < D <= {MAX_DURATION} s")]
+    OutOfRange { text: String, duration: f64 },
+}
+
 impl Method {
     /// Parses a method string such as `"original"` or `"best_evade:0.02"`.
-    pub fn parse(s: &str) -> Result<Method, String> {
+    pub fn parse(s: &str) -> Result<Method, MethodError> {
+        let text = || s.to_string();
         let (name, arg) = match s.split_once(':') {
             Some((n, a)) => (n.trim(), Some(a.trim())),
             None => (s.trim(), None),
         };
         let Some(index) = NAMES.iter().position(|e| e.0 == name) else {
-            return Err(format!(
-                "unknown avoidance method `{s}`; allowed: {}",
-                allowed()
-            ));
+            return Err(MethodError::Unknown { text: text() });
         };
         let (name, param, default) = NAMES[index];
         let value = match arg {
             None => default,
             Some(_) if param.is_empty() => {
-                return Err(format!(
-                    "`{s}`: `{name}` takes no parameter; allowed: {}",
-                    allowed()
-                ));
+                return Err(MethodError::TakesNoParameter { text: text(), name });
             }
             Some(a) => {
-                let d: f64 = a.parse().map_err(|_| {
-                    format!(
-                        "`{s}`: the duration `{a}` is not a number; allowed: {}",
-                        allowed()
-                    )
+                let d: f64 = a.parse().map_err(|_| MethodError::NotANumber {
+                    text: text(),
+                    arg: a.to_string(),
                 })?;
                 if !(d > 0.0 && d <= MAX_DURATION) {
-                    return Err(format!(
-                        "`{s}`: duration {d} s is out of range; allowed 0 < D <= {MAX_DURATION} s"
-                    ));
+                    return Err(MethodError::OutOfRange {
+                        text: text(),
+                        duration: d,
+                    });
                 }
                 d
             }

@@ -282,17 +282,16 @@ pub struct SelectorSpec {
 
 impl SelectorSpec {
     /// Parses a selector string for `n_actions` actions and the learning
-    /// parameters `l`. The error is the [`SelectorError`]'s message, which
-    /// scenario validation files under the key.
+    /// parameters `l`; scenario validation files the error under the key.
     pub fn parse(
         text: &str,
         n_actions: usize,
         l: LearningDefaults,
-    ) -> Result<SelectorSpec, String> {
+    ) -> Result<SelectorSpec, SelectorError> {
         let text = text.trim();
         Ok(SelectorSpec {
             text: text.to_string(),
-            selector: Selector::parse_with(text, n_actions, l).map_err(|e| e.to_string())?,
+            selector: Selector::parse_with(text, n_actions, l)?,
         })
     }
 

@@ -7,7 +7,7 @@
 //! with `%XX` escapes for characters other than `A–Z a–z 0–9 . _ - : +`.
 
 use crate::output::frame::column;
-use crate::output::{OutputError, Value, read_parquet};
+use crate::output::{OutputError, Value, VerifyError, read_parquet};
 use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 
@@ -197,51 +197,56 @@ pub struct Expect<'a> {
 /// Checks that the part file `path` reads back whole: its footer and schema
 /// decode, it has the `run_id` and `seed` columns, every row belongs to the
 /// expected run, and it has the expected number of rows. Returns why not.
-pub fn verify_part(path: &Path, expect: Expect<'_>) -> Result<(), String> {
+pub fn verify_part(path: &Path, expect: Expect<'_>) -> Result<(), VerifyError> {
     use polars::prelude::{DataType, ParquetReader, SerReader};
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot be opened: {e}"))?;
+    let file = std::fs::File::open(path).map_err(VerifyError::Open)?;
     let mut reader = ParquetReader::new(file);
-    let footer_rows = reader
-        .num_rows()
-        .map_err(|e| format!("has no readable footer ({e})"))?;
-    let schema = reader
-        .schema()
-        .map_err(|e| format!("has no readable schema ({e})"))?;
+    let footer_rows = reader.num_rows().map_err(VerifyError::Footer)?;
+    let schema = reader.schema().map_err(VerifyError::Schema)?;
     for col in ["run_id", "seed"] {
         if schema.get(col).is_none() {
-            return Err(format!("has no `{col}` column"));
+            return Err(VerifyError::NoColumn(col));
         }
     }
     let df = reader
         .with_columns(Some(vec!["run_id".into(), "seed".into()]))
         .finish()
-        .map_err(|e| format!("does not decode ({e})"))?;
+        .map_err(VerifyError::Decode)?;
     if df.height() != footer_rows {
-        return Err(format!(
-            "holds {} rows, its footer says {footer_rows}",
-            df.height()
-        ));
+        return Err(VerifyError::FooterRows {
+            rows: df.height(),
+            footer: footer_rows,
+        });
     }
     if let Some(rows) = expect.rows
         && rows != footer_rows
     {
-        return Err(format!("holds {footer_rows} rows, not {rows}"));
+        return Err(VerifyError::Rows {
+            rows: footer_rows,
+            expected: rows,
+        });
     }
-    let ids = df.column("run_id").map_err(|e| e.to_string())?;
-    let seeds = df.column("seed").map_err(|e| e.to_string())?;
+    let ids = df.column("run_id").map_err(VerifyError::Column)?;
+    let seeds = df.column("seed").map_err(VerifyError::Column)?;
     if ids.dtype() != &DataType::String || seeds.dtype() != &DataType::UInt64 {
-        return Err("has `run_id` or `seed` of the wrong type".into());
+        return Err(VerifyError::ColumnTypes);
     }
-    let ids = ids.str().map_err(|e| e.to_string())?;
-    let seeds = seeds.u64().map_err(|e| e.to_string())?;
+    let ids = ids.str().map_err(VerifyError::Column)?;
+    let seeds = seeds.u64().map_err(VerifyError::Column)?;
     if ids.null_count() > 0 || seeds.null_count() > 0 {
-        return Err("has null run ids or seeds".into());
+        return Err(VerifyError::Nulls);
     }
     if let Some(other) = ids.no_null_iter().find(|id| *id != expect.run_id) {
-        return Err(format!("holds rows of run {other}, not {}", expect.run_id));
+        return Err(VerifyError::OtherRun {
+            found: other.to_string(),
+            expected: expect.run_id.to_string(),
+        });
     }
     if let Some(other) = seeds.no_null_iter().find(|s| *s != expect.seed) {
-        return Err(format!("holds rows of seed {other}, not {}", expect.seed));
+        return Err(VerifyError::OtherSeed {
+            found: other,
+            expected: expect.seed,
+        });
     }
     Ok(())
 }

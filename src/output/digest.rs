@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use sha2::{Digest, Sha256};
 
 use super::dir::atomic_write;
-use super::error::OutputError;
+use super::error::{OutputError, VerifyError};
 
 /// The hex SHA-256 of the file at `path`, read in pieces.
 pub fn file_digest(path: &Path) -> Result<String, OutputError> {
@@ -61,31 +61,34 @@ pub fn write_sidecar(part: &Path) -> Result<String, OutputError> {
 }
 
 /// Checks the part `part` against the digest recorded beside it; says why not.
-pub fn check_sidecar(part: &Path) -> Result<(), String> {
+pub fn check_sidecar(part: &Path) -> Result<(), VerifyError> {
     let side = sidecar_path(part);
     let text = match std::fs::read_to_string(&side) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(format!(
-                "has no recorded digest ({} is missing)",
-                side.display()
-            ));
+            return Err(VerifyError::NoDigest { sidecar: side });
         }
-        Err(e) => return Err(format!("its digest {} cannot be read: {e}", side.display())),
+        Err(cause) => {
+            return Err(VerifyError::DigestUnreadable {
+                sidecar: side,
+                cause,
+            });
+        }
     };
     let recorded = text.split_whitespace().next().unwrap_or_default();
     check_digest(part, recorded)
 }
 
 /// Checks the file `path` against the hex digest `recorded`; says why not.
-pub fn check_digest(path: &Path, recorded: &str) -> Result<(), String> {
-    let actual = file_digest(path).map_err(|e| e.to_string())?;
+pub fn check_digest(path: &Path, recorded: &str) -> Result<(), VerifyError> {
+    let actual = file_digest(path).map_err(VerifyError::Digest)?;
     if actual == recorded {
         Ok(())
     } else {
-        Err(format!(
-            "does not match its recorded digest (SHA-256 {actual}, recorded {recorded}): its bytes changed after it was written"
-        ))
+        Err(VerifyError::Changed {
+            actual,
+            recorded: recorded.to_string(),
+        })
     }
 }
 
@@ -130,16 +133,16 @@ mod tests {
             file_digest(&p).unwrap(),
             "b94d27b9934d3e08a52e52d7da7dabfac484efe37a5380ee9088f7ace2efcde9"
         );
-        assert!(
-            check_sidecar(&p)
-                .unwrap_err()
-                .contains("no recorded digest")
-        );
+        assert!(matches!(
+            check_sidecar(&p),
+            Err(VerifyError::NoDigest { .. })
+        ));
         write_sidecar(&p).unwrap();
         let side = std::fs::read_to_string(sidecar_path(&p)).unwrap();
         assert!(side.ends_with("  part-x.parquet\n"), "{side}");
         check_sidecar(&p).unwrap();
         std::fs::write(&p, b"hello World").unwrap();
-        assert!(check_sidecar(&p).unwrap_err().contains("bytes changed"));
+        let e = check_sidecar(&p).unwrap_err();
+        assert!(e.to_string().contains("bytes changed"), "{e}");
     }
 }

@@ -128,3 +128,67 @@ impl OutputError {
         }
     }
 }
+
+/// Why a result file cannot be trusted: it does not read back whole
+/// ([`crate::output::dataset::verify_part`]) or does not match its recorded
+/// digest ([`crate::output::digest`]). Displays as a phrase that follows the
+/// file's path (`… has no recorded digest (…)`).
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    /// The file cannot be opened.
+    #[error("cannot be opened: {0}")]
+    Open(std::io::Error),
+    /// Its Parquet footer does not decode.
+    #[error("has no readable footer ({0})")]
+    Footer(polars::error::PolarsError),
+    /// Its Parquet schema does not decode.
+    #[error("has no readable schema ({0})")]
+    Schema(polars::error::PolarsError),
+    /// An identifying column is missing.
+    #[error("has no `{0}` column")]
+    NoColumn(&'static str),
+    /// The identifying columns do not decode.
+    #[error("does not decode ({0})")]
+    Decode(polars::error::PolarsError),
+    /// The rows decoded are not the rows its footer counts.
+    #[error("holds {rows} rows, its footer says {footer}")]
+    FooterRows { rows: usize, footer: usize },
+    /// Not the number of rows its table calls for.
+    #[error("holds {rows} rows, not {expected}")]
+    Rows { rows: usize, expected: usize },
+    /// An identifying column cannot be read as its type.
+    #[error("{0}")]
+    Column(polars::error::PolarsError),
+    /// `run_id` is not text or `seed` not an unsigned integer.
+    #[error("has `run_id` or `seed` of the wrong type")]
+    ColumnTypes,
+    /// A null run id or seed.
+    #[error("has null run ids or seeds")]
+    Nulls,
+    /// Rows of another run.
+    #[error("holds rows of run {found}, not {expected}")]
+    OtherRun { found: String, expected: String },
+    /// Rows of another seed.
+    #[error("holds rows of seed {found}, not {expected}")]
+    OtherSeed { found: u64, expected: u64 },
+    /// A part without its digest file beside it.
+    #[error("has no recorded digest ({} is missing)", sidecar.display())]
+    NoDigest {
+        /// The digest file that is missing.
+        sidecar: PathBuf,
+    },
+    /// A digest file that cannot be read.
+    #[error("its digest {} cannot be read: {cause}", sidecar.display())]
+    DigestUnreadable {
+        sidecar: PathBuf,
+        cause: std::io::Error,
+    },
+    /// The file's own digest could not be computed.
+    #[error("{0}")]
+    Digest(OutputError),
+    /// The bytes are not those whose digest was recorded.
+    #[error(
+        "does not match its recorded digest (SHA-256 {actual}, recorded {recorded}): its bytes changed after it was written"
+    )]
+    Changed { actual: String, recorded: String },
+}

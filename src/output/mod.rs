@@ -23,7 +23,7 @@ pub use dir::{
     check_out_file, check_out_path, clean_leftovers, create_parent, ensure_dir, existing_results,
     is_leftover, prepare_out_dir, remove_results,
 };
-pub use error::OutputError;
+pub use error::{OutputError, VerifyError};
 pub use frame::{first_difference, identical};
 pub use lock::{FolderLock, GATE_FILE, Gate, Hold, LOCK_FILE, holder_text, settle};
 pub use manifest::{

@@ -22,6 +22,12 @@ pub enum RenderError {
     /// The columns asked for cannot be plotted so.
     #[error("{0}")]
     Plot(String),
+    /// A sweep folder's plan or runs cannot be read.
+    #[error(transparent)]
+    Folder(#[from] crate::sweep::FolderError),
+    /// The runs cannot be grouped, or lack a column asked for.
+    #[error(transparent)]
+    Summary(#[from] crate::sweep::summary::SummaryError),
 }
 
 /// The `Result` of this module's fallible functions.

@@ -94,12 +94,12 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         .map(str::to_string);
     if let (Some(m), Some("sweep")) = (&manifest, kind.as_deref()) {
         // A sweep folder: only its plan's runs whose parts read back whole.
-        let (plan, _) = crate::sweep::folder_plan(dir, m).map_err(RenderError::Plot)?;
+        let (plan, _) = crate::sweep::folder_plan(dir, m)?;
         let id = plan.identity();
         let mut parameters: BTreeSet<String> = id.keys.into_iter().collect();
         parameters.extend(id.fixed.into_keys());
         parameters.insert("seed".into());
-        let st = crate::sweep::folder_status(dir).map_err(RenderError::Plot)?;
+        let st = crate::sweep::folder_status(dir)?;
         let note = (st.finished.len() < st.planned || !st.unknown.is_empty()).then(|| {
             format!(
                 "{}: {} of {} planned runs finished ({} missing, {} damaged, {} stray parts left out); plotting the finished ones (`broth status` lists the rest)",
@@ -157,7 +157,7 @@ pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns> {
         message,
     };
     for &c in columns {
-        require(&table, c, "its runs").map_err(at)?;
+        require(&table, c, "its runs").map_err(|e| at(e.to_string()))?;
     }
     // Each column once, even when --x, --y or --by name the same one.
     let mut unique: Vec<&str> = Vec::new();
@@ -261,7 +261,7 @@ fn chart_kind(runs: &SweepRuns, spec: &PlotSpec) -> Result<(bool, bool)> {
         .into_iter()
         .flatten()
     {
-        require(t, c, "the runs table").map_err(RenderError::Plot)?;
+        require(t, c, "the runs table")?;
     }
     let polars = |e: polars::error::PolarsError| RenderError::Plot(e.to_string());
     let categorical = t.column(&spec.x).map_err(polars)?.dtype() == &DataType::String;
@@ -283,7 +283,7 @@ fn x_positions(t: &DataFrame, x: &str, categorical: bool) -> Result<(Vec<String>
     if !categorical {
         return Ok((Vec::new(), numbers(t, x).map_err(polars)?));
     }
-    let g = group(t, &[x.to_string()]).map_err(RenderError::Plot)?;
+    let g = group(t, &[x.to_string()])?;
     let cats: Vec<String> = crate::output::frame::values(&g.keys, x)
         .map_err(polars)?
         .iter()
@@ -306,7 +306,7 @@ fn members(t: &DataFrame, by: Option<&str>) -> Result<Vec<(String, Vec<IdxSize>)
             (0..t.height() as IdxSize).collect(),
         )]);
     };
-    let g = group(t, &[b.to_string()]).map_err(RenderError::Plot)?;
+    let g = group(t, &[b.to_string()])?;
     let keys =
         crate::output::frame::values(&g.keys, b).map_err(|e| RenderError::Plot(e.to_string()))?;
     Ok(keys
@@ -350,7 +350,7 @@ fn means_series(
     ys: &[f64],
 ) -> Result<Series> {
     let sub = take(t, rows)?;
-    let g = group(&sub, &[x.to_string()]).map_err(RenderError::Plot)?;
+    let g = group(&sub, &[x.to_string()])?;
     let points = g
         .rows
         .iter()

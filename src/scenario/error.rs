@@ -288,7 +288,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 pub(super) fn describe_de(v: &DeValue<'_>) -> String {
     match to_value(v) {
         Ok(value) => describe_type(&value),
-        Err(got) => got,
+        Err(got) => got.to_string(),
     }
 }
 

@@ -211,7 +211,7 @@ impl Doc {
                 at,
                 key,
                 expected: spec.allowed(),
-                got,
+                got: got.to_string(),
             }),
         }
     }
@@ -236,7 +236,7 @@ impl Doc {
                                 at: loc,
                                 key: sweep_key(&key),
                                 expected: "a value that fits in 64 bits".into(),
-                                got,
+                                got: got.to_string(),
                             }),
                         }
                     }

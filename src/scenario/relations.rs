@@ -119,10 +119,10 @@ fn selectors(
     if cx.ok(&["avoidance.selector", "avoidance.actions"]) {
         match SelectorSpec::parse(&pending.selector, n_actions, defaults) {
             Ok(selector) => s.avoidance.selector = selector,
-            Err(message) => errors.push(ScenarioError::Invalid {
+            Err(e) => errors.push(ScenarioError::Invalid {
                 at: cx.at("avoidance.selector"),
                 key: "avoidance.selector".into(),
-                message,
+                message: e.to_string(),
             }),
         }
     }
@@ -137,13 +137,13 @@ fn selectors(
                     robots: *robots,
                     selector,
                 }),
-                Err(message) => errors.push(ScenarioError::Invalid {
+                Err(e) => errors.push(ScenarioError::Invalid {
                     at: cx
                         .leaves
                         .get("avoidance.groups")
                         .map_or_else(|| cx.fallback.clone(), |l| l.field(i, "selector").clone()),
                     key: format!("{}.selector", group_key("avoidance.groups", i)),
-                    message,
+                    message: e.to_string(),
                 }),
             }
         }
@@ -171,7 +171,11 @@ fn world_fit(w: &WorldParams, cx: &Context<'_>, errors: &mut Vec<ScenarioError>)
     if cx.bad.iter().any(|k| k.starts_with("world.")) {
         return;
     }
-    let message = world_size_error(w).or_else(|| crate::world::layout::check_fits(w).err());
+    let message = world_size_error(w).or_else(|| {
+        crate::world::layout::check_fits(w)
+            .err()
+            .map(|e| e.to_string())
+    });
     if let Some(message) = message {
         errors.push(ScenarioError::Invalid {
             at: cx

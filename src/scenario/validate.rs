@@ -165,10 +165,10 @@ fn check_methods(spec: &ParamSpec, leaf: &Leaf) -> Result<Vec<Method>, Vec<Scena
         match item.as_str() {
             Some(s) => match Method::parse(s) {
                 Ok(m) => methods.push(m),
-                Err(message) => errors.push(ScenarioError::Invalid {
+                Err(e) => errors.push(ScenarioError::Invalid {
                     at,
                     key: key.clone(),
-                    message: format!("entry {}: {message}", i + 1),
+                    message: format!("entry {}: {e}", i + 1),
                 }),
             },
             None => errors.push(ScenarioError::WrongType {

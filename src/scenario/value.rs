@@ -3,17 +3,29 @@
 use toml::Value;
 use toml::de::DeValue;
 
-/// Converts a spanned parser value into a plain `toml::Value`; the error describes an integer that does not fit.
-pub(super) fn to_value(v: &DeValue<'_>) -> Result<Value, String> {
+/// A TOML number that has no plain value; the message describes it as the
+/// `got` of a scenario error.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub(super) enum ValueError {
+    /// An integer beyond 64 bits, as written.
+    #[error("{0}, which does not fit in a 64-bit integer")]
+    IntegerTooLarge(String),
+    /// A float that does not parse as an `f64`, as written.
+    #[error("{0}, which is not a representable number")]
+    FloatNotRepresentable(String),
+}
+
+/// Converts a spanned parser value into a plain `toml::Value`.
+pub(super) fn to_value(v: &DeValue<'_>) -> Result<Value, ValueError> {
     Ok(match v {
         DeValue::String(s) => Value::String(s.to_string()),
         DeValue::Integer(i) => match i64::from_str_radix(i.as_str(), i.radix()) {
             Ok(n) => Value::Integer(n),
-            Err(_) => return Err(format!("{i}, which does not fit in a 64-bit integer")),
+            Err(_) => return Err(ValueError::IntegerTooLarge(i.to_string())),
         },
         DeValue::Float(f) => match f.as_str().parse::<f64>() {
             Ok(x) => Value::Float(x),
-            Err(_) => return Err(format!("{f}, which is not a representable number")),
+            Err(_) => return Err(ValueError::FloatNotRepresentable(f.to_string())),
         },
         DeValue::Boolean(b) => Value::Boolean(*b),
         DeValue::Datetime(d) => Value::Datetime(*d),

@@ -1,7 +1,8 @@
 //! The error type of sweeps: refusals of a folder (bad input) apart from failures while running.
 
-use crate::output::OutputError;
+use crate::output::{MANIFEST_FILE, OutputError};
 use crate::scenario::ScenarioErrors;
+use std::path::PathBuf;
 
 /// Everything that can stop a sweep.
 #[derive(Debug, thiserror::Error)]
@@ -49,6 +50,46 @@ impl SweepError {
             SweepError::Refused(_) | SweepError::Environment { .. }
         )
     }
+}
+
+/// Why a sweep folder's plan, or where its runs stand, cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum FolderError {
+    /// No manifest and no results.
+    #[error("{} holds no results (no {MANIFEST_FILE})", dir.display())]
+    Empty { dir: PathBuf },
+    /// Results but no manifest to say what they are.
+    #[error(
+        "{} holds results ({}) but no {MANIFEST_FILE}: a write was cut short or the files were put there by hand, so what they are is unknown",
+        dir.display(),
+        found.join(", ")
+    )]
+    NoManifest {
+        dir: PathBuf,
+        /// The result files and folders found.
+        found: Vec<String>,
+    },
+    /// The manifest cannot be read.
+    #[error("{0}")]
+    Manifest(OutputError),
+    /// The folder holds the results of `broth run --out`.
+    #[error("{} holds a single run (broth run --out), not a sweep", dir.display())]
+    SingleRun { dir: PathBuf },
+    /// The manifest records a kind broth does not know.
+    #[error("{} is not a sweep folder (its manifest says kind \"{kind}\")", dir.display())]
+    OtherKind { dir: PathBuf, kind: String },
+    /// The manifest records no kind.
+    #[error("{} is not a sweep folder (its manifest records no kind)", dir.display())]
+    NoKind { dir: PathBuf },
+    /// The scenario the manifest records does not load.
+    #[error("its scenario does not load: {0}")]
+    Scenario(ScenarioErrors),
+    /// The recorded scenario loads but its plan, or one of its runs, does not resolve.
+    #[error("{0}")]
+    Plan(ScenarioErrors),
+    /// The folder's `runs` parts cannot be listed.
+    #[error("{0}")]
+    Parts(OutputError),
 }
 
 #[cfg(test)]

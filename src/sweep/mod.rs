@@ -12,7 +12,7 @@ mod runner;
 pub mod stats;
 pub mod summary;
 
-pub use error::SweepError;
+pub use error::{FolderError, SweepError};
 pub use runner::{
     FolderStatus, Progress, RunState, SweepOptions, SweepReport, folder_plan, folder_status,
     prepare_folder, run_prepared, run_state, run_sweep,
@@ -248,10 +248,20 @@ pub struct Shard {
     pub n: usize,
 }
 
+/// A shard string that is not `K/N` with 0 <= K < N.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{text}` is not a shard; write K/N with 0 <= K < N, e.g. 0/16")]
+pub struct ShardError {
+    /// The string as given.
+    pub text: String,
+}
+
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let bad = || format!("`{s}` is not a shard; write K/N with 0 <= K < N, e.g. 0/16");
+    type Err = ShardError;
+    fn from_str(s: &str) -> Result<Shard, ShardError> {
+        let bad = || ShardError {
+            text: s.to_string(),
+        };
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let (k, n): (usize, usize) = (
             k.trim().parse().map_err(|_| bad())?,

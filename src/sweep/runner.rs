@@ -14,7 +14,7 @@
 //! manifest then describes the union). Memory does not grow with the number
 //! of runs: the plan is resolved run by run and a worker keeps one run.
 
-use super::error::SweepError;
+use super::error::{FolderError, SweepError};
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
@@ -250,11 +250,14 @@ fn manifest(
 }
 
 /// The plan a sweep folder's manifest records, and the tables its runs write.
-pub fn folder_plan(dir: &Path, m: &Manifest) -> Result<(SweepPlan, Vec<&'static str>), String> {
+pub fn folder_plan(
+    dir: &Path,
+    m: &Manifest,
+) -> Result<(SweepPlan, Vec<&'static str>), FolderError> {
     let label = output::manifest_path(dir).display().to_string();
-    let base = crate::scenario::load_str(&m.scenario_toml, &label, &[])
-        .map_err(|e| format!("its scenario does not load: {e}"))?;
-    let plan = SweepPlan::new(&base).map_err(|e| e.to_string())?;
+    let base =
+        crate::scenario::load_str(&m.scenario_toml, &label, &[]).map_err(FolderError::Scenario)?;
+    let plan = SweepPlan::new(&base).map_err(FolderError::Plan)?;
     Ok((plan, table_set(&recorded_options(m))))
 }
 
@@ -635,43 +638,30 @@ pub struct FolderStatus {
 }
 
 /// Checks every run of the plan a sweep folder's manifest records.
-pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
+pub fn folder_status(dir: &Path) -> Result<FolderStatus, FolderError> {
     let m = output::read_manifest(dir).map_err(|e| match &e {
         OutputError::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
             let found = output::existing_results(dir);
+            let dir = dir.to_path_buf();
             if found.is_empty() {
-                format!("{} holds no results (no {})", dir.display(), output::MANIFEST_FILE)
+                FolderError::Empty { dir }
             } else {
-                format!(
-                    "{} holds results ({}) but no {}: a write was cut short or the files were put there by hand, so what they are is unknown",
-                    dir.display(),
-                    found.join(", "),
-                    output::MANIFEST_FILE
-                )
+                FolderError::NoManifest { dir, found }
             }
         }
-        _ => e.to_string(),
+        _ => FolderError::Manifest(e),
     })?;
+    let dir_buf = || dir.to_path_buf();
     match m.extra.get("kind").and_then(|k| k.as_str()) {
         Some("sweep") => {}
-        Some("run") => {
-            return Err(format!(
-                "{} holds a single run (broth run --out), not a sweep",
-                dir.display()
-            ));
-        }
+        Some("run") => return Err(FolderError::SingleRun { dir: dir_buf() }),
         Some(other) => {
-            return Err(format!(
-                "{} is not a sweep folder (its manifest says kind \"{other}\")",
-                dir.display()
-            ));
+            return Err(FolderError::OtherKind {
+                dir: dir_buf(),
+                kind: other.to_string(),
+            });
         }
-        None => {
-            return Err(format!(
-                "{} is not a sweep folder (its manifest records no kind)",
-                dir.display()
-            ));
-        }
+        None => return Err(FolderError::NoKind { dir: dir_buf() }),
     }
     let (plan, tables) = folder_plan(dir, &m)?;
     let mut st = FolderStatus {
@@ -680,7 +670,7 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
     };
     let mut known: BTreeSet<PathBuf> = BTreeSet::new();
     for r in plan.runs() {
-        let r = r.map_err(|e| e.to_string())?;
+        let r = r.map_err(FolderError::Plan)?;
         let part = part_path(dir, "runs", &r.partition, &r.run_id);
         match run_state(dir, &r, &tables) {
             RunState::Finished => st.finished.push(part.clone()),
@@ -689,7 +679,7 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
         }
         known.insert(part);
     }
-    let all = output::dataset::part_files(dir, "runs").map_err(|e| e.to_string())?;
+    let all = output::dataset::part_files(dir, "runs").map_err(FolderError::Parts)?;
     st.unknown = all.into_iter().filter(|p| !known.contains(p)).collect();
     Ok(st)
 }

@@ -41,26 +41,52 @@ pub struct Groups {
     pub rows: Vec<Vec<IdxSize>>,
 }
 
+/// Why rows cannot be grouped or summarised.
+#[derive(Debug, thiserror::Error)]
+pub enum SummaryError {
+    /// A column asked for is not in the table.
+    #[error("no column `{name}` in {what}; columns are: {}", columns.join(", "))]
+    NoColumn {
+        name: String,
+        /// The table, as the message names it ("the runs table").
+        what: String,
+        /// The columns the table has.
+        columns: Vec<String>,
+    },
+    /// A metric column that holds text.
+    #[error("metric `{0}` is text, not a number")]
+    TextMetric(String),
+    /// polars failed to group or sort (the cause in the message, not a `source`).
+    #[error("grouping the runs table failed: {0}")]
+    Group(polars::error::PolarsError),
+    /// polars failed to build the summary's key columns.
+    #[error("{0}")]
+    Columns(polars::error::PolarsError),
+    /// The groups' keys, or the summary, do not form a table.
+    #[error("{0}")]
+    Frame(crate::output::OutputError),
+}
+
 /// Checks that `table` has column `name`, naming the columns it has if not.
-pub fn require(table: &DataFrame, name: &str, what: &str) -> Result<(), String> {
+pub fn require(table: &DataFrame, name: &str, what: &str) -> Result<(), SummaryError> {
     if table.column(name).is_ok() {
         return Ok(());
     }
-    let names: Vec<&str> = table
-        .get_column_names()
-        .into_iter()
-        .map(|n| n.as_str())
-        .collect();
-    Err(format!(
-        "no column `{name}` in {what}; columns are: {}",
-        names.join(", ")
-    ))
+    Err(SummaryError::NoColumn {
+        name: name.to_string(),
+        what: what.to_string(),
+        columns: table
+            .get_column_names()
+            .into_iter()
+            .map(|n| n.to_string())
+            .collect(),
+    })
 }
 
 /// Groups the rows of `table` by the `by` columns (all rows form one
 /// group when `by` is empty), groups sorted by their keys.
-pub fn group(table: &DataFrame, by: &[String]) -> Result<Groups, String> {
-    let polars = |e: polars::error::PolarsError| format!("grouping the runs table failed: {e}");
+pub fn group(table: &DataFrame, by: &[String]) -> Result<Groups, SummaryError> {
+    let polars = SummaryError::Group;
     if by.is_empty() {
         let all = (0..table.height() as IdxSize).collect();
         return Ok(Groups {
@@ -88,7 +114,7 @@ pub fn group(table: &DataFrame, by: &[String]) -> Result<Groups, String> {
         (0..rows.len() as u64).collect::<Vec<_>>(),
     ));
     let sorted = frame(keys)
-        .map_err(|e| e.to_string())?
+        .map_err(SummaryError::Frame)?
         .sort(
             by,
             SortMultipleOptions::default()
@@ -122,13 +148,17 @@ pub struct Summary {
 }
 
 /// Groups `runs` by the `by` columns and describes each metric.
-pub fn summarize(runs: &DataFrame, by: &[String], metrics: &[String]) -> Result<Summary, String> {
+pub fn summarize(
+    runs: &DataFrame,
+    by: &[String],
+    metrics: &[String],
+) -> Result<Summary, SummaryError> {
     for name in by.iter().chain(metrics) {
         require(runs, name, "the runs table")?;
     }
     let values = metrics
         .iter()
-        .map(|m| numbers(runs, m).map_err(|_| format!("metric `{m}` is text, not a number")))
+        .map(|m| numbers(runs, m).map_err(|_| SummaryError::TextMetric(m.clone())))
         .collect::<Result<Vec<_>, _>>()?;
     let groups = group(runs, by)?;
     let stats: Vec<Vec<Describe>> = groups
@@ -148,7 +178,7 @@ pub fn summarize(runs: &DataFrame, by: &[String], metrics: &[String]) -> Result<
         .collect();
     let mut columns = Vec::new();
     for name in by {
-        let key = groups.keys.column(name).map_err(|e| e.to_string())?;
+        let key = groups.keys.column(name).map_err(SummaryError::Columns)?;
         let as_type = if key.dtype().is_primitive_numeric() {
             DataType::Float64
         } else {
@@ -157,7 +187,7 @@ pub fn summarize(runs: &DataFrame, by: &[String], metrics: &[String]) -> Result<
         let key = key
             .cast(&as_type)
             .and_then(|k| k.take_slice(&repeat))
-            .map_err(|e| e.to_string())?;
+            .map_err(SummaryError::Columns)?;
         columns.push(key);
     }
     let all: Vec<(&String, &Describe)> = stats.iter().flat_map(|g| metrics.iter().zip(g)).collect();
@@ -189,7 +219,7 @@ pub fn summarize(runs: &DataFrame, by: &[String], metrics: &[String]) -> Result<
     Ok(Summary {
         by: by.to_vec(),
         metrics: metrics.to_vec(),
-        table: frame(columns).map_err(|e| e.to_string())?,
+        table: frame(columns).map_err(SummaryError::Frame)?,
     })
 }
 
@@ -353,12 +383,14 @@ mod tests {
 
     #[test]
     fn unknown_columns_and_text_metrics_are_named() {
-        let e = summarize(&runs(), &["nope".into()], &["m".into()]).unwrap_err();
+        let e = summarize(&runs(), &["nope".into()], &["m".into()])
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("no column `nope`") && e.contains("sel, robots"),
             "{e}"
         );
         let e = summarize(&runs(), &[], &["sel".into()]).unwrap_err();
-        assert_eq!(e, "metric `sel` is text, not a number");
+        assert_eq!(e.to_string(), "metric `sel` is text, not a number");
     }
 }

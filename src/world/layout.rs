@@ -85,6 +85,16 @@ pub enum StationKind {
     Letter,
 }
 
+impl StationKind {
+    /// `word` or `letter`, as messages name the kind.
+    pub fn name(self) -> &'static str {
+        match self {
+            StationKind::Word => "word",
+            StationKind::Letter => "letter",
+        }
+    }
+}
+
 /// Where a station is and its queue waypoints.
 #[derive(Debug, Clone)]
 pub struct StationSite {
@@ -252,14 +262,85 @@ fn row_pattern(blocks: usize) -> Vec<bool> {
     rows
 }
 
-fn dims(w: &WorldParams) -> Result<Dims, String> {
+/// Why a world cannot be laid out; each message says what is needed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LayoutError {
+    /// Waypoints closer than a robot's diameter.
+    #[error(
+        "waypoint spacing 2·bucket_radius + 2·tolerance = {spacing} u is less than a robot's diameter {diameter} u; robots on neighbouring waypoints would overlap"
+    )]
+    Spacing {
+        /// Waypoint spacing, u.
+        spacing: f64,
+        /// A robot's diameter, u.
+        diameter: f64,
+    },
+    /// Fewer than five waypoint columns between the station lines.
+    #[error(
+        "the map is too narrow: width {width} u holds {columns} waypoint columns of spacing {spacing} u between the station lines, and the layout needs at least 5 (two one-way columns each side and one storage column)"
+    )]
+    TooNarrow {
+        /// Map width, u.
+        width: f64,
+        /// Waypoint columns that fit.
+        columns: i64,
+        /// Waypoint spacing, u.
+        spacing: f64,
+    },
+    /// No whole block of waypoint rows.
+    #[error(
+        "the map is too short: length {length} u holds no block of {BLOCK_ROWS} waypoint rows of spacing {spacing} u (at least {needed} u are needed)"
+    )]
+    TooShort {
+        /// Map length, u.
+        length: f64,
+        /// Waypoint spacing, u.
+        spacing: f64,
+        /// The shortest length that holds a block, u.
+        needed: f64,
+    },
+    /// More buckets than storage spots.
+    #[error(
+        "{buckets} buckets do not fit: the layout has only {spots} storage spots (scale {scale}); at most {spots} buckets are allowed"
+    )]
+    TooManyBuckets {
+        buckets: usize,
+        spots: usize,
+        scale: f64,
+    },
+    /// More robots than waypoints.
+    #[error(
+        "{robots} robots do not fit: the layout has {waypoints} waypoints; use at most {waypoints} robots or a larger `scale`"
+    )]
+    TooManyRobots { robots: u32, waypoints: usize },
+    /// No station of a kind.
+    #[error("the world has no {} stations; at least 1 is needed", kind.name())]
+    NoStations { kind: StationKind },
+    /// Stations of a kind too close together along the edge for their queues.
+    #[error(
+        "{n} {} stations do not fit along the {edge:.0} u edge: stations {gap:.1} u apart, and each station queue needs {need:.1} u",
+        kind.name()
+    )]
+    StationsTooClose {
+        n: usize,
+        kind: StationKind,
+        /// The edge's length, u.
+        edge: f64,
+        /// The stations' spacing along it, u.
+        gap: f64,
+        /// The spacing a station queue needs, u.
+        need: f64,
+    },
+}
+
+fn dims(w: &WorldParams) -> Result<Dims, LayoutError> {
     let size = WorldSize::of(w);
     let s = 2.0 * w.bucket_radius + 2.0 * w.tolerance;
     if s < 2.0 * w.robot_radius {
-        return Err(format!(
-            "waypoint spacing 2·bucket_radius + 2·tolerance = {s} u is less than a robot's diameter {} u; robots on neighbouring waypoints would overlap",
-            2.0 * w.robot_radius
-        ));
+        return Err(LayoutError::Spacing {
+            spacing: s,
+            diameter: 2.0 * w.robot_radius,
+        });
     }
     // One tile is laid out; `scale` repeats it.
     let x0 = w.station_radius + STATION_LINK;
@@ -270,10 +351,11 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
         0
     };
     if n_cols < 5 {
-        return Err(format!(
-            "the map is too narrow: width {} u holds {n_cols} waypoint columns of spacing {s} u between the station lines, and the layout needs at least 5 (two one-way columns each side and one storage column)",
-            w.width
-        ));
+        return Err(LayoutError::TooNarrow {
+            width: w.width,
+            columns: n_cols,
+            spacing: s,
+        });
     }
     let y0 = w.robot_radius + s / 2.0;
     let span_y = w.length - 2.0 * y0 - s;
@@ -283,11 +365,11 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
         0
     };
     if blocks < 1 {
-        return Err(format!(
-            "the map is too short: length {} u holds no block of {BLOCK_ROWS} waypoint rows of spacing {s} u (at least {} u are needed)",
-            w.length,
-            2.0 * y0 + s * (BLOCK_ROWS as f64 + 1.0)
-        ));
+        return Err(LayoutError::TooShort {
+            length: w.length,
+            spacing: s,
+            needed: 2.0 * y0 + s * (BLOCK_ROWS as f64 + 1.0),
+        });
     }
     Ok(Dims {
         size,
@@ -301,42 +383,44 @@ fn dims(w: &WorldParams) -> Result<Dims, String> {
 
 /// Checks that a world can be built: stations fit, storage spots outnumber
 /// buckets, robots fit on the map. Returns what is wrong.
-pub fn check_fits(w: &WorldParams) -> Result<(), String> {
+pub fn check_fits(w: &WorldParams) -> Result<(), LayoutError> {
     let d = dims(w)?;
     let tiles = d.size.tiles();
     let storage_cols = d.cols.iter().filter(|&&c| c == ColKind::Storage).count();
     let storage_rows = d.rows.iter().filter(|&&t| !t).count();
     let spots = storage_cols * storage_rows * tiles;
     if d.size.buckets > spots {
-        return Err(format!(
-            "{} buckets do not fit: the layout has only {spots} storage spots (scale {}); at most {spots} buckets are allowed",
-            d.size.buckets, w.scale
-        ));
+        return Err(LayoutError::TooManyBuckets {
+            buckets: d.size.buckets,
+            spots,
+            scale: w.scale,
+        });
     }
     let waypoints = d.cols.len() * d.rows.len() * tiles;
     if w.robots as usize > waypoints {
-        return Err(format!(
-            "{} robots do not fit: the layout has {waypoints} waypoints; use at most {waypoints} robots or a larger `scale`",
-            w.robots
-        ));
+        return Err(LayoutError::TooManyRobots {
+            robots: w.robots,
+            waypoints,
+        });
     }
     // Stations repeat with the tiles, so one tile's edge must hold them.
-    for (n, what) in [
-        (w.word_stations as usize, "word"),
-        (w.letter_stations as usize, "letter"),
+    for (n, kind) in [
+        (w.word_stations as usize, StationKind::Word),
+        (w.letter_stations as usize, StationKind::Letter),
     ] {
         if n == 0 {
-            return Err(format!(
-                "the world has no {what} stations; at least 1 is needed"
-            ));
+            return Err(LayoutError::NoStations { kind });
         }
         let gap = w.length / (n as f64 + 1.0);
         let need = 3.0 * QUEUE_GAP;
         if gap < need - 1e-9 {
-            return Err(format!(
-                "{n} {what} stations do not fit along the {:.0} u edge: stations {gap:.1} u apart, and each station queue needs {need:.1} u",
-                w.length
-            ));
+            return Err(LayoutError::StationsTooClose {
+                n,
+                kind,
+                edge: w.length,
+                gap,
+                need,
+            });
         }
     }
     Ok(())
@@ -589,7 +673,7 @@ impl Layout {
     /// In five parts: the tiled grid's lines ([`Tiled::new`]), its waypoints,
     /// the row and column edges, the station queues, and the graph in both
     /// forms ([`graphs`]).
-    pub fn generate(w: &WorldParams) -> Result<Layout, String> {
+    pub fn generate(w: &WorldParams) -> Result<Layout, LayoutError> {
         check_fits(w)?;
         let d = dims(w)?;
         let t = Tiled::new(&d, w);

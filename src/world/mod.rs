@@ -12,7 +12,7 @@ pub mod station;
 
 pub use bucket::Bucket;
 pub use ids::{BucketId, NodeId, RequestId, RobotId, StationId};
-pub use layout::{Layout, NodeKind, QueueRole, StationKind};
+pub use layout::{Layout, LayoutError, NodeKind, QueueRole, StationKind};
 pub use letters::{Alphabet, LetterType};
 pub use params::WorldParams;
 pub use robot::{
@@ -115,12 +115,13 @@ fn start_positions<R: Rng>(layout: &Layout, w: &WorldParams, rng: &mut R) -> Vec
 
 impl World {
     /// Builds the layout, places buckets and robots and fills the initial
-    /// stock. `layout_rng` places things; `stock_rng` draws letters.
+    /// stock. `layout_rng` places things; `stock_rng` draws letters. Fails
+    /// only when the layout does ([`layout::check_fits`]).
     pub fn new<R: Rng>(
         w: &WorldParams,
         layout_rng: &mut R,
         stock_rng: &mut R,
-    ) -> Result<World, String> {
+    ) -> Result<World, LayoutError> {
         let layout = Layout::generate(w)?;
         let alphabet = Alphabet::new(w.colors);
         // Buckets on a random subset of storage spots, ids in spot order.
