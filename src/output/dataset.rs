@@ -7,7 +7,7 @@
 //! with `%XX` escapes for characters other than `A–Z a–z 0–9 . _ - : +`.
 
 use crate::output::frame::column;
-use crate::output::{OutputError, Value, VerifyError, read_parquet};
+use crate::output::{OutputError, Table, Value, VerifyError, read_parquet};
 use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 
@@ -48,14 +48,14 @@ pub fn decode_value(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// The part file of one run in `table` (`runs`, `robots`, `cycles`).
+/// The part file of one run in `table`.
 pub fn part_path(
     root: &Path,
-    table: &str,
+    table: Table,
     partition: &[(String, String)],
     run_id: &str,
 ) -> PathBuf {
-    let mut p = root.join(table);
+    let mut p = root.join(table.name());
     for (k, v) in partition {
         p.push(format!("{k}={v}"));
     }
@@ -64,9 +64,9 @@ pub fn part_path(
 }
 
 /// Every part file under `root/table`, sorted by path.
-pub fn part_files(root: &Path, table: &str) -> Result<Vec<PathBuf>, OutputError> {
+pub fn part_files(root: &Path, table: Table) -> Result<Vec<PathBuf>, OutputError> {
     let mut out = Vec::new();
-    let mut stack = vec![root.join(table)];
+    let mut stack = vec![root.join(table.name())];
     while let Some(dir) = stack.pop() {
         let entries = match std::fs::read_dir(&dir) {
             Ok(e) => e,
@@ -107,13 +107,13 @@ fn typed(s: &str) -> Value {
 /// Reads a whole dataset table as one table: the partition columns first
 /// (from the paths, unless a file has the column itself), then the file
 /// columns. Files must share their columns.
-pub fn read_dataset(root: &Path, table: &str) -> Result<DataFrame, OutputError> {
+pub fn read_dataset(root: &Path, table: Table) -> Result<DataFrame, OutputError> {
     read_parts(root, table, part_files(root, table)?)
 }
 
 /// The `key=value` pairs of a part file's folders below `root/table`, values typed.
-pub fn partition_of(root: &Path, table: &str, file: &Path) -> Vec<(String, Value)> {
-    let base = root.join(table);
+pub fn partition_of(root: &Path, table: Table, file: &Path) -> Vec<(String, Value)> {
+    let base = root.join(table.name());
     let Ok(rel) = file.strip_prefix(&base) else {
         return Vec::new();
     };
@@ -131,7 +131,7 @@ pub fn partition_of(root: &Path, table: &str, file: &Path) -> Vec<(String, Value
 /// Reads the given part files of `root/table` as one table, like [`read_dataset`].
 pub fn read_parts(
     root: &Path,
-    table: &str,
+    table: Table,
     files: impl IntoIterator<Item = PathBuf>,
 ) -> Result<DataFrame, OutputError> {
     let mut all: Option<DataFrame> = None;
@@ -298,11 +298,11 @@ mod tests {
                     encode_value(&toml::Value::Integer(robots)),
                 ),
             ];
-            let path = part_path(&root, "runs", &part, id);
+            let path = part_path(&root, Table::Runs, &part, id);
             std::fs::create_dir_all(path.parent().unwrap()).unwrap();
             write_parquet(&t, &path).unwrap();
         }
-        let all = read_dataset(&root, "runs").unwrap();
+        let all = read_dataset(&root, Table::Runs).unwrap();
         assert_eq!(
             all.get_column_names(),
             ["avoidance.selector", "world.robots", "letters_placed"]

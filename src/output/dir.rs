@@ -12,29 +12,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::error::OutputError;
-
-/// Every table a run writes, in the order a sweep writes its parts: the
-/// optional ones between `robots` and `runs`, and `runs` last, so that a run
-/// of a sweep is finished only once its `runs` part is in place.
-pub const TABLES: &[&str] = &["robots", "cycles", "series", "runs"];
-
-/// The tables written only on request (`--cycles`, `--series`); the others are always written.
-pub const OPTIONAL_TABLES: &[&str] = &["cycles", "series"];
+use super::table::Table;
 
 /// The run manifest's file name in an output folder.
 pub const MANIFEST_FILE: &str = "manifest.json";
-
-/// The names in an output folder that mark it as holding the results of one run.
-pub const RESULT_FILES: &[&str] = &[
-    "runs.parquet",
-    "robots.parquet",
-    "cycles.parquet",
-    "series.parquet",
-    MANIFEST_FILE,
-];
-
-/// The sub-folders in an output folder that mark it as holding a sweep (hive datasets).
-pub const RESULT_DIRS: &[&str] = &["runs", "robots", "cycles", "series"];
 
 /// Checks what `dir` is before anything is written there: a folder, or
 /// nothing yet. A symbolic link whose target is missing is named as such
@@ -152,8 +133,8 @@ pub fn create_parent(file: &Path) -> Result<(), OutputError> {
 /// Makes sure `dir` exists and may receive results.
 ///
 /// The folder is created (with its parents) when missing. When it already
-/// holds results (see [`RESULT_FILES`] and [`RESULT_DIRS`]) and `force` is
-/// false this fails with [`OutputError::ResultsExist`].
+/// holds results (see [`existing_results`]) and `force` is false this
+/// fails with [`OutputError::ResultsExist`].
 pub fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
     ensure_dir(dir)?;
     if force {
@@ -170,16 +151,20 @@ pub fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
     }
 }
 
-/// Lists the result files and folders present in `dir`, in [`RESULT_FILES`] then [`RESULT_DIRS`] order.
+/// Lists the result files and folders present in `dir`: the files of one
+/// run (each table's `<name>.parquet`, then [`MANIFEST_FILE`]), then the
+/// folders of a sweep (`<name>/`), tables in [`Table::ALL`] order.
 pub fn existing_results(dir: &Path) -> Vec<String> {
-    let files = RESULT_FILES
+    let files = Table::ALL
         .iter()
+        .map(|t| t.file_name())
+        .chain([MANIFEST_FILE])
         .filter(|name| dir.join(name).is_file())
-        .map(|name| (*name).to_owned());
-    let dirs = RESULT_DIRS
+        .map(str::to_owned);
+    let dirs = Table::ALL
         .iter()
-        .filter(|name| dir.join(name).is_dir())
-        .map(|name| format!("{name}/"));
+        .filter(|t| dir.join(t.name()).is_dir())
+        .map(|t| format!("{t}/"));
     files.chain(dirs).collect()
 }
 

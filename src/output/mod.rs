@@ -15,13 +15,13 @@ pub mod lock;
 pub mod manifest;
 pub mod parquet;
 pub mod staging;
+pub mod table;
 pub mod tables;
 
 pub use crate::metrics::Value;
 pub use dir::{
-    OPTIONAL_TABLES, RESULT_DIRS, RESULT_FILES, TABLES, atomic_write, atomic_write_with,
-    check_out_file, check_out_path, clean_leftovers, create_parent, ensure_dir, existing_results,
-    is_leftover, prepare_out_dir, remove_results,
+    atomic_write, atomic_write_with, check_out_file, check_out_path, clean_leftovers,
+    create_parent, ensure_dir, existing_results, is_leftover, prepare_out_dir, remove_results,
 };
 pub use error::{OutputError, VerifyError};
 pub use frame::{first_difference, identical};
@@ -33,4 +33,5 @@ pub use manifest::{
 pub use parquet::{COMPRESSION, read_parquet, write_parquet};
 pub use polars::prelude::DataFrame;
 pub use staging::{COMMIT_DIR, Staging, finish_commit};
+pub use table::{Table, UnknownTable};
 pub use tables::{RunTables, VERSION, run_row, run_tables};

@@ -4,7 +4,7 @@ use polars::prelude::{Column, DataFrame};
 
 use super::frame::{frame, from_rows};
 use crate::env::RunOutput;
-use crate::output::{OutputError, Value};
+use crate::output::{OutputError, Table, Value};
 use crate::scenario::{Scenario, flat_params, run_id, scenario_hash};
 use crate::sim::Cycle;
 
@@ -25,22 +25,21 @@ pub struct RunTables {
 }
 
 impl RunTables {
-    /// The table called `name` (one of [`crate::output::TABLES`]), if this run has it.
-    pub fn get(&self, name: &str) -> Option<&DataFrame> {
-        match name {
-            "runs" => Some(&self.runs),
-            "robots" => Some(&self.robots),
-            "cycles" => self.cycles.as_ref(),
-            "series" => self.series.as_ref(),
-            _ => None,
+    /// The table `t`, if this run has it.
+    pub fn get(&self, t: Table) -> Option<&DataFrame> {
+        match t {
+            Table::Runs => Some(&self.runs),
+            Table::Robots => Some(&self.robots),
+            Table::Cycles => self.cycles.as_ref(),
+            Table::Series => self.series.as_ref(),
         }
     }
 
-    /// The tables this run has, with their names, in [`crate::output::TABLES`] order (`runs` last).
-    pub fn named(&self) -> Vec<(&'static str, &DataFrame)> {
-        crate::output::TABLES
-            .iter()
-            .filter_map(|&name| self.get(name).map(|t| (name, t)))
+    /// The tables this run has, in [`Table::WRITE_ORDER`] (`runs` last).
+    pub fn named(&self) -> Vec<(Table, &DataFrame)> {
+        Table::WRITE_ORDER
+            .into_iter()
+            .filter_map(|t| self.get(t).map(|df| (t, df)))
             .collect()
     }
 }

@@ -25,6 +25,7 @@
 use super::error::{RenderError, Result};
 use super::font::register_font;
 use super::style::series_color;
+use crate::output::Table;
 use crate::output::dataset::{part_files, partition_of, read_dataset};
 use crate::output::frame::numbers;
 use crate::output::{DataFrame, Value, read_parquet};
@@ -112,21 +113,22 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
             )
         });
         if !st.finished.is_empty() {
-            let runs = crate::output::dataset::read_parts(dir, "runs", st.finished).map_err(at)?;
+            let runs =
+                crate::output::dataset::read_parts(dir, Table::Runs, st.finished).map_err(at)?;
             return Ok((runs, parameters, note));
         }
     }
-    let files = part_files(dir, "runs").map_err(at)?;
+    let files = part_files(dir, Table::Runs).map_err(at)?;
     let mut parameters: BTreeSet<String> = files
         .iter()
-        .flat_map(|f| partition_of(dir, "runs", f))
+        .flat_map(|f| partition_of(dir, Table::Runs, f))
         .map(|(k, _)| k)
         .collect();
-    let runs = read_dataset(dir, "runs").map_err(at)?;
+    let runs = read_dataset(dir, Table::Runs).map_err(at)?;
     if runs.height() > 0 {
         return Ok((runs, parameters, None));
     }
-    let single = dir.join("runs.parquet");
+    let single = dir.join(Table::Runs.file_name());
     if single.is_file() {
         if let (Some(m), Some("run")) = (&manifest, kind.as_deref()) {
             let label = crate::output::manifest_path(dir).display().to_string();
@@ -144,7 +146,7 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         dir: dir.to_path_buf(),
         message: format!(
             "no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
-            dir.join("runs").display()
+            dir.join(Table::Runs.name()).display()
         ),
     })
 }

@@ -19,9 +19,7 @@ use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::digest;
-use crate::output::{
-    self, Manifest, OPTIONAL_TABLES, OutputError, TABLES, write_manifest, write_parquet,
-};
+use crate::output::{self, Manifest, OutputError, Table, write_manifest, write_parquet};
 use crate::scenario::Seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -40,11 +38,11 @@ pub struct SweepOptions {
     pub shard: Shard,
     /// Start over: delete the folder's results first.
     pub force: bool,
-    /// Optional tables to write (names from [`OPTIONAL_TABLES`], e.g.
-    /// `cycles`), each with its option (`Null` when it takes none). A folder
-    /// records them; a later sweep asking for one with another option is
-    /// refused, as its parts would mix.
-    pub optional: BTreeMap<String, serde_json::Value>,
+    /// Optional tables to write ([`Table::is_optional`]), each with its
+    /// option (`Null` when it takes none). A folder records them; a later
+    /// sweep asking for one with another option is refused, as its parts
+    /// would mix.
+    pub optional: BTreeMap<Table, serde_json::Value>,
 }
 
 /// Progress of a sweep.
@@ -78,10 +76,10 @@ pub struct SweepReport {
 /// plan) until the sweep is done.
 #[derive(Debug)]
 pub struct Prepared {
-    /// Table names every run of the folder writes, in [`TABLES`] order.
-    pub tables: Vec<&'static str>,
+    /// The tables every run of the folder writes, in [`Table::WRITE_ORDER`].
+    pub tables: Vec<Table>,
     /// The option of each optional table written (see [`SweepOptions::optional`]).
-    pub options: BTreeMap<String, serde_json::Value>,
+    pub options: BTreeMap<Table, serde_json::Value>,
     pub notes: Vec<String>,
     /// The manifest written for the folder (describing the union plan).
     pub manifest: Manifest,
@@ -99,8 +97,8 @@ pub enum RunState {
 }
 
 /// Checks every part of run `r` that `tables` call for.
-pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
-    let runs = part_path(out, "runs", &r.partition, &r.run_id);
+pub fn run_state(out: &Path, r: &PlannedRun, tables: &[Table]) -> RunState {
+    let runs = part_path(out, Table::Runs, &r.partition, &r.run_id);
     if !runs.exists() || !digest::sidecar_path(&runs).exists() {
         // Not begun, or cut short before its last part's digest was recorded.
         return RunState::Missing;
@@ -112,9 +110,9 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
             return RunState::Missing;
         }
         let rows = match t {
-            "runs" => Some(1),
-            "robots" => Some(r.scenario.robots() as usize),
-            _ => None,
+            Table::Runs => Some(1),
+            Table::Robots => Some(r.scenario.robots() as usize),
+            Table::Cycles | Table::Series => None,
         };
         let expect = Expect {
             run_id: &r.run_id,
@@ -132,8 +130,8 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
 fn run_one(
     r: &PlannedRun,
     out: &Path,
-    tables: &[&str],
-    options: &BTreeMap<String, serde_json::Value>,
+    tables: &[Table],
+    options: &BTreeMap<Table, serde_json::Value>,
     threads: usize,
 ) -> Result<(), SweepError> {
     let mut sim = Environment::new(&r.scenario).map_err(|message| SweepError::Environment {
@@ -143,10 +141,10 @@ fn run_one(
     })?;
     sim.set_threads(threads).map_err(SweepError::Threads)?;
     sim.check_invariants(false);
-    sim.keep_cycles(tables.contains(&"cycles"));
-    if tables.contains(&"series") {
+    sim.keep_cycles(tables.contains(&Table::Cycles));
+    if tables.contains(&Table::Series) {
         let width = options
-            .get("series")
+            .get(&Table::Series)
             .and_then(serde_json::Value::as_f64)
             .ok_or(SweepError::SeriesWidth)?;
         sim.keep_series(width);
@@ -161,7 +159,7 @@ fn run_one(
         }
         let path = part_path(out, name, &r.partition, &r.run_id);
         output::create_parent(&path)?;
-        let t = if name == "runs" {
+        let t = if name == Table::Runs {
             without_columns(t, &keys)
         } else {
             t.clone()
@@ -172,17 +170,16 @@ fn run_one(
     Ok(())
 }
 
-/// The tables a folder's runs write: the required ones plus `optional`, in [`TABLES`] order.
-fn table_set<V>(optional: &BTreeMap<String, V>) -> Vec<&'static str> {
-    TABLES
-        .iter()
-        .copied()
-        .filter(|t| !OPTIONAL_TABLES.contains(t) || optional.contains_key(*t))
+/// The tables a folder's runs write: the required ones plus `optional`, in [`Table::WRITE_ORDER`].
+fn table_set<V>(optional: &BTreeMap<Table, V>) -> Vec<Table> {
+    Table::WRITE_ORDER
+        .into_iter()
+        .filter(|t| !t.is_optional() || optional.contains_key(t))
         .collect()
 }
 
 /// The optional tables a folder's manifest records, with their options.
-fn recorded_options(m: &Manifest) -> BTreeMap<String, serde_json::Value> {
+fn recorded_options(m: &Manifest) -> BTreeMap<Table, serde_json::Value> {
     let names: Vec<String> = m
         .extra
         .get("tables")
@@ -190,10 +187,14 @@ fn recorded_options(m: &Manifest) -> BTreeMap<String, serde_json::Value> {
         .unwrap_or_default();
     let options = m.extra.get("table_options").and_then(|v| v.as_object());
     names
-        .into_iter()
-        .filter(|t| OPTIONAL_TABLES.contains(&t.as_str()))
+        .iter()
+        .filter_map(|name| name.parse::<Table>().ok())
+        .filter(|t| t.is_optional())
         .map(|t| {
-            let o = options.and_then(|o| o.get(&t)).cloned().unwrap_or_default();
+            let o = options
+                .and_then(|o| o.get(t.name()))
+                .cloned()
+                .unwrap_or_default();
             (t, o)
         })
         .collect()
@@ -202,7 +203,7 @@ fn recorded_options(m: &Manifest) -> BTreeMap<String, serde_json::Value> {
 /// The manifest of a sweep folder.
 fn manifest(
     plan: &SweepPlan,
-    tables: &[&str],
+    tables: &[Table],
     shard: Shard,
     started: &str,
     finished: &str,
@@ -228,7 +229,8 @@ fn manifest(
             "fixed": id.fixed,
         }),
     );
-    extra.insert("tables".into(), tables.to_vec().into());
+    let names: Vec<&str> = tables.iter().map(|t| t.name()).collect();
+    extra.insert("tables".into(), names.into());
     extra.insert("shard".into(), format!("{}/{}", shard.k, shard.n).into());
     let seeds = match &plan.base.seeds {
         Seeds::Count(n) if *n <= 1000 => (0..*n).collect(),
@@ -250,10 +252,7 @@ fn manifest(
 }
 
 /// The plan a sweep folder's manifest records, and the tables its runs write.
-pub fn folder_plan(
-    dir: &Path,
-    m: &Manifest,
-) -> Result<(SweepPlan, Vec<&'static str>), FolderError> {
+pub fn folder_plan(dir: &Path, m: &Manifest) -> Result<(SweepPlan, Vec<Table>), FolderError> {
     let label = output::manifest_path(dir).display().to_string();
     let base =
         crate::scenario::load_str(&m.scenario_toml, &label, &[]).map_err(FolderError::Scenario)?;
@@ -453,7 +452,7 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
                         }
                         Some(_) => {}
                         None => {
-                            optional.insert(t.clone(), old_option.clone());
+                            optional.insert(*t, old_option.clone());
                             notes.push(format!(
                                 "the folder holds {t} parts, so runs write them too"
                             ));
@@ -491,7 +490,12 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
     let mut m = manifest(&union_plan, &tables, opts.shard, &output::now_rfc3339(), "");
     m.extra.insert(
         "table_options".into(),
-        serde_json::Value::Object(optional.clone().into_iter().collect()),
+        serde_json::Value::Object(
+            optional
+                .iter()
+                .map(|(t, o)| (t.name().to_string(), o.clone()))
+                .collect(),
+        ),
     );
     write_manifest(out, &m)
         .map_err(|e| refuse(format!("cannot write into {}: {e}", out.display())))?;
@@ -671,7 +675,7 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, FolderError> {
     let mut known: BTreeSet<PathBuf> = BTreeSet::new();
     for r in plan.runs() {
         let r = r.map_err(FolderError::Plan)?;
-        let part = part_path(dir, "runs", &r.partition, &r.run_id);
+        let part = part_path(dir, Table::Runs, &r.partition, &r.run_id);
         match run_state(dir, &r, &tables) {
             RunState::Finished => st.finished.push(part.clone()),
             RunState::Missing => st.missing.push((r.index, r.run_id.clone(), r.seed)),
@@ -679,7 +683,7 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, FolderError> {
         }
         known.insert(part);
     }
-    let all = output::dataset::part_files(dir, "runs").map_err(FolderError::Parts)?;
+    let all = output::dataset::part_files(dir, Table::Runs).map_err(FolderError::Parts)?;
     st.unknown = all.into_iter().filter(|p| !known.contains(p)).collect();
     Ok(st)
 }

@@ -10,6 +10,7 @@
 //! failed cluster fails the test, saying why.
 
 use super::{TempDir, root};
+use broth::output::Table;
 use broth::output::dataset::part_files;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -51,8 +52,8 @@ fn works(cmd: &str, args: &[&str]) -> Result<String, String> {
 
 /// (relative path, bytes) of every part of every table of a sweep folder.
 fn dataset(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    ["runs", "robots", "cycles"]
-        .iter()
+    [Table::Runs, Table::Robots, Table::Cycles]
+        .into_iter()
         .flat_map(|t| part_files(dir, t).unwrap())
         .map(|p| {
             (

@@ -4,6 +4,7 @@
 //! (digests).
 
 use super::{TempDir, broth};
+use broth::output::Table;
 use broth::output::dataset::part_files;
 use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
@@ -85,7 +86,7 @@ fn sweep_args(file: &Path, out: &Path, extra: &[&str]) -> Vec<String> {
 }
 
 /// (relative path, bytes) of every part file of a table.
-fn parts(dir: &Path, table: &str) -> Vec<(PathBuf, Vec<u8>)> {
+fn parts(dir: &Path, table: Table) -> Vec<(PathBuf, Vec<u8>)> {
     part_files(dir, table)
         .unwrap()
         .into_iter()
@@ -126,7 +127,7 @@ fn sweeps_of_different_plans_started_together_do_not_mix() {
             stderr(refused[0])
         );
         // The folder holds the four runs of one plan, every one of them whole.
-        assert_eq!(parts(&out, "runs").len(), 4, "attempt {attempt}");
+        assert_eq!(parts(&out, Table::Runs).len(), 4, "attempt {attempt}");
         let st = broth(&["status", out.to_str().unwrap()]);
         assert!(st.status.success(), "{}", stderr(&st));
         assert!(
@@ -161,7 +162,7 @@ fn sweeps_of_one_plan_share_a_folder() {
         "{}",
         stdout(&st)
     );
-    for t in ["runs", "robots", "cycles"] {
+    for t in [Table::Runs, Table::Robots, Table::Cycles] {
         assert_eq!(parts(&out, t), parts(&whole, t), "{t}");
     }
     assert_eq!(
@@ -380,12 +381,12 @@ fn damaged_data_pages_are_caught_and_left_out() {
     let d = out.to_str().unwrap();
     let o = sweep(&file, &out, &["--cycles"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let good: Vec<_> = ["runs", "robots", "cycles"]
-        .iter()
+    let good: Vec<_> = [Table::Runs, Table::Robots, Table::Cycles]
+        .into_iter()
         .map(|t| parts(&out, t))
         .collect();
-    flip_middle(&part_files(&out, "runs").unwrap()[0]);
-    flip_middle(&part_files(&out, "cycles").unwrap()[3]);
+    flip_middle(&part_files(&out, Table::Runs).unwrap()[0]);
+    flip_middle(&part_files(&out, Table::Cycles).unwrap()[3]);
     let st = broth(&["status", d]);
     assert_eq!(st.status.code(), Some(1), "{}", stdout(&st));
     let err = stderr(&st);
@@ -427,8 +428,8 @@ fn damaged_data_pages_are_caught_and_left_out() {
         "{}",
         stderr(&o)
     );
-    let now: Vec<_> = ["runs", "robots", "cycles"]
-        .iter()
+    let now: Vec<_> = [Table::Runs, Table::Robots, Table::Cycles]
+        .into_iter()
         .map(|t| parts(&out, t))
         .collect();
     assert_eq!(now, good);

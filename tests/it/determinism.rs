@@ -4,7 +4,9 @@
 
 use super::{TempDir, run, scenario};
 use broth::output::frame::value;
-use broth::output::{DataFrame, RunTables, first_difference, identical, read_parquet, run_tables};
+use broth::output::{
+    DataFrame, RunTables, Table, first_difference, identical, read_parquet, run_tables,
+};
 use std::process::Command;
 
 /// Tables of one run; the same wall time for every run so wall columns agree.
@@ -316,7 +318,7 @@ fn sweep_threads_per_run_does_not_change_the_parts() {
             .expect("run broth sweep");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let mut files = Vec::new();
-        for t in ["runs", "robots"] {
+        for t in [Table::Runs, Table::Robots] {
             for p in broth::output::dataset::part_files(&out, t).unwrap() {
                 let rel = p.strip_prefix(&out).unwrap().to_path_buf();
                 files.push((rel, std::fs::read(&p).unwrap()));

@@ -4,6 +4,7 @@
 //! whole, and run and sweep folders keep apart.
 
 use super::{TempDir, broth};
+use broth::output::Table;
 use broth::output::dataset::part_files;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -60,7 +61,7 @@ fn ok(o: &Output) {
 }
 
 /// (relative path, bytes) of every part file of a table.
-fn parts(dir: &Path, table: &str) -> Vec<(PathBuf, Vec<u8>)> {
+fn parts(dir: &Path, table: Table) -> Vec<(PathBuf, Vec<u8>)> {
     part_files(dir, table)
         .unwrap()
         .into_iter()
@@ -96,7 +97,7 @@ fn summary_ns(dir: &Path) -> (Vec<String>, String) {
 fn a_sweep_folder_refuses_a_different_plan() {
     let (_tmp, file, out) = setup("plan-refused");
     ok(&sweep(&file, &out, &[]));
-    let before = parts(&out, "runs");
+    let before = parts(&out, Table::Runs);
     assert_eq!(before.len(), 4);
     let o = sweep(&file, &out, &["--set", "duration=30"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -105,14 +106,14 @@ fn a_sweep_folder_refuses_a_different_plan() {
         err.contains("duration = 20.0 → 30.0") && err.contains("--force"),
         "{err}"
     );
-    assert_eq!(parts(&out, "runs"), before, "nothing written");
+    assert_eq!(parts(&out, Table::Runs), before, "nothing written");
     // Also a different set of swept keys.
     let o = sweep(&file, &out, &["--set", "sweep.\"world.robots\"=[8, 12]"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("swept keys"), "{}", stderr(&o));
     // --force starts over with the new plan: only its runs remain.
     ok(&sweep(&file, &out, &["--set", "duration=30", "--force"]));
-    assert_eq!(parts(&out, "runs").len(), 4);
+    assert_eq!(parts(&out, Table::Runs).len(), 4);
     let (ns, _) = summary_ns(&out);
     assert_eq!(ns, ["2", "2"]);
 }
@@ -161,21 +162,21 @@ fn the_same_plan_extends_and_says_so() {
 fn cycles_added_to_a_finished_sweep_are_written() {
     let (_tmp, file, out) = setup("add-cycles");
     ok(&sweep(&file, &out, &[]));
-    let runs = parts(&out, "runs");
+    let runs = parts(&out, Table::Runs);
     let o = sweep(&file, &out, &["--cycles"]);
     ok(&o);
     assert!(stderr(&o).contains("adding cycles"), "{}", stderr(&o));
-    assert_eq!(parts(&out, "cycles").len(), 4, "{}", stderr(&o));
-    assert_eq!(parts(&out, "runs"), runs, "the same rows, bit for bit");
+    assert_eq!(parts(&out, Table::Cycles).len(), 4, "{}", stderr(&o));
+    assert_eq!(parts(&out, Table::Runs), runs, "the same rows, bit for bit");
     // The folder keeps its cycles: a later sweep without --cycles still writes them.
     let o = sweep(&file, &out, &["--set", "seeds=3"]);
     ok(&o);
     assert!(stderr(&o).contains("holds cycles parts"), "{}", stderr(&o));
-    assert_eq!(parts(&out, "cycles").len(), 6);
+    assert_eq!(parts(&out, Table::Cycles).len(), 6);
     // The same folder written in one go is the same, part for part.
     let (_t2, file2, whole) = setup("add-cycles-whole");
     ok(&sweep(&file2, &whole, &["--cycles", "--set", "seeds=3"]));
-    for t in ["runs", "robots", "cycles"] {
+    for t in [Table::Runs, Table::Robots, Table::Cycles] {
         assert_eq!(parts(&out, t), parts(&whole, t), "{t}");
     }
 }
@@ -184,13 +185,13 @@ fn cycles_added_to_a_finished_sweep_are_written() {
 fn damaged_parts_are_reported_and_run_again() {
     let (_tmp, file, out) = setup("damaged");
     ok(&sweep(&file, &out, &["--cycles"]));
-    let good: Vec<_> = ["runs", "robots", "cycles"]
-        .iter()
+    let good: Vec<_> = [Table::Runs, Table::Robots, Table::Cycles]
+        .into_iter()
         .map(|t| parts(&out, t))
         .collect();
-    let runs = part_files(&out, "runs").unwrap();
-    let robots = part_files(&out, "robots").unwrap();
-    let cycles = part_files(&out, "cycles").unwrap();
+    let runs = part_files(&out, Table::Runs).unwrap();
+    let robots = part_files(&out, Table::Robots).unwrap();
+    let cycles = part_files(&out, Table::Cycles).unwrap();
     let len = std::fs::metadata(&runs[0]).unwrap().len();
     std::fs::OpenOptions::new()
         .write(true)
@@ -229,8 +230,8 @@ fn damaged_parts_are_reported_and_run_again() {
     let err = stderr(&o);
     assert_eq!(err.matches("damaged part, run again").count(), 4, "{err}");
     assert!(err.contains("ran 4 (4 of them damaged before)"), "{err}");
-    let now: Vec<_> = ["runs", "robots", "cycles"]
-        .iter()
+    let now: Vec<_> = [Table::Runs, Table::Robots, Table::Cycles]
+        .into_iter()
         .map(|t| parts(&out, t))
         .collect();
     assert_eq!(now, good, "the rerun restores the same bits");
@@ -240,7 +241,7 @@ fn damaged_parts_are_reported_and_run_again() {
 fn summarize_reports_missing_runs_and_stray_parts() {
     let (_tmp, file, out) = setup("missing");
     ok(&sweep(&file, &out, &[]));
-    let runs = part_files(&out, "runs").unwrap();
+    let runs = part_files(&out, Table::Runs).unwrap();
     std::fs::remove_file(&runs[0]).unwrap();
     // A part no run of the plan has (say, copied in from another sweep).
     std::fs::copy(
@@ -308,7 +309,7 @@ fn run_and_sweep_folders_keep_apart() {
     let o = broth(&["run", "--set", "duration=5", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("a sweep dataset"), "{}", stderr(&o));
-    assert_eq!(parts(&out, "runs").len(), 4);
+    assert_eq!(parts(&out, Table::Runs).len(), 4);
 }
 
 #[test]
@@ -422,7 +423,7 @@ fn leftovers_of_interrupted_writes_are_cleaned() {
     // In a sweep folder, deep in the dataset too.
     let (_t, file, out) = setup("leftovers-sweep");
     ok(&sweep(&file, &out, &[]));
-    let part = &part_files(&out, "robots").unwrap()[0];
+    let part = &part_files(&out, Table::Robots).unwrap()[0];
     let stale = part.with_file_name(format!(
         ".{}.tmp-{host}-{pid}-9",
         part.file_name().unwrap().to_string_lossy()

@@ -21,7 +21,7 @@
 use super::{TempDir, root};
 use broth::output::dataset::read_dataset;
 use broth::output::frame::values;
-use broth::output::{DataFrame, Value};
+use broth::output::{DataFrame, Table, Value};
 use broth::scenario::load;
 use broth::sweep::stats::{describe, significantly_greater, t975, welch};
 use broth::sweep::summary::summarize;
@@ -60,7 +60,7 @@ fn sweep_runs(file: &str) -> DataFrame {
             optional: Default::default(),
         };
         run_sweep(&plan, &opts, |_| {}).unwrap();
-        read_dataset(dir.path(), "runs").unwrap()
+        read_dataset(dir.path(), Table::Runs).unwrap()
     }
 }
 

@@ -4,7 +4,7 @@
 use super::TempDir;
 use broth::output::dataset::{part_files, read_dataset};
 use broth::output::frame::{value, values};
-use broth::output::{DataFrame, Value, first_difference, run_tables};
+use broth::output::{DataFrame, Table, Value, first_difference, run_tables};
 use broth::scenario::load_str;
 use broth::sim::Simulation;
 use broth::sweep::{Shard, SweepOptions, SweepPlan, run_sweep};
@@ -38,8 +38,8 @@ fn opts(out: &Path, jobs: usize, shard: Shard) -> SweepOptions {
         shard,
         force: false,
         optional: [
-            ("cycles".to_string(), serde_json::Value::Null),
-            ("series".to_string(), serde_json::json!(10.0)),
+            (Table::Cycles, serde_json::Value::Null),
+            (Table::Series, serde_json::json!(10.0)),
         ]
         .into(),
     }
@@ -49,8 +49,8 @@ const WHOLE: Shard = Shard { k: 0, n: 1 };
 
 /// Every table of a sweep folder, in path order.
 fn dataset(dir: &Path) -> Vec<DataFrame> {
-    ["runs", "robots", "cycles"]
-        .iter()
+    [Table::Runs, Table::Robots, Table::Cycles]
+        .into_iter()
         .map(|t| read_dataset(dir, t).unwrap_or_else(|e| panic!("{t}: {e}")))
         .collect()
 }
@@ -126,8 +126,8 @@ fn shards_and_jobs_give_the_same_rows_as_a_whole_sweep() {
         let r = run_sweep(&p, &opts(sharded.path(), 2, Shard { k, n: 3 }), |_| {}).unwrap();
         assert_eq!((r.ran, r.skipped), (4, 0), "shard {k}/3");
     }
-    let a = part_files(whole.path(), "runs").unwrap();
-    let b = part_files(sharded.path(), "runs").unwrap();
+    let a = part_files(whole.path(), Table::Runs).unwrap();
+    let b = part_files(sharded.path(), Table::Runs).unwrap();
     let rel = |v: Vec<std::path::PathBuf>, root: &Path| {
         v.into_iter()
             .map(|x| x.strip_prefix(root).unwrap().to_path_buf())
@@ -135,7 +135,10 @@ fn shards_and_jobs_give_the_same_rows_as_a_whole_sweep() {
     };
     assert_eq!(rel(a, whole.path()), rel(b, sharded.path()));
     assert_same_dataset(whole.path(), sharded.path());
-    assert_eq!(read_dataset(whole.path(), "runs").unwrap().height(), 12);
+    assert_eq!(
+        read_dataset(whole.path(), Table::Runs).unwrap().height(),
+        12
+    );
 }
 
 #[test]
@@ -147,7 +150,7 @@ fn interrupted_then_resumed_gives_the_same_rows() {
     // robots part (killed before its runs part), and a temp file lies around.
     let cut = TempDir::new("sweep-interrupted");
     run_sweep(&p, &opts(cut.path(), 2, Shard { k: 0, n: 2 }), |_| {}).unwrap();
-    let runs_parts = part_files(cut.path(), "runs").unwrap();
+    let runs_parts = part_files(cut.path(), Table::Runs).unwrap();
     std::fs::remove_file(&runs_parts[0]).unwrap();
     std::fs::write(
         runs_parts[1].with_file_name(".part-x.parquet.tmp-1-0"),
@@ -167,7 +170,7 @@ fn sweep_rows_are_the_rows_of_a_single_run() {
     let p = plan();
     let dir = TempDir::new("sweep-vs-run");
     run_sweep(&p, &opts(dir.path(), 2, WHOLE), |_| {}).unwrap();
-    let runs = read_dataset(dir.path(), "runs").unwrap();
+    let runs = read_dataset(dir.path(), Table::Runs).unwrap();
     let ids = values(&runs, "run_id").unwrap();
     for r in [p.run(0).unwrap(), p.run(7).unwrap(), p.run(11).unwrap()] {
         let mut sim = Simulation::new(&r.scenario);
@@ -213,7 +216,7 @@ fn an_optional_table_with_another_option_is_refused() {
     let dir = TempDir::new("sweep-table-option");
     run_sweep(&p, &opts(dir.path(), 2, WHOLE), |_| {}).unwrap();
     let mut o = opts(dir.path(), 2, WHOLE);
-    o.optional = [("cycles".to_string(), serde_json::json!(5.0))].into();
+    o.optional = [(Table::Cycles, serde_json::json!(5.0))].into();
     let err = run_sweep(&p, &o, |_| {}).unwrap_err();
     assert!(err.is_refused(), "{err}");
     assert!(

@@ -185,12 +185,12 @@ fn write_set(
     let mut names = Vec::new();
     let mut digests = std::collections::BTreeMap::new();
     for (name, table) in tables.named() {
-        let file = format!("{name}.parquet");
+        let file = name.file_name().to_string();
         let path = out.staging.path(&file);
         write_parquet(table, &path)?;
         digests.insert(file.clone(), output::digest::file_digest(&path)?);
         files.push(file);
-        names.push(name);
+        names.push(name.name());
     }
     files.push(output::MANIFEST_FILE.to_string());
     let mut extra = serde_json::Map::new();

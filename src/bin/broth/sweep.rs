@@ -3,7 +3,7 @@
 use super::Failure;
 use super::run::load_scenario;
 use anyhow::{Context, anyhow};
-use broth::output::{self, write_parquet};
+use broth::output::{self, Table, write_parquet};
 use broth::sweep::summary::{DEFAULT_METRICS, summarize};
 use broth::sweep::{
     FolderStatus, Progress, Shard, SweepError, SweepOptions, SweepPlan, folder_status,
@@ -177,7 +177,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let threads_per_run = super::check_threads("--threads-per-run", Some(args.threads_per_run))?;
     let mut optional = std::collections::BTreeMap::new();
     if args.cycles {
-        optional.insert("cycles".to_string(), serde_json::Value::Null);
+        optional.insert(Table::Cycles, serde_json::Value::Null);
     }
     if let Some(w) = args.series {
         // The longest run of the plan sets the number of bins.
@@ -189,7 +189,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             None => base.duration,
         };
         let w = super::run::check_series(w, base.dt, longest)?;
-        optional.insert("series".to_string(), serde_json::json!(w));
+        optional.insert(Table::Series, serde_json::json!(w));
     }
     let opts = SweepOptions {
         out: args.out.clone(),
@@ -392,7 +392,7 @@ pub fn summarize_cmd(args: &SummarizeArgs) -> Result<(), Failure> {
             st.planned
         )));
     }
-    let runs = output::dataset::read_parts(&args.dir, "runs", st.finished.clone())
+    let runs = output::dataset::read_parts(&args.dir, Table::Runs, st.finished.clone())
         .with_context(|| format!("reading {}/runs", args.dir.display()))?;
     let by = if args.by.is_empty() {
         swept_keys(&args.dir)
