@@ -43,6 +43,39 @@ pub struct Manifest {
     pub extra: serde_json::Map<String, serde_json::Value>,
 }
 
+/// What an output folder holds, as its manifest records it (in `extra`,
+/// under [`KIND_KEY`]: `"run"` or `"sweep"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FolderKind {
+    /// The result set of one `broth run --out`.
+    Run,
+    /// The hive datasets of a sweep.
+    Sweep,
+}
+
+/// The key of [`Manifest::extra`] that records the [`FolderKind`].
+pub const KIND_KEY: &str = "kind";
+
+impl From<FolderKind> for serde_json::Value {
+    fn from(kind: FolderKind) -> serde_json::Value {
+        match kind {
+            FolderKind::Run => "run".into(),
+            FolderKind::Sweep => "sweep".into(),
+        }
+    }
+}
+
+impl Manifest {
+    /// The kind of folder the manifest records, when it records one broth
+    /// knows (the raw value is `extra[KIND_KEY]`).
+    pub fn kind(&self) -> Option<FolderKind> {
+        self.extra
+            .get(KIND_KEY)
+            .and_then(|v| FolderKind::deserialize(v).ok())
+    }
+}
+
 /// Returns the manifest path inside `dir`.
 pub fn manifest_path(dir: &Path) -> PathBuf {
     dir.join(MANIFEST_FILE)
@@ -156,6 +189,20 @@ mod tests {
         let text = std::fs::read_to_string(manifest_path(s.path())).unwrap();
         assert!(text.contains("\n  \"scenario_name\": \"small\""), "{text}");
         assert!(text.ends_with("}\n"));
+    }
+
+    #[test]
+    fn kinds_are_their_lowercase_names() {
+        let mut m = Manifest::default();
+        assert_eq!(m.kind(), None);
+        for (kind, text) in [(FolderKind::Run, "run"), (FolderKind::Sweep, "sweep")] {
+            assert_eq!(serde_json::Value::from(kind), text);
+            assert_eq!(serde_json::to_value(kind).unwrap(), text);
+            m.extra.insert(KIND_KEY.into(), kind.into());
+            assert_eq!(m.kind(), Some(kind));
+        }
+        m.extra.insert(KIND_KEY.into(), "Sweep".into());
+        assert_eq!(m.kind(), None);
     }
 
     #[test]

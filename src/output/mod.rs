@@ -27,8 +27,8 @@ pub use error::{OutputError, VerifyError};
 pub use frame::{first_difference, identical};
 pub use lock::{FolderLock, GATE_FILE, Gate, Hold, LOCK_FILE, holder_text, settle};
 pub use manifest::{
-    MANIFEST_FILE, Manifest, manifest_path, now_rfc3339, read_manifest, rfc3339_from_system_time,
-    rfc3339_from_unix, write_manifest, write_manifest_at,
+    FolderKind, KIND_KEY, MANIFEST_FILE, Manifest, manifest_path, now_rfc3339, read_manifest,
+    rfc3339_from_system_time, rfc3339_from_unix, write_manifest, write_manifest_at,
 };
 pub use parquet::{COMPRESSION, read_parquet, write_parquet};
 pub use polars::prelude::DataFrame;

@@ -25,10 +25,10 @@
 use super::error::{RenderError, Result};
 use super::font::register_font;
 use super::style::series_color;
-use crate::output::Table;
 use crate::output::dataset::{part_files, partition_of, read_dataset};
 use crate::output::frame::numbers;
 use crate::output::{DataFrame, Value, read_parquet};
+use crate::output::{FolderKind, Table};
 use crate::sweep::stats::describe;
 use crate::sweep::summary::{group, require};
 use plotters::coord::Shift;
@@ -88,12 +88,8 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         message: e.to_string(),
     };
     let manifest = crate::output::read_manifest(dir).ok();
-    let kind = manifest
-        .as_ref()
-        .and_then(|m| m.extra.get("kind"))
-        .and_then(|k| k.as_str())
-        .map(str::to_string);
-    if let (Some(m), Some("sweep")) = (&manifest, kind.as_deref()) {
+    let kind = manifest.as_ref().and_then(crate::output::Manifest::kind);
+    if let (Some(m), Some(FolderKind::Sweep)) = (&manifest, kind) {
         // A sweep folder: only its plan's runs whose parts read back whole.
         let (plan, _) = crate::sweep::folder_plan(dir, m)?;
         let id = plan.identity();
@@ -130,7 +126,7 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
     }
     let single = dir.join(Table::Runs.file_name());
     if single.is_file() {
-        if let (Some(m), Some("run")) = (&manifest, kind.as_deref()) {
+        if let (Some(m), Some(FolderKind::Run)) = (&manifest, kind) {
             let label = crate::output::manifest_path(dir).display().to_string();
             let s = crate::scenario::load_str(&m.scenario_toml, &label, &[])
                 .map_err(|e| RenderError::Plot(format!("its scenario does not load: {e}")))?;

@@ -19,7 +19,9 @@ use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::digest;
-use crate::output::{self, Manifest, OutputError, Table, write_manifest, write_parquet};
+use crate::output::{
+    self, FolderKind, Manifest, OutputError, Table, write_manifest, write_parquet,
+};
 use crate::scenario::Seeds;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -216,7 +218,7 @@ fn manifest(
         .map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
         .collect();
     let mut extra = serde_json::Map::new();
-    extra.insert("kind".into(), "sweep".into());
+    extra.insert(output::KIND_KEY.into(), FolderKind::Sweep.into());
     extra.insert("sweep_keys".into(), plan.keys.clone().into());
     extra.insert(
         "plan".into(),
@@ -363,13 +365,9 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
                 )));
             }
         };
-        let kind = m
-            .as_ref()
-            .and_then(|m| m.extra.get("kind"))
-            .and_then(|k| k.as_str())
-            .map(str::to_string);
+        let kind = m.as_ref().and_then(Manifest::kind);
         let force_hint = "use another --out, or --force to replace them";
-        if !run_files.is_empty() || kind.as_deref() == Some("run") {
+        if !run_files.is_empty() || kind == Some(FolderKind::Run) {
             return Err(refuse(format!(
                 "output folder {} holds the results of a single run (broth run: {}); a sweep needs a folder of its own: {force_hint}",
                 out.display(),
@@ -656,16 +654,20 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, FolderError> {
         _ => FolderError::Manifest(e),
     })?;
     let dir_buf = || dir.to_path_buf();
-    match m.extra.get("kind").and_then(|k| k.as_str()) {
-        Some("sweep") => {}
-        Some("run") => return Err(FolderError::SingleRun { dir: dir_buf() }),
-        Some(other) => {
-            return Err(FolderError::OtherKind {
-                dir: dir_buf(),
-                kind: other.to_string(),
-            });
+    match m.kind() {
+        Some(FolderKind::Sweep) => {}
+        Some(FolderKind::Run) => return Err(FolderError::SingleRun { dir: dir_buf() }),
+        None => {
+            return Err(
+                match m.extra.get(output::KIND_KEY).and_then(|k| k.as_str()) {
+                    Some(other) => FolderError::OtherKind {
+                        dir: dir_buf(),
+                        kind: other.to_string(),
+                    },
+                    None => FolderError::NoKind { dir: dir_buf() },
+                },
+            );
         }
-        None => return Err(FolderError::NoKind { dir: dir_buf() }),
     }
     let (plan, tables) = folder_plan(dir, &m)?;
     let mut st = FolderStatus {

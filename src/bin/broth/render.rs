@@ -398,7 +398,7 @@ fn check_run_folder(dir: &Path) -> Result<(), Failure> {
     let Ok(m) = broth::output::read_manifest(dir) else {
         return Ok(());
     };
-    if m.extra.get("kind").and_then(|k| k.as_str()) != Some("run") {
+    if m.kind() != Some(broth::output::FolderKind::Run) {
         return Ok(());
     }
     let wrong = broth::output::digest::check_set(dir, &m);

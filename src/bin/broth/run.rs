@@ -194,7 +194,7 @@ fn write_set(
     }
     files.push(output::MANIFEST_FILE.to_string());
     let mut extra = serde_json::Map::new();
-    extra.insert("kind".into(), "run".into());
+    extra.insert(output::KIND_KEY.into(), output::FolderKind::Run.into());
     extra.insert("run_id".into(), broth::scenario::run_id(s).into());
     extra.insert("tables".into(), names.into());
     let manifest = Manifest {

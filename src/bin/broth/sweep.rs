@@ -88,17 +88,12 @@ fn run_status(dir: &Path, m: &output::Manifest) -> Result<(), Failure> {
     })
 }
 
-/// The kind a folder's manifest records (`run`, `sweep`), when it can be read.
-fn manifest_kind(m: &output::Manifest) -> Option<&str> {
-    m.extra.get("kind").and_then(|k| k.as_str())
-}
-
 /// `broth status`: exit 0 when every planned run is finished (a run
 /// folder: its files match their digests), 1 when not.
 pub fn status_cmd(args: &StatusArgs) -> Result<(), Failure> {
     output::settle(&args.dir).map_err(Failure::input)?;
     if let Ok(m) = output::read_manifest(&args.dir)
-        && manifest_kind(&m) == Some("run")
+        && m.kind() == Some(output::FolderKind::Run)
     {
         return run_status(&args.dir, &m);
     }
