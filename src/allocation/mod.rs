@@ -467,7 +467,7 @@ impl Allocator {
         world.stations[c.station.idx()].assigned += 1;
         // A robot carrying the bucket drives to the station; otherwise to
         // the bucket, which is stored (available buckets are).
-        let stage = match (carried, world.buckets[c.bucket.idx()].spot) {
+        let stage = match (carried, world.buckets[c.bucket.idx()].place.spot()) {
             (None, Some(spot)) => ServiceStage::ToBucket { spot },
             _ => ServiceStage::ToStation,
         };

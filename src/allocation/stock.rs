@@ -5,8 +5,8 @@ use super::tiles::TileSet;
 use super::types::TypeRows;
 use crate::world::WorldParams;
 use crate::world::{
-    BucketId, LetterType, NodeId, ReqState, Request, RequestId, RobotId, StationId, StationKind,
-    Word, World,
+    BucketId, LetterType, NodeId, Place, ReqState, Request, RequestId, RobotId, StationId,
+    StationKind, Word, World,
 };
 use rand::Rng;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
@@ -278,8 +278,7 @@ impl Stock {
     pub fn on_pickup(&mut self, world: &mut World, b: BucketId, spot: NodeId, r: RobotId) {
         world.stored_at[spot.idx()] = None;
         let bucket = &mut world.buckets[b.idx()];
-        bucket.spot = None;
-        bucket.carrier = Some(r);
+        bucket.place = Place::Carried(r);
         for &(t, _) in &bucket.letters {
             self.reserved_holding[t.0 as usize] -= 1;
         }
@@ -291,8 +290,7 @@ impl Stock {
     pub fn on_setdown(&mut self, world: &mut World, b: BucketId, spot: NodeId) {
         world.stored_at[spot.idx()] = Some(b);
         let bucket = &mut world.buckets[b.idx()];
-        bucket.spot = Some(spot);
-        bucket.carrier = None;
+        bucket.place = Place::Stored(spot);
         bucket.reserved_by = None;
         bucket.pos = world.layout.pos[spot.idx()];
         self.make_available(world, b);

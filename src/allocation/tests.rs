@@ -34,7 +34,7 @@ fn covers_all(world: &World, home: (usize, usize), k: usize) -> bool {
 }
 
 fn available(world: &World, b: usize) -> bool {
-    world.buckets[b].spot.is_some() && world.buckets[b].reserved_by.is_none()
+    world.buckets[b].is_stored() && world.buckets[b].reserved_by.is_none()
 }
 
 /// `best_deliver` by brute force over every bucket and request.

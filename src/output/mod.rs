@@ -1,7 +1,8 @@
 //! The output layer: in-memory tables, Parquet files and the manifest; the only layer that writes files.
 //!
-//! A run's tables are polars [`DataFrame`]s built column-wise from the
-//! collector (`tables.rs`, helpers in `frame.rs`); [`write_parquet`] and
+//! A run's tables, named by the closed enum [`Table`], are polars
+//! [`DataFrame`]s built column-wise from the collector (`tables.rs`,
+//! helpers in `frame.rs`); [`write_parquet`] and
 //! [`write_manifest`] serialise them atomically into an output folder that
 //! [`prepare_out_dir`] has checked first; a run's whole result set is
 //! staged and swapped in with [`Staging`].

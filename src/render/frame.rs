@@ -3,7 +3,7 @@
 //! [`Simulation`] without changing it.
 
 use crate::sim::Simulation;
-use crate::world::{Mode, NodeKind, Stage, StationKind, Task, TaskKind};
+use crate::world::{Mode, NodeKind, Place, Stage, StationKind, Task, TaskKind};
 use glam::DVec2;
 
 /// A lane of the waypoint graph.
@@ -172,9 +172,8 @@ pub struct RobotView {
 pub struct BucketView {
     pub pos: DVec2,
     pub count: u32,
-    /// Stored on this waypoint (index), or carried by this robot.
-    pub spot: Option<u32>,
-    pub carrier: Option<u32>,
+    /// Stored on a waypoint, or carried by a robot.
+    pub place: Place,
 }
 
 /// One station in a frame.
@@ -248,8 +247,7 @@ impl Frame {
             .map(|b| BucketView {
                 pos: b.pos,
                 count: b.count,
-                spot: b.spot.map(|n| n.0),
-                carrier: b.carrier.map(|r| r.0),
+                place: b.place,
             })
             .collect();
         let mut stations: Vec<StationView> = w

@@ -34,7 +34,7 @@ use super::error::RenderError;
 use super::frame::{Frame, Look, STAGES, Scene, stage_code, stage_name};
 use super::style;
 use crate::sim::Simulation;
-use crate::world::{StationKind, TaskKind};
+use crate::world::{Place, StationKind, TaskKind};
 use serde_json::json;
 use std::collections::BTreeMap;
 
@@ -632,10 +632,9 @@ impl Recorder {
             f.buckets
                 .iter()
                 .map(|b| {
-                    let loc = match (b.spot, b.carrier) {
-                        (Some(n), _) => n,
-                        (None, Some(r)) => n_nodes + r,
-                        (None, None) => u32::MAX,
+                    let loc = match b.place {
+                        Place::Stored(n) => n.0,
+                        Place::Carried(r) => n_nodes + r.0,
                     };
                     [loc, b.count]
                 })

@@ -16,7 +16,7 @@ use super::canvas::{Anchor, Picture, Shape};
 use super::congestion::{Congestion, HeatLayer};
 use super::frame::{BucketView, Frame, Look, Scene, Waypoint};
 use super::style::{self, Rgb};
-use crate::world::StationKind;
+use crate::world::{Place, RobotId, StationKind};
 use glam::DVec2;
 
 /// Margin round the map, px.
@@ -382,11 +382,16 @@ fn station_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, frame: &Frame) 
 fn moving_shapes(out: &mut Vec<Shape>, v: &View, scene: &Scene, frame: &Frame) {
     let half = scene.bucket_radius * v.s;
     let cap = scene.bucket_capacity.max(1) as f64;
-    for b in frame.buckets.iter().filter(|b| b.carrier.is_none()) {
+    for b in frame.buckets.iter().filter(|b| b.place.carrier().is_none()) {
         bucket_shapes(out, v.p(b.pos), half, b.count as f64 / cap);
     }
     let carried: Vec<Option<&BucketView>> = (0..frame.robots.len())
-        .map(|i| frame.buckets.iter().find(|b| b.carrier == Some(i as u32)))
+        .map(|i| {
+            frame
+                .buckets
+                .iter()
+                .find(|b| b.place == Place::Carried(RobotId(i as u32)))
+        })
         .collect();
     let r = scene.robot_radius * v.s;
     for (i, rv) in frame.robots.iter().enumerate() {

@@ -7,6 +7,7 @@
 
 use super::Simulation;
 use super::loads::NodeLoads;
+use crate::world::{BucketId, Place};
 
 impl Simulation {
     /// Returns the first broken invariant, if any.
@@ -110,9 +111,12 @@ impl Simulation {
                     b.count, w.bucket_capacity
                 ));
             }
-            if b.spot.is_some() == b.carrier.is_some() {
+            if let Place::Stored(spot) = b.place
+                && self.world.stored_at[spot.idx()] != Some(BucketId(i as u32))
+            {
                 return Err(format!(
-                    "bucket {i} is neither stored nor carried (or both)"
+                    "bucket {i} is stored on {spot:?}, but the spot's index names {:?}",
+                    self.world.stored_at[spot.idx()]
                 ));
             }
         }

@@ -33,7 +33,7 @@ impl StoredBuckets {
     fn new(width: f64, length: f64, cell: f64, buckets: &[Bucket]) -> Self {
         let mut index = CellLists::new(width, length, cell);
         for (b, bucket) in buckets.iter().enumerate() {
-            if bucket.spot.is_some() {
+            if bucket.is_stored() {
                 index.insert(b as u32, bucket.pos);
             }
         }
@@ -59,7 +59,7 @@ impl StoredBuckets {
     pub fn check(&self, buckets: &[Bucket]) -> Result<(), String> {
         let mut stored = 0;
         for (b, bucket) in buckets.iter().enumerate() {
-            if bucket.spot.is_some() {
+            if bucket.is_stored() {
                 stored += 1;
                 if self.pos[b] != bucket.pos || !self.index.contains(b as u32, bucket.pos) {
                     return Err(format!(

@@ -4,15 +4,42 @@ use crate::world::ids::{NodeId, RobotId};
 use crate::world::letters::LetterType;
 use glam::DVec2;
 
+/// Where a bucket is. A pickup and a set-down each change it in one step
+/// (`allocation::Stock::on_pickup` and `on_setdown`, at the end of the
+/// robot's pickup or set-down time), so there is no state in between.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// Standing on this storage spot.
+    Stored(NodeId),
+    /// On this robot.
+    Carried(RobotId),
+}
+
+impl Place {
+    /// The storage spot, when stored.
+    pub fn spot(self) -> Option<NodeId> {
+        match self {
+            Place::Stored(n) => Some(n),
+            Place::Carried(_) => None,
+        }
+    }
+
+    /// The robot carrying it, when carried.
+    pub fn carrier(self) -> Option<RobotId> {
+        match self {
+            Place::Stored(_) => None,
+            Place::Carried(r) => Some(r),
+        }
+    }
+}
+
 /// One bucket.
 #[derive(Debug, Clone)]
 pub struct Bucket {
     /// Centre, u (follows its carrier).
     pub pos: DVec2,
-    /// The storage spot it stands on, when stored.
-    pub spot: Option<NodeId>,
-    /// The robot carrying it.
-    pub carrier: Option<RobotId>,
+    /// Stored on a spot or carried by a robot.
+    pub place: Place,
     /// The robot whose task uses it (it is then not available to others).
     pub reserved_by: Option<RobotId>,
     /// Letters held: (type, count), sorted by type, no zero counts.
@@ -26,12 +53,16 @@ impl Bucket {
     pub fn stored(pos: DVec2, spot: NodeId) -> Self {
         Bucket {
             pos,
-            spot: Some(spot),
-            carrier: None,
+            place: Place::Stored(spot),
             reserved_by: None,
             letters: Vec::new(),
             count: 0,
         }
+    }
+
+    /// Is it stored on a spot (not carried)?
+    pub fn is_stored(&self) -> bool {
+        matches!(self.place, Place::Stored(_))
     }
 
     /// Adds `n` letters of type `t`.

@@ -10,7 +10,7 @@ pub mod params;
 pub mod robot;
 pub mod station;
 
-pub use bucket::Bucket;
+pub use bucket::{Bucket, Place};
 pub use ids::{BucketId, NodeId, RequestId, RobotId, StationId};
 pub use layout::{Layout, LayoutError, NodeKind, QueueRole, StationKind};
 pub use letters::{Alphabet, LetterType};

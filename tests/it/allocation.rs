@@ -32,7 +32,7 @@ fn check_deliver(world: &World, alloc: &Allocator, r: RobotId, task: &Task) {
     assert!(!requests.is_empty(), "Deliver with no claimed requests");
     let b = &world.buckets[bucket.idx()];
     assert_eq!(b.reserved_by, Some(r), "bucket not reserved for its robot");
-    assert!(b.spot.is_some(), "bucket to fetch is not stored");
+    assert!(b.is_stored(), "bucket to fetch is not stored");
     let mut want: BTreeMap<_, u32> = BTreeMap::new();
     for q in requests {
         let req = &world.requests[q.idx()];

@@ -7,7 +7,6 @@ use super::{run, scenario};
 use broth::output::frame::value;
 use broth::output::{DataFrame, Value, run_tables};
 use broth::sim::Simulation;
-use broth::world::RobotId;
 use glam::DVec2;
 
 /// Σ A over the actions of a robots-table row (the `action{k}_avoidance_time` columns).
@@ -286,19 +285,24 @@ fn check_detects_non_finite_state() {
 }
 
 #[test]
-fn check_detects_bucket_stored_and_carried() {
+fn check_detects_a_stored_bucket_its_spot_does_not_name() {
+    // Two stored buckets swap spots but not positions: the stored-bucket
+    // index still agrees with the positions, the spots' index does not.
     let mut sim = fresh();
-    let b = sim
-        .world
-        .buckets
-        .iter()
-        .position(|b| b.spot.is_some())
-        .expect("a stored bucket");
-    sim.world.buckets[b].carrier = Some(RobotId(0));
+    let stored: Vec<usize> = (0..sim.world.buckets.len())
+        .filter(|&b| sim.world.buckets[b].is_stored())
+        .take(2)
+        .collect();
+    let [a, b] = stored[..] else {
+        panic!("two stored buckets");
+    };
+    let (pa, pb) = (sim.world.buckets[a].place, sim.world.buckets[b].place);
+    sim.world.buckets[a].place = pb;
+    sim.world.buckets[b].place = pa;
     let e = sim
         .check()
-        .expect_err("bucket both stored and carried not detected");
-    assert!(e.contains("bucket"), "{e}");
+        .expect_err("a bucket on a spot that names another not detected");
+    assert!(e.contains("spot's index"), "{e}");
 }
 
 #[test]

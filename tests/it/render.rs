@@ -760,7 +760,11 @@ fn plot_reads_a_sweep_of_10000_robot_runs() {
 /// Stored buckets and the letters they hold in `sim`'s current state.
 fn stored_buckets(sim: &Simulation) -> (usize, u64) {
     let f = Frame::capture(sim);
-    let stored: Vec<_> = f.buckets.iter().filter(|b| b.spot.is_some()).collect();
+    let stored: Vec<_> = f
+        .buckets
+        .iter()
+        .filter(|b| b.place.spot().is_some())
+        .collect();
     (stored.len(), stored.iter().map(|b| b.count as u64).sum())
 }
 
