@@ -28,6 +28,7 @@ use super::style::series_color;
 use crate::output::dataset::{part_files, partition_of, read_dataset};
 use crate::output::frame::numbers;
 use crate::output::{DataFrame, Value, read_parquet};
+use crate::output::{FolderKind, Table};
 use crate::sweep::stats::describe;
 use crate::sweep::summary::{group, require};
 use plotters::coord::Shift;
@@ -87,19 +88,15 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         message: e.to_string(),
     };
     let manifest = crate::output::read_manifest(dir).ok();
-    let kind = manifest
-        .as_ref()
-        .and_then(|m| m.extra.get("kind"))
-        .and_then(|k| k.as_str())
-        .map(str::to_string);
-    if let (Some(m), Some("sweep")) = (&manifest, kind.as_deref()) {
+    let kind = manifest.as_ref().and_then(crate::output::Manifest::kind);
+    if let (Some(m), Some(FolderKind::Sweep)) = (&manifest, kind) {
         // A sweep folder: only its plan's runs whose parts read back whole.
-        let (plan, _) = crate::sweep::folder_plan(dir, m).map_err(RenderError::Plot)?;
+        let (plan, _) = crate::sweep::folder_plan(dir, m)?;
         let id = plan.identity();
         let mut parameters: BTreeSet<String> = id.keys.into_iter().collect();
         parameters.extend(id.fixed.into_keys());
         parameters.insert("seed".into());
-        let st = crate::sweep::folder_status(dir).map_err(RenderError::Plot)?;
+        let st = crate::sweep::folder_status(dir)?;
         let note = (st.finished.len() < st.planned || !st.unknown.is_empty()).then(|| {
             format!(
                 "{}: {} of {} planned runs finished ({} missing, {} damaged, {} stray parts left out); plotting the finished ones (`broth status` lists the rest)",
@@ -112,23 +109,24 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
             )
         });
         if !st.finished.is_empty() {
-            let runs = crate::output::dataset::read_parts(dir, "runs", st.finished).map_err(at)?;
+            let runs =
+                crate::output::dataset::read_parts(dir, Table::Runs, st.finished).map_err(at)?;
             return Ok((runs, parameters, note));
         }
     }
-    let files = part_files(dir, "runs").map_err(at)?;
+    let files = part_files(dir, Table::Runs).map_err(at)?;
     let mut parameters: BTreeSet<String> = files
         .iter()
-        .flat_map(|f| partition_of(dir, "runs", f))
+        .flat_map(|f| partition_of(dir, Table::Runs, f))
         .map(|(k, _)| k)
         .collect();
-    let runs = read_dataset(dir, "runs").map_err(at)?;
+    let runs = read_dataset(dir, Table::Runs).map_err(at)?;
     if runs.height() > 0 {
         return Ok((runs, parameters, None));
     }
-    let single = dir.join("runs.parquet");
+    let single = dir.join(Table::Runs.file_name());
     if single.is_file() {
-        if let (Some(m), Some("run")) = (&manifest, kind.as_deref()) {
+        if let (Some(m), Some(FolderKind::Run)) = (&manifest, kind) {
             let label = crate::output::manifest_path(dir).display().to_string();
             let s = crate::scenario::load_str(&m.scenario_toml, &label, &[])
                 .map_err(|e| RenderError::Plot(format!("its scenario does not load: {e}")))?;
@@ -144,7 +142,7 @@ fn read_runs(dir: &Path) -> Result<(DataFrame, BTreeSet<String>, Option<String>)
         dir: dir.to_path_buf(),
         message: format!(
             "no runs found: expected *.parquet files under {} (a sweep folder) or a runs.parquet",
-            dir.join("runs").display()
+            dir.join(Table::Runs.name()).display()
         ),
     })
 }
@@ -157,7 +155,7 @@ pub fn read_sweep(dir: &Path, columns: &[&str]) -> Result<SweepRuns> {
         message,
     };
     for &c in columns {
-        require(&table, c, "its runs").map_err(at)?;
+        require(&table, c, "its runs").map_err(|e| at(e.to_string()))?;
     }
     // Each column once, even when --x, --y or --by name the same one.
     let mut unique: Vec<&str> = Vec::new();
@@ -261,7 +259,7 @@ fn chart_kind(runs: &SweepRuns, spec: &PlotSpec) -> Result<(bool, bool)> {
         .into_iter()
         .flatten()
     {
-        require(t, c, "the runs table").map_err(RenderError::Plot)?;
+        require(t, c, "the runs table")?;
     }
     let polars = |e: polars::error::PolarsError| RenderError::Plot(e.to_string());
     let categorical = t.column(&spec.x).map_err(polars)?.dtype() == &DataType::String;
@@ -283,7 +281,7 @@ fn x_positions(t: &DataFrame, x: &str, categorical: bool) -> Result<(Vec<String>
     if !categorical {
         return Ok((Vec::new(), numbers(t, x).map_err(polars)?));
     }
-    let g = group(t, &[x.to_string()]).map_err(RenderError::Plot)?;
+    let g = group(t, &[x.to_string()])?;
     let cats: Vec<String> = crate::output::frame::values(&g.keys, x)
         .map_err(polars)?
         .iter()
@@ -306,7 +304,7 @@ fn members(t: &DataFrame, by: Option<&str>) -> Result<Vec<(String, Vec<IdxSize>)
             (0..t.height() as IdxSize).collect(),
         )]);
     };
-    let g = group(t, &[b.to_string()]).map_err(RenderError::Plot)?;
+    let g = group(t, &[b.to_string()])?;
     let keys =
         crate::output::frame::values(&g.keys, b).map_err(|e| RenderError::Plot(e.to_string()))?;
     Ok(keys
@@ -350,7 +348,7 @@ fn means_series(
     ys: &[f64],
 ) -> Result<Series> {
     let sub = take(t, rows)?;
-    let g = group(&sub, &[x.to_string()]).map_err(RenderError::Plot)?;
+    let g = group(&sub, &[x.to_string()])?;
     let points = g
         .rows
         .iter()

@@ -14,14 +14,14 @@
 //! manifest then describes the union). Memory does not grow with the number
 //! of runs: the plan is resolved run by run and a worker keeps one run.
 
-use super::error::SweepError;
+use super::error::{FolderError, SweepError};
 use super::{PlanIdentity, PlannedRun, Shard, SweepPlan};
 use crate::engine::Engine;
 use crate::env::Environment;
 use crate::output::dataset::{Expect, part_path, verify_part, without_columns};
 use crate::output::digest;
 use crate::output::{
-    self, Manifest, OPTIONAL_TABLES, OutputError, TABLES, write_manifest, write_parquet,
+    self, FolderKind, Manifest, OutputError, Table, write_manifest, write_parquet,
 };
 use crate::scenario::Seeds;
 use std::collections::{BTreeMap, BTreeSet};
@@ -41,11 +41,11 @@ pub struct SweepOptions {
     pub shard: Shard,
     /// Start over: delete the folder's results first.
     pub force: bool,
-    /// Optional tables to write (names from [`OPTIONAL_TABLES`], e.g.
-    /// `cycles`), each with its option (`Null` when it takes none). A folder
-    /// records them; a later sweep asking for one with another option is
-    /// refused, as its parts would mix.
-    pub optional: BTreeMap<String, serde_json::Value>,
+    /// Optional tables to write ([`Table::is_optional`]), each with its
+    /// option (`Null` when it takes none). A folder records them; a later
+    /// sweep asking for one with another option is refused, as its parts
+    /// would mix.
+    pub optional: BTreeMap<Table, serde_json::Value>,
 }
 
 /// Progress of a sweep.
@@ -79,10 +79,10 @@ pub struct SweepReport {
 /// plan) until the sweep is done.
 #[derive(Debug)]
 pub struct Prepared {
-    /// Table names every run of the folder writes, in [`TABLES`] order.
-    pub tables: Vec<&'static str>,
+    /// The tables every run of the folder writes, in [`Table::WRITE_ORDER`].
+    pub tables: Vec<Table>,
     /// The option of each optional table written (see [`SweepOptions::optional`]).
-    pub options: BTreeMap<String, serde_json::Value>,
+    pub options: BTreeMap<Table, serde_json::Value>,
     pub notes: Vec<String>,
     /// The manifest written for the folder (describing the union plan).
     pub manifest: Manifest,
@@ -100,8 +100,8 @@ pub enum RunState {
 }
 
 /// Checks every part of run `r` that `tables` call for.
-pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
-    let runs = part_path(out, "runs", &r.partition, &r.run_id);
+pub fn run_state(out: &Path, r: &PlannedRun, tables: &[Table]) -> RunState {
+    let runs = part_path(out, Table::Runs, &r.partition, &r.run_id);
     if !runs.exists() || !digest::sidecar_path(&runs).exists() {
         // Not begun, or cut short before its last part's digest was recorded.
         return RunState::Missing;
@@ -113,9 +113,9 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
             return RunState::Missing;
         }
         let rows = match t {
-            "runs" => Some(1),
-            "robots" => Some(r.scenario.robots() as usize),
-            _ => None,
+            Table::Runs => Some(1),
+            Table::Robots => Some(r.scenario.robots() as usize),
+            Table::Cycles | Table::Series => None,
         };
         let expect = Expect {
             run_id: &r.run_id,
@@ -133,8 +133,8 @@ pub fn run_state(out: &Path, r: &PlannedRun, tables: &[&str]) -> RunState {
 fn run_one(
     r: &PlannedRun,
     out: &Path,
-    tables: &[&str],
-    options: &BTreeMap<String, serde_json::Value>,
+    tables: &[Table],
+    options: &BTreeMap<Table, serde_json::Value>,
     threads: usize,
 ) -> Result<(), SweepError> {
     let mut sim = Environment::unattended(&r.scenario).map_err(|e| SweepError::Environment {
@@ -145,10 +145,10 @@ fn run_one(
     sim.set_threads(threads)
         .map_err(|e| SweepError::Threads(e.to_string()))?;
     sim.check_invariants(false);
-    sim.keep_cycles(tables.contains(&"cycles"));
-    if tables.contains(&"series") {
+    sim.keep_cycles(tables.contains(&Table::Cycles));
+    if tables.contains(&Table::Series) {
         let width = options
-            .get("series")
+            .get(&Table::Series)
             .and_then(serde_json::Value::as_f64)
             .ok_or(SweepError::SeriesWidth)?;
         sim.keep_series(width);
@@ -163,7 +163,7 @@ fn run_one(
         }
         let path = part_path(out, name, &r.partition, &r.run_id);
         output::create_parent(&path)?;
-        let t = if name == "runs" {
+        let t = if name == Table::Runs {
             without_columns(t, &keys)
         } else {
             t.clone()
@@ -174,17 +174,16 @@ fn run_one(
     Ok(())
 }
 
-/// The tables a folder's runs write: the required ones plus `optional`, in [`TABLES`] order.
-fn table_set<V>(optional: &BTreeMap<String, V>) -> Vec<&'static str> {
-    TABLES
-        .iter()
-        .copied()
-        .filter(|t| !OPTIONAL_TABLES.contains(t) || optional.contains_key(*t))
+/// The tables a folder's runs write: the required ones plus `optional`, in [`Table::WRITE_ORDER`].
+fn table_set<V>(optional: &BTreeMap<Table, V>) -> Vec<Table> {
+    Table::WRITE_ORDER
+        .into_iter()
+        .filter(|t| !t.is_optional() || optional.contains_key(t))
         .collect()
 }
 
 /// The optional tables a folder's manifest records, with their options.
-fn recorded_options(m: &Manifest) -> BTreeMap<String, serde_json::Value> {
+fn recorded_options(m: &Manifest) -> BTreeMap<Table, serde_json::Value> {
     let names: Vec<String> = m
         .extra
         .get("tables")
@@ -192,10 +191,14 @@ fn recorded_options(m: &Manifest) -> BTreeMap<String, serde_json::Value> {
         .unwrap_or_default();
     let options = m.extra.get("table_options").and_then(|v| v.as_object());
     names
-        .into_iter()
-        .filter(|t| OPTIONAL_TABLES.contains(&t.as_str()))
+        .iter()
+        .filter_map(|name| name.parse::<Table>().ok())
+        .filter(|t| t.is_optional())
         .map(|t| {
-            let o = options.and_then(|o| o.get(&t)).cloned().unwrap_or_default();
+            let o = options
+                .and_then(|o| o.get(t.name()))
+                .cloned()
+                .unwrap_or_default();
             (t, o)
         })
         .collect()
@@ -204,7 +207,7 @@ fn recorded_options(m: &Manifest) -> BTreeMap<String, serde_json::Value> {
 /// The manifest of a sweep folder.
 fn manifest(
     plan: &SweepPlan,
-    tables: &[&str],
+    tables: &[Table],
     shard: Shard,
     started: &str,
     finished: &str,
@@ -217,7 +220,7 @@ fn manifest(
         .map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
         .collect();
     let mut extra = serde_json::Map::new();
-    extra.insert("kind".into(), "sweep".into());
+    extra.insert(output::KIND_KEY.into(), FolderKind::Sweep.into());
     extra.insert("sweep_keys".into(), plan.keys.clone().into());
     extra.insert(
         "plan".into(),
@@ -230,7 +233,8 @@ fn manifest(
             "fixed": id.fixed,
         }),
     );
-    extra.insert("tables".into(), tables.to_vec().into());
+    let names: Vec<&str> = tables.iter().map(|t| t.name()).collect();
+    extra.insert("tables".into(), names.into());
     extra.insert("shard".into(), format!("{}/{}", shard.k, shard.n).into());
     let seeds = match &plan.base.seeds {
         Seeds::Count(n) if *n <= 1000 => (0..*n).collect(),
@@ -252,11 +256,11 @@ fn manifest(
 }
 
 /// The plan a sweep folder's manifest records, and the tables its runs write.
-pub fn folder_plan(dir: &Path, m: &Manifest) -> Result<(SweepPlan, Vec<&'static str>), String> {
+pub fn folder_plan(dir: &Path, m: &Manifest) -> Result<(SweepPlan, Vec<Table>), FolderError> {
     let label = output::manifest_path(dir).display().to_string();
-    let base = crate::scenario::load_str(&m.scenario_toml, &label, &[])
-        .map_err(|e| format!("its scenario does not load: {e}"))?;
-    let plan = SweepPlan::new(&base).map_err(|e| e.to_string())?;
+    let base =
+        crate::scenario::load_str(&m.scenario_toml, &label, &[]).map_err(FolderError::Scenario)?;
+    let plan = SweepPlan::new(&base).map_err(FolderError::Plan)?;
     Ok((plan, table_set(&recorded_options(m))))
 }
 
@@ -363,13 +367,9 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
                 )));
             }
         };
-        let kind = m
-            .as_ref()
-            .and_then(|m| m.extra.get("kind"))
-            .and_then(|k| k.as_str())
-            .map(str::to_string);
+        let kind = m.as_ref().and_then(Manifest::kind);
         let force_hint = "use another --out, or --force to replace them";
-        if !run_files.is_empty() || kind.as_deref() == Some("run") {
+        if !run_files.is_empty() || kind == Some(FolderKind::Run) {
             return Err(refuse(format!(
                 "output folder {} holds the results of a single run (broth run: {}); a sweep needs a folder of its own: {force_hint}",
                 out.display(),
@@ -452,7 +452,7 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
                         }
                         Some(_) => {}
                         None => {
-                            optional.insert(t.clone(), old_option.clone());
+                            optional.insert(*t, old_option.clone());
                             notes.push(format!(
                                 "the folder holds {t} parts, so runs write them too"
                             ));
@@ -490,7 +490,12 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
     let mut m = manifest(&union_plan, &tables, opts.shard, &output::now_rfc3339(), "");
     m.extra.insert(
         "table_options".into(),
-        serde_json::Value::Object(optional.clone().into_iter().collect()),
+        serde_json::Value::Object(
+            optional
+                .iter()
+                .map(|(t, o)| (t.name().to_string(), o.clone()))
+                .collect(),
+        ),
     );
     write_manifest(out, &m)
         .map_err(|e| refuse(format!("cannot write into {}: {e}", out.display())))?;
@@ -637,42 +642,33 @@ pub struct FolderStatus {
 }
 
 /// Checks every run of the plan a sweep folder's manifest records.
-pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
+pub fn folder_status(dir: &Path) -> Result<FolderStatus, FolderError> {
     let m = output::read_manifest(dir).map_err(|e| match &e {
         OutputError::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
             let found = output::existing_results(dir);
+            let dir = dir.to_path_buf();
             if found.is_empty() {
-                format!("{} holds no results (no {})", dir.display(), output::MANIFEST_FILE)
+                FolderError::Empty { dir }
             } else {
-                format!(
-                    "{} holds results ({}) but no {}: a write was cut short or the files were put there by hand, so what they are is unknown",
-                    dir.display(),
-                    found.join(", "),
-                    output::MANIFEST_FILE
-                )
+                FolderError::NoManifest { dir, found }
             }
         }
-        _ => e.to_string(),
+        _ => FolderError::Manifest(e),
     })?;
-    match m.extra.get("kind").and_then(|k| k.as_str()) {
-        Some("sweep") => {}
-        Some("run") => {
-            return Err(format!(
-                "{} holds a single run (broth run --out), not a sweep",
-                dir.display()
-            ));
-        }
-        Some(other) => {
-            return Err(format!(
-                "{} is not a sweep folder (its manifest says kind \"{other}\")",
-                dir.display()
-            ));
-        }
+    let dir_buf = || dir.to_path_buf();
+    match m.kind() {
+        Some(FolderKind::Sweep) => {}
+        Some(FolderKind::Run) => return Err(FolderError::SingleRun { dir: dir_buf() }),
         None => {
-            return Err(format!(
-                "{} is not a sweep folder (its manifest records no kind)",
-                dir.display()
-            ));
+            return Err(
+                match m.extra.get(output::KIND_KEY).and_then(|k| k.as_str()) {
+                    Some(other) => FolderError::OtherKind {
+                        dir: dir_buf(),
+                        kind: other.to_string(),
+                    },
+                    None => FolderError::NoKind { dir: dir_buf() },
+                },
+            );
         }
     }
     let (plan, tables) = folder_plan(dir, &m)?;
@@ -682,8 +678,8 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
     };
     let mut known: BTreeSet<PathBuf> = BTreeSet::new();
     for r in plan.runs() {
-        let r = r.map_err(|e| e.to_string())?;
-        let part = part_path(dir, "runs", &r.partition, &r.run_id);
+        let r = r.map_err(FolderError::Plan)?;
+        let part = part_path(dir, Table::Runs, &r.partition, &r.run_id);
         match run_state(dir, &r, &tables) {
             RunState::Finished => st.finished.push(part.clone()),
             RunState::Missing => st.missing.push((r.index, r.run_id.clone(), r.seed)),
@@ -691,7 +687,7 @@ pub fn folder_status(dir: &Path) -> Result<FolderStatus, String> {
         }
         known.insert(part);
     }
-    let all = output::dataset::part_files(dir, "runs").map_err(|e| e.to_string())?;
+    let all = output::dataset::part_files(dir, Table::Runs).map_err(FolderError::Parts)?;
     st.unknown = all.into_iter().filter(|p| !known.contains(p)).collect();
     Ok(st)
 }
