@@ -9,7 +9,7 @@
 //! [`Engine`]) and [`RunOutput`]; the pictures read each world's own state
 //! through [`Environment::world`].
 
-use crate::engine::{Core, Engine, Progress};
+use crate::engine::{Core, Engine, Observation, Progress, Request};
 use crate::foraging::Arena;
 use crate::learning::Learner;
 use crate::metrics::Collector;
@@ -104,6 +104,11 @@ impl Environment {
             return Err(EnvError::External { key });
         }
         Environment::new(s)
+    }
+
+    /// What a robot waiting at a decision point senses.
+    pub fn observe(&self, req: &Request) -> Observation {
+        each!(self, x => x.observe(req))
     }
 
     /// The world, to read its own state.

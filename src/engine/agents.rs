@@ -89,17 +89,18 @@ impl Agents {
 
 /// Closes a robot's open cycle at time `t` (a new conflict, or a collision
 /// during a method): its learner observes it and a `CycleEnd` event
-/// carries it to the metrics. Nothing happens without an open cycle.
+/// carries it to the metrics. Returns the closed cycle; nothing happens
+/// without an open cycle.
 pub fn close_cycle(
     cycle: &mut Option<OpenCycle>,
     robot: RobotId,
     learner: &mut Learner,
     t: f64,
     events: &mut Vec<Event>,
-) {
-    if let Some(c) = cycle.take() {
-        events.push(Event::CycleEnd(Cycle::close(c, robot, t, learner)));
-    }
+) -> Option<Cycle> {
+    let closed = Cycle::close(cycle.take()?, robot, t, learner);
+    events.push(Event::CycleEnd(closed));
+    Some(closed)
 }
 
 /// The cycle a conflict at `t` opens once its action is chosen; its n_a is

@@ -13,16 +13,34 @@
 //! outside one take the same path.
 
 use super::agents::Agents;
+use crate::avoidance::conflict::Cause;
+use crate::events::Cycle;
 use crate::world::RobotId;
+use glam::DVec2;
 
 /// What brought a robot to a decision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Occasion {
-    /// A conflict found by the cone test, or being stuck.
-    Conflict,
+    /// Another robot in the heading cone within the evade distance.
+    Robot,
+    /// A stored bucket in a loaded robot's cone (the warehouse).
+    Obstacle,
+    /// Refused moves in a row past `avoidance.stuck_decisions`.
+    Stuck,
     /// A collision while a method ran, under `avoidance.collision_rule =
     /// "redeclare"`: a new conflict declared at once.
     Collision,
+}
+
+impl Occasion {
+    /// The occasion of a conflict the cone test or the stuck count found.
+    pub fn of(cause: Cause) -> Occasion {
+        match cause {
+            Cause::Robot(_) => Occasion::Robot,
+            Cause::Bucket(_) => Occasion::Obstacle,
+            Cause::Stuck => Occasion::Stuck,
+        }
+    }
 }
 
 /// A robot that must choose an action now.
@@ -32,6 +50,8 @@ pub struct Request {
     /// Simulated time of the conflict, s.
     pub t: f64,
     pub occasion: Occasion,
+    /// The cycle the conflict closed (the robot's previous one), if any.
+    pub closed: Option<Cycle>,
 }
 
 /// Bad answers to a decision point; an answer that is refused changes
@@ -148,5 +168,106 @@ impl Decisions {
             .zip(actions)
             .map(|(r, a)| (r, a.expect("every request was answered")))
             .collect()
+    }
+}
+
+/// What a deciding robot senses at its decision, as a fixed-length vector
+/// for a policy outside the engine. Both environments fill it the same
+/// way (lengths in the environment's unit: u in the warehouse, cm in the
+/// arena).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Other robots within the vicinity radius (the cycle's n_a).
+    pub n_a: u32,
+    /// Distance from the robot to the conflict's point: the blocking
+    /// robot or bucket, or a point the evade distance ahead when stuck or
+    /// after a collision.
+    pub conflict_distance: f64,
+    /// Bearing of that point from the robot's facing at the start of the
+    /// step, rad in (-π, π] (positive: to the left). The warehouse's cone
+    /// looks along that facing; the arena's along the heading its
+    /// behaviour turned to in the same decision, so there the bearing can
+    /// lie outside the cone.
+    pub conflict_bearing: f64,
+    /// The robot's own speed.
+    pub speed: f64,
+    /// Is it carrying (a bucket; an item in the arena)?
+    pub loaded: bool,
+    pub occasion: Occasion,
+    /// Time since its previous conflict (since the run's start if none), s.
+    pub since_last: f64,
+    /// Its previous cycle, closed by this conflict: action, A and P.
+    pub previous: Option<(u16, f64, f64)>,
+}
+
+impl Observation {
+    /// The names of [`Observation::to_array`]'s entries, in order.
+    pub const FIELDS: [&'static str; 13] = [
+        "n_a",
+        "conflict_distance",
+        "conflict_bearing",
+        "speed",
+        "loaded",
+        "occasion_robot",
+        "occasion_obstacle",
+        "occasion_stuck",
+        "occasion_collision",
+        "since_last_conflict",
+        "previous_action",
+        "previous_a",
+        "previous_p",
+    ];
+
+    /// The observation of robot `req.robot` at position `pos` facing
+    /// `heading` (a unit vector), with the conflict's point `point`.
+    pub fn new(
+        req: &Request,
+        pos: DVec2,
+        heading: DVec2,
+        point: DVec2,
+        speed: f64,
+        loaded: bool,
+        n_a: u32,
+    ) -> Observation {
+        let d = point - pos;
+        let bearing = if d.length_squared() > 0.0 {
+            heading.angle_to(d)
+        } else {
+            0.0
+        };
+        Observation {
+            n_a,
+            conflict_distance: d.length(),
+            conflict_bearing: bearing,
+            speed,
+            loaded,
+            occasion: req.occasion,
+            since_last: req.t - req.closed.map_or(0.0, |c| c.start),
+            previous: req.closed.map(|c| (c.action, c.a, c.p)),
+        }
+    }
+
+    /// The entries named by [`Observation::FIELDS`]: flags as 0 or 1, the
+    /// previous action as -1 and its A and P as 0 when there is none.
+    pub fn to_array(&self) -> [f64; 13] {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let (action, a, p) = self
+            .previous
+            .map_or((-1.0, 0.0, 0.0), |(k, a, p)| (f64::from(k), a, p));
+        [
+            f64::from(self.n_a),
+            self.conflict_distance,
+            self.conflict_bearing,
+            self.speed,
+            flag(self.loaded),
+            flag(self.occasion == Occasion::Robot),
+            flag(self.occasion == Occasion::Obstacle),
+            flag(self.occasion == Occasion::Stuck),
+            flag(self.occasion == Occasion::Collision),
+            self.since_last,
+            action,
+            a,
+            p,
+        ]
     }
 }

@@ -18,7 +18,7 @@ pub mod decisions;
 pub mod rng;
 
 pub use agents::{Agents, close_cycle, open_cycle};
-pub use decisions::{DecisionError, Decisions, Occasion, Request};
+pub use decisions::{DecisionError, Decisions, Observation, Occasion, Request};
 
 use crate::avoidance::Method;
 use crate::events::{Cycle, Event};

@@ -229,13 +229,8 @@ impl Arena {
         let core = &mut self.core;
         let b = &mut self.bots[i];
         let id = RobotId(i as u32);
-        close_cycle(
-            &mut b.cycle,
-            id,
-            &mut core.agents.learners[i],
-            t,
-            &mut core.events,
-        );
+        let learner = &mut core.agents.learners[i];
+        let closed = close_cycle(&mut b.cycle, id, learner, t, &mut core.events);
         b.stuck = 0;
         b.escape = Escape::None;
         let pos = self.snapshot[i];
@@ -248,7 +243,8 @@ impl Arena {
         core.decisions.file(Request {
             robot: id,
             t,
-            occasion: Occasion::Conflict,
+            occasion: Occasion::of(cause),
+            closed,
         });
     }
 

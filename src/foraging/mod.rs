@@ -41,8 +41,8 @@ pub use bot::{Bot, Escape, State};
 
 use crate::arena::{Statics, layout};
 use crate::avoidance::conflict::ConflictParams;
-use crate::engine::Core;
 use crate::engine::rng::{self, Stream};
+use crate::engine::{Core, Observation, Request};
 use crate::metrics::Collector;
 use crate::motion::Grid;
 use crate::scenario::Scenario;
@@ -189,6 +189,24 @@ impl Arena {
         let b = &mut self.bots[i];
         (b.pos, b.theta, b.wander_heading, b.speed) = (pos, theta, theta, 0.0);
         self.cur_pos[i] = pos;
+    }
+
+    /// What robot `req.robot`, waiting at the decision point, senses
+    /// ([`Observation`]).
+    pub fn observe(&self, req: &Request) -> Observation {
+        let i = req.robot.idx();
+        let b = &self.bots[i];
+        let n_a = self.crowd().count_within(i, self.conflict.vicinity_radius);
+        let pos = self.snapshot[i];
+        Observation::new(
+            req,
+            pos,
+            b.heading(),
+            b.conflict_point,
+            b.speed,
+            b.carrying,
+            n_a,
+        )
     }
 
     /// Phases 1 and 2; the conflicts declared are filed at the decision

@@ -9,8 +9,8 @@
 //! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
 use crate::avoidance::{Active, CollisionRule, Command, Method, Phase, Sense, UNIT_MIN, unit_or};
-use crate::engine::{close_cycle, open_cycle};
-use crate::events::Event;
+use crate::engine::{Occasion, close_cycle, open_cycle};
+use crate::events::{Cycle, Event};
 use crate::learning::Learner;
 use crate::motion::{
     Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, near_radius, steer,
@@ -178,8 +178,9 @@ pub(super) struct Intent {
     /// at their current positions in the move phase.
     pub near: Vec<u32>,
     /// The decision declared a conflict and waits at the decision point
-    /// for its action ([`resume`] goes on with it).
-    pub declared: bool,
+    /// for its action ([`resume`] goes on with it): what set it off, and
+    /// the cycle it closed.
+    pub declared: Option<(Occasion, Option<Cycle>)>,
 }
 
 /// One robot's own state, which its decision changes.
@@ -293,7 +294,7 @@ impl Decision<'_, '_> {
     fn start_avoidance(&mut self, cause: Cause) {
         let (i, t) = (self.a.i, self.c.t);
         let r = &mut *self.a.robot;
-        close_cycle(&mut r.cycle, r.id, self.a.learner, t, &mut self.out.events);
+        let closed = close_cycle(&mut r.cycle, r.id, self.a.learner, t, &mut self.out.events);
         let pos = self.c.near.robot_pos[i];
         let (point, blocker) = match cause {
             Cause::Robot(j) => (self.c.near.robot_pos[j as usize], Some(RobotId(j))),
@@ -306,7 +307,7 @@ impl Decision<'_, '_> {
             robot: RobotId(i as u32),
             t,
         });
-        self.out.declared = true;
+        self.out.declared = Some((Occasion::of(cause), closed));
     }
 
     /// The declared conflict's action is chosen: the cycle opens and its
@@ -614,7 +615,7 @@ pub(super) fn decide_one(
     d.run();
     // Waypoints unchanged: nothing for the apply phase to move (a declared
     // conflict's decision goes on in `resume`, which checks).
-    if !d.out.declared && (d.a.robot.last, d.a.robot.next) == before {
+    if d.out.declared.is_none() && (d.a.robot.last, d.a.robot.next) == before {
         d.out.before = None;
     }
 }

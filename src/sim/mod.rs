@@ -53,7 +53,7 @@ use crate::allocation::Allocator;
 use crate::avoidance::conflict::ConflictParams;
 use crate::avoidance::{CollisionRule, Method};
 use crate::engine::rng::{self, Stream};
-use crate::engine::{Core, Occasion, Request, close_cycle, drain_events, open_cycle};
+use crate::engine::{Core, Observation, Occasion, Request, close_cycle, drain_events, open_cycle};
 use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::motion::{Kinematics, MoveCheck};
@@ -259,6 +259,25 @@ impl Simulation {
         sim
     }
 
+    /// What robot `req.robot`, waiting at a decision point, senses
+    /// ([`Observation`]); n_a counts the robots at the start of the step.
+    pub fn observe(&self, req: &Request) -> Observation {
+        let i = req.robot.idx();
+        let r = &self.world.robots[i];
+        let radius = self.params.conflict.vicinity_radius;
+        let n_a = self.spatial.view().count_within(i, radius);
+        let pos = self.spatial.snapshot[i];
+        Observation::new(
+            req,
+            pos,
+            r.heading,
+            r.conflict_point,
+            r.speed,
+            r.carrying.is_some(),
+            n_a,
+        )
+    }
+
     /// Robots on or heading to each waypoint (what the allocator and the
     /// planner read of the crowd).
     pub fn node_load(&self) -> &[u16] {
@@ -327,11 +346,12 @@ impl Simulation {
         // 3. Decide.
         self.decide(t);
         for (i, it) in self.intents.iter_mut().enumerate() {
-            if std::mem::take(&mut it.declared) {
+            if let Some((occasion, closed)) = it.declared.take() {
                 self.core.decisions.file(Request {
                     robot: RobotId(i as u32),
                     t,
-                    occasion: Occasion::Conflict,
+                    occasion,
+                    closed,
                 });
             }
         }
@@ -481,7 +501,7 @@ impl Simulation {
     fn redeclare(&mut self, i: usize, t: f64) {
         let r = &mut self.world.robots[i];
         let learner = &mut self.core.agents.learners[i];
-        close_cycle(&mut r.cycle, r.id, learner, t, &mut self.core.events);
+        let closed = close_cycle(&mut r.cycle, r.id, learner, t, &mut self.core.events);
         r.conflict_point = r.pos + r.heading * self.params.conflict.evade_distance;
         r.blocker = None;
         self.core.events.push(Event::Conflict { robot: r.id, t });
@@ -489,6 +509,7 @@ impl Simulation {
             robot: r.id,
             t,
             occasion: Occasion::Collision,
+            closed,
         });
     }
 

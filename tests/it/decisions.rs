@@ -239,3 +239,49 @@ fn the_cli_refuses_an_external_selector() {
         "{err}"
     );
 }
+
+/// What a deciding robot senses: a robot that set off the cone test lies
+/// within the evade distance (in the warehouse, whose cone looks along the
+/// facing the observation reports, inside the cone too); the previous cycle
+/// is the one the conflict closed; every entry is finite.
+#[test]
+fn observations_describe_the_conflict() {
+    for s in [warehouse("redeclare", "external"), arena("external")] {
+        let evade = s.avoidance.evade_distance
+            * s.foraging.map_or(s.world.robot_radius, |f| f.robot_radius);
+        let half = s.avoidance.cone_half_angle;
+        let mut env = Environment::new(&s).expect("builds");
+        let (mut robots, mut previous) = (0, 0);
+        while !env.finished() {
+            if env.advance() != Progress::Decide {
+                continue;
+            }
+            let reqs: Vec<_> = env.core().waiting().copied().collect();
+            for r in &reqs {
+                let o = env.observe(r);
+                let v = o.to_array();
+                assert_eq!(v.len(), broth::engine::Observation::FIELDS.len());
+                assert!(v.iter().all(|x| x.is_finite()), "{o:?}");
+                assert!(o.since_last >= 0.0 && o.since_last <= r.t, "{o:?}");
+                if o.occasion == Occasion::Robot {
+                    robots += 1;
+                    assert!(o.conflict_distance <= evade + 1e-9, "{o:?}");
+                    if s.foraging.is_none() {
+                        assert!(o.conflict_bearing.abs() <= half + 1e-9, "{o:?}");
+                    }
+                }
+                if let Some(c) = r.closed {
+                    previous += 1;
+                    assert_eq!(o.previous, Some((c.action, c.a, c.p)));
+                    assert_eq!(v[10], f64::from(c.action));
+                }
+            }
+            let given: Vec<_> = reqs.iter().map(|r| (r.robot, 0)).collect();
+            env.answer(&given).unwrap();
+        }
+        assert!(
+            robots > 0 && previous > 0,
+            "{robots} robot conflicts, {previous} with a previous cycle"
+        );
+    }
+}
