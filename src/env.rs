@@ -62,11 +62,11 @@ pub enum World<'a> {
 }
 
 /// Why an environment could not be built.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnvError {
-    /// The arena's layout does not fit its table.
-    #[error("{0}")]
-    Arena(String),
+    /// The arena cannot be built (its layout does not fit its table).
+    #[error(transparent)]
+    Arena(#[from] crate::foraging::ArenaError),
     /// A number of threads that cannot be had.
     #[error("{0}")]
     Threads(String),
@@ -92,7 +92,7 @@ impl Environment {
     /// `[foraging]` table, the warehouse otherwise.
     pub fn new(s: &Scenario) -> Result<Environment, EnvError> {
         Ok(match s.foraging {
-            Some(_) => Environment::Foraging(Box::new(Arena::new(s).map_err(EnvError::Arena)?)),
+            Some(_) => Environment::Foraging(Box::new(Arena::new(s)?)),
             None => Environment::Warehouse(Box::new(Simulation::new(s))),
         })
     }

@@ -86,51 +86,107 @@ pub fn starts(f: &ForagingParams, stations: &[DVec2], rng: &mut ChaCha8Rng) -> V
         .collect()
 }
 
+/// Why an arena cannot be built from its parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    #[error(
+        "station {station} at ({x:.1}, {y:.1}) cm leaves {room:.1} cm to a wall; robots need {gap:.1} cm \
+         (one diameter) to pass: use fewer or smaller stations, or a larger table"
+    )]
+    StationNearWall {
+        station: usize,
+        x: f64,
+        y: f64,
+        room: f64,
+        gap: f64,
+    },
+    #[error(
+        "station {station} at ({x:.1}, {y:.1}) cm is {room:.1} cm from the home area; robots need {gap:.1} cm: \
+         use a smaller foraging.home_radius or fewer stations"
+    )]
+    StationNearHome {
+        station: usize,
+        x: f64,
+        y: f64,
+        room: f64,
+        gap: f64,
+    },
+    #[error(
+        "stations {a} and {b} are {room:.1} cm apart; robots need {gap:.1} cm to pass: \
+         use fewer or smaller stations, or a larger table"
+    )]
+    StationsClose {
+        a: usize,
+        b: usize,
+        room: f64,
+        gap: f64,
+    },
+    #[error(
+        "the home area (radius {home_radius} cm) leaves no room to turn on a {width} × {height} cm table"
+    )]
+    HomeTooLarge {
+        home_radius: f64,
+        width: f64,
+        height: f64,
+    },
+    #[error(
+        "{robots} robots do not fit: the table has {spots} start spots clear of walls, stations and home \
+         (one diameter apart); use fewer robots or a larger table"
+    )]
+    TooManyRobots { robots: u32, spots: usize },
+}
+
 /// Whether the arena can be built: stations apart from each other, the walls
 /// and the home by at least a passage, and room to start every robot.
-pub fn check_fits(f: &ForagingParams) -> Result<(), String> {
+pub fn check_fits(f: &ForagingParams) -> Result<(), FitError> {
     let st = stations(f);
     let gap = passage(f);
     for (i, a) in st.iter().enumerate() {
         let wall = a.x.min(a.y).min(f.width - a.x).min(f.height - a.y) - f.station_radius;
         if wall < gap {
-            return Err(format!(
-                "station {i} at ({:.1}, {:.1}) cm leaves {wall:.1} cm to a wall; robots need {gap:.1} cm \
-                 (one diameter) to pass: use fewer or smaller stations, or a larger table",
-                a.x, a.y
-            ));
+            return Err(FitError::StationNearWall {
+                station: i,
+                x: a.x,
+                y: a.y,
+                room: wall,
+                gap,
+            });
         }
         let home = a.length() - f.station_radius - f.home_radius;
         if home < gap {
-            return Err(format!(
-                "station {i} at ({:.1}, {:.1}) cm is {home:.1} cm from the home area; robots need {gap:.1} cm: \
-                 use a smaller foraging.home_radius or fewer stations",
-                a.x, a.y
-            ));
+            return Err(FitError::StationNearHome {
+                station: i,
+                x: a.x,
+                y: a.y,
+                room: home,
+                gap,
+            });
         }
         for (j, b) in st.iter().enumerate().skip(i + 1) {
             let d = a.distance(*b) - 2.0 * f.station_radius;
             if d < gap {
-                return Err(format!(
-                    "stations {i} and {j} are {d:.1} cm apart; robots need {gap:.1} cm to pass: \
-                     use fewer or smaller stations, or a larger table"
-                ));
+                return Err(FitError::StationsClose {
+                    a: i,
+                    b: j,
+                    room: d,
+                    gap,
+                });
             }
         }
     }
     if f.home_radius + 2.0 * f.robot_radius > f.width.min(f.height) {
-        return Err(format!(
-            "the home area (radius {} cm) leaves no room to turn on a {} × {} cm table",
-            f.home_radius, f.width, f.height
-        ));
+        return Err(FitError::HomeTooLarge {
+            home_radius: f.home_radius,
+            width: f.width,
+            height: f.height,
+        });
     }
     let spots = start_spots(f, &st).len();
     if spots < f.robots as usize {
-        return Err(format!(
-            "{} robots do not fit: the table has {spots} start spots clear of walls, stations and home \
-             (one diameter apart); use fewer robots or a larger table",
-            f.robots
-        ));
+        return Err(FitError::TooManyRobots {
+            robots: f.robots,
+            spots,
+        });
     }
     Ok(())
 }

@@ -36,7 +36,6 @@ pub struct Bot {
     pub state: State,
     /// The method running while resolving a conflict (LED red).
     pub avoiding: Option<Active>,
-    pub carrying: bool,
     pub escape: Escape,
     /// Wandering heading, rad, and when it next changes, s.
     pub wander_heading: f64,
@@ -55,5 +54,10 @@ impl Bot {
     /// Unit heading vector.
     pub fn heading(&self) -> DVec2 {
         DVec2::from_angle(self.theta)
+    }
+
+    /// Is it carrying an item (on its way home)?
+    pub fn carrying(&self) -> bool {
+        self.state == State::GoHome
     }
 }

@@ -2,7 +2,6 @@
 //! in debug builds).
 
 use super::Arena;
-use super::State;
 
 impl Arena {
     /// The invariants: robots inside the table, apart from each other and
@@ -37,17 +36,11 @@ impl Arena {
                     ));
                 }
             }
-            if b.carrying != (b.state == State::GoHome) {
-                return Err(format!(
-                    "robot {i} carries {} in state {:?}",
-                    b.carrying, b.state
-                ));
-            }
             if self.cur_pos[i] != b.pos {
                 return Err(format!("robot {i}'s position copy is stale"));
             }
         }
-        let carried = self.bots.iter().filter(|b| b.carrying).count() as u64;
+        let carried = self.bots.iter().filter(|b| b.carrying()).count() as u64;
         if self.items_taken != self.items_delivered + carried {
             return Err(format!(
                 "items not conserved: {} taken, {} delivered, {carried} carried",

@@ -23,7 +23,6 @@ impl Arena {
                     .is_some()
                 {
                     b.state = State::GoHome;
-                    b.carrying = true;
                     self.items_taken += 1;
                     self.core.events.push(Event::ItemTaken {
                         robot: RobotId(i as u32),
@@ -34,7 +33,6 @@ impl Arena {
             State::GoHome => {
                 if pos.distance(layout::home()) <= f.home_radius {
                     b.state = State::Wander;
-                    b.carrying = false;
                     let away = (pos - layout::home()).to_angle();
                     b.wander_heading =
                         wrap(away + self.rng_behaviour[i].random_range(-FRAC_PI_3..FRAC_PI_3));

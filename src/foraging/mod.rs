@@ -63,6 +63,15 @@ const ALIGNED: f64 = 0.05;
 /// Heading error above which the robot turns in place before driving, rad.
 const DRIVE_ERROR: f64 = std::f64::consts::FRAC_PI_4;
 
+/// Why an arena cannot be built from a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ArenaError {
+    #[error("the scenario has no [foraging] table")]
+    NoTable,
+    #[error(transparent)]
+    Fit(#[from] layout::FitError),
+}
+
 /// A foraging run in progress.
 pub struct Arena {
     /// What is not the arena: scenario, actions, agents, clock, metrics,
@@ -110,8 +119,9 @@ fn wrap(a: f64) -> f64 {
 
 impl Arena {
     /// Builds the initial state of a foraging run from a validated scenario.
-    pub fn new(s: &Scenario) -> Result<Arena, String> {
-        let f = s.foraging.ok_or("the scenario has no [foraging] table")?;
+    /// It fails only for a scenario that validation would refuse.
+    pub fn new(s: &Scenario) -> Result<Arena, ArenaError> {
+        let f = s.foraging.ok_or(ArenaError::NoTable)?;
         layout::check_fits(&f)?;
         let seed = s.seed;
         let stations = layout::stations(&f);
@@ -128,7 +138,6 @@ impl Arena {
                 speed: 0.0,
                 state: State::Wander,
                 avoiding: None,
-                carrying: false,
                 escape: Escape::None,
                 wander_heading: theta,
                 next_turn: f.wander_interval * rng.random_range(0.5..1.5),
@@ -149,8 +158,7 @@ impl Arena {
         let cell = evade
             .max(2.0 * f.robot_radius + 2.0 * f.max_velocity * s.dt)
             .max(1.0);
-        let mut metrics = Collector::new(s, n, s.avoidance.actions.len());
-        metrics.items_collected = Some(0);
+        let metrics = Collector::new(s, n, s.avoidance.actions.len());
         let cur_pos: Vec<DVec2> = starts.iter().map(|p| p.0).collect();
         let arena = Arena {
             core: Core::new(s, n, metrics),
@@ -171,8 +179,10 @@ impl Arena {
             scratch_robots: Vec::new(),
             scratch_stations: Vec::new(),
         };
-        if arena.core.check_invariants {
-            arena.check().map_err(|e| format!("initial state: {e}"))?;
+        if arena.core.check_invariants
+            && let Err(e) = arena.check()
+        {
+            panic!("invariant broken in the initial state: {e}");
         }
         Ok(arena)
     }
@@ -204,7 +214,7 @@ impl Arena {
             b.heading(),
             b.conflict_point,
             b.speed,
-            b.carrying,
+            b.carrying(),
             n_a,
         )
     }

@@ -106,6 +106,15 @@ pub struct SeriesBin {
     pub conflicts: u64,
 }
 
+/// What a run's environment delivers, counted in the window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Yield {
+    /// The warehouse: letters placed and words completed (their own fields).
+    Letters,
+    /// The foraging arena: items brought home.
+    Items { collected: u64 },
+}
+
 /// The collector of one run.
 #[derive(Debug, Clone)]
 pub struct Collector {
@@ -119,9 +128,10 @@ pub struct Collector {
     pub words_completed: u64,
     pub collisions: u64,
     pub conflicts: u64,
-    /// Items brought home in the window: Some in the foraging arena, whose
-    /// metrics then replace the warehouse's letters, words and tasks.
-    pub items_collected: Option<u64>,
+    /// What the run's environment delivers: the warehouse's letters and
+    /// words, or the arena's items (whose metrics then replace the
+    /// warehouse's letters, words and tasks).
+    pub yield_: Yield,
     /// Buckets lifted and set down in the window (warehouse).
     pub bucket_pickups: u64,
     pub bucket_setdowns: u64,
@@ -151,7 +161,10 @@ impl Collector {
             words_completed: 0,
             collisions: 0,
             conflicts: 0,
-            items_collected: None,
+            yield_: match s.foraging {
+                Some(_) => Yield::Items { collected: 0 },
+                None => Yield::Letters,
+            },
             bucket_pickups: 0,
             bucket_setdowns: 0,
             collision_penalty: match &s.foraging {
@@ -336,8 +349,8 @@ impl Collector {
                 self.robots[robot.idx()].tasks[k] += 1;
             }
             Event::ItemDelivered { robot, t } if self.in_window(t) => {
-                if let Some(n) = &mut self.items_collected {
-                    *n += 1;
+                if let Yield::Items { collected } = &mut self.yield_ {
+                    *collected += 1;
                 }
                 self.robots[robot.idx()].items_collected += 1;
             }
@@ -502,7 +515,7 @@ impl Collector {
         ));
         m.push(("sim_seconds_per_wall_second".into(), Value::F64(sim_rate)));
         m.push(("wall_seconds".into(), Value::F64(wall_seconds)));
-        if let Some(items) = self.items_collected {
+        if let Yield::Items { collected: items } = self.yield_ {
             m.retain(|(k, _)| !warehouse_only(k));
             m.insert(0, ("items_collected".into(), Value::I64(items as i64)));
             m.insert(
@@ -559,7 +572,7 @@ impl Collector {
                         Value::I64(r.tasks[k] as i64),
                     ));
                 }
-                if self.items_collected.is_some() {
+                if matches!(self.yield_, Yield::Items { .. }) {
                     m.retain(|(k, _)| !warehouse_only(k));
                     m.insert(
                         4,
@@ -793,7 +806,6 @@ mod tests {
             ..window()
         };
         let mut c = Collector::new(&s, 1, 1);
-        c.items_collected = Some(0);
         c.on_event(&collision(0, 12.0, true));
         assert_eq!(c.evading_penalty, 0.25);
         assert_eq!(float(&c, "time_evading_share"), 0.025);

@@ -1,5 +1,6 @@
 //! Builds the `runs`, `robots`, `cycles` and `series` tables of one finished run, as polars data frames.
 
+use crate::metrics::Yield;
 use polars::prelude::{Column, DataFrame};
 
 use super::frame::{frame, from_rows};
@@ -162,9 +163,9 @@ pub fn series_table(sim: &impl RunOutput) -> Result<DataFrame, OutputError> {
         )
     };
     // The arena counts its deliveries in the bin's letter count.
-    let delivered = match sim.metrics().items_collected {
-        Some(_) => "items_collected",
-        None => "letters_placed",
+    let delivered = match sim.metrics().yield_ {
+        Yield::Items { .. } => "items_collected",
+        Yield::Letters => "letters_placed",
     };
     frame(vec![
         col("run_id", vec![run_id(s); n]),

@@ -123,7 +123,7 @@ fn header_shapes(out: &mut Vec<Shape>, a: &Arena) {
             "t = {:.1} s · items collected {} · carried {}",
             a.core().t(),
             a.items_delivered,
-            a.bots.iter().filter(|b| b.carrying).count()
+            a.bots.iter().filter(|b| b.carrying()).count()
         ),
     ];
     super::still::header_lines(out, lines);
@@ -193,7 +193,7 @@ fn robot_shapes(out: &mut Vec<Shape>, v: &View, a: &Arena) {
             color: style::HEADING,
             width: (0.3 * v.scale).max(1.0),
         });
-        if b.carrying {
+        if b.carrying() {
             out.push(Shape::Circle {
                 cx,
                 cy,

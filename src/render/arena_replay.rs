@@ -137,7 +137,7 @@ impl Recorder {
             self.data.extend((b.theta as f32).to_le_bytes());
             let flags = u8::from(b.state == State::GoHome)
                 | (u8::from(b.avoiding.is_some()) << 1)
-                | (u8::from(b.carrying) << 2);
+                | (u8::from(b.carrying()) << 2);
             self.data.push(flags);
         }
     }

@@ -38,7 +38,7 @@ pub(crate) fn check(
             ),
         });
     }
-    if let Err(message) = crate::arena::layout::check_fits(f) {
+    if let Err(e) = crate::arena::layout::check_fits(f) {
         errors.push(ScenarioError::Invalid {
             at: header
                 .cloned()
@@ -50,7 +50,7 @@ pub(crate) fn check(
                 })
                 .unwrap_or_else(|| at("foraging")),
             key: "foraging".into(),
-            message,
+            message: e.to_string(),
         });
     }
     errors

@@ -5,7 +5,8 @@
 use super::{TempDir, broth, root};
 use broth::engine::Engine;
 use broth::env::{Environment, RunOutput};
-use broth::foraging::{Arena, State};
+use broth::foraging::Arena;
+use broth::metrics::Yield;
 use broth::output::run_tables;
 use broth::scenario::{Scenario, load, load_str};
 
@@ -42,13 +43,18 @@ fn the_arena_keeps_its_invariants_and_robots_forage() {
             delivered = a.items_delivered;
         }
         conflicts += a.core().metrics().conflicts;
-        let carried = a.bots.iter().filter(|b| b.carrying).count() as u64;
+        let carried = a.bots.iter().filter(|b| b.carrying()).count() as u64;
         assert_eq!(taken, delivered + carried, "{robots} robots");
         assert!(
             delivered >= 5,
             "{robots} robots delivered only {delivered} items in 600 s"
         );
-        assert_eq!(a.core().metrics().items_collected, Some(delivered));
+        assert_eq!(
+            a.core().metrics().yield_,
+            Yield::Items {
+                collected: delivered
+            }
+        );
         assert!(conflicts > 0, "{robots} robots never met");
         assert!(
             !a.core()
@@ -56,9 +62,6 @@ fn the_arena_keeps_its_invariants_and_robots_forage() {
                 .expect("the cycle log is kept")
                 .is_empty()
         );
-        for b in &a.bots {
-            assert_eq!(b.carrying, b.state == State::GoHome);
-        }
     }
 }
 
@@ -370,7 +373,7 @@ fn items_are_counted_in_the_window_only() {
             before = a.items_delivered;
         }
     }
-    let counted = a.core().metrics().items_collected.unwrap();
+    let counted = items(&a);
     assert!(
         a.items_delivered > before,
         "nothing delivered in the window"
@@ -405,7 +408,7 @@ fn eight_robots_a_mixed_swarm_beats_all_be500() {
                 let mut a = Arena::new(&s).unwrap();
                 a.core_mut().check_invariants(false);
                 a.run(|_| {});
-                a.core().metrics().items_collected.unwrap() as f64
+                items(&a) as f64
             })
             .collect()
     };
@@ -422,4 +425,12 @@ fn eight_robots_a_mixed_swarm_beats_all_be500() {
         mean(&mixed),
         mean(&be500)
     );
+}
+
+/// Items brought home in the window.
+fn items(a: &Arena) -> u64 {
+    match a.core().metrics().yield_ {
+        Yield::Items { collected } => collected,
+        Yield::Letters => panic!("an arena run counts items"),
+    }
 }

@@ -260,7 +260,7 @@ fn print_summary(sim: &Environment, wall: f64) {
         "  simulated {:.0} s, measured over [{:.0}, {:.0}] s",
         s.duration, s.warmup, s.duration
     );
-    if let Some(items) = m.items_collected {
+    if let broth::metrics::Yield::Items { collected: items } = m.yield_ {
         println!("  items collected         {items:>10}");
     } else {
         println!("  letters placed          {:>10}", m.letters_placed);
