@@ -15,6 +15,8 @@ use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::scenario::Scenario;
 use crate::sim::{Cycle, Simulation};
+use crate::world::RobotId;
+use crate::world::robot::OpenCycle;
 
 /// What the tables read of a finished run: the engine core's record,
 /// whatever the environment.
@@ -109,6 +111,29 @@ impl Environment {
     /// What a robot waiting at a decision point senses.
     pub fn observe(&self, req: &Request) -> Observation {
         each!(self, x => x.observe(req))
+    }
+
+    /// The cycles still open (a robot's last conflict, its P still
+    /// running), by robot: at the end of a run, the actions the cycle log
+    /// does not hold.
+    pub fn open_cycles(&self) -> Vec<(RobotId, OpenCycle)> {
+        let open = |i: usize, c: &Option<OpenCycle>| c.map(|c| (RobotId(i as u32), c));
+        match self {
+            Environment::Warehouse(x) => (x.world.robots.iter().enumerate())
+                .filter_map(|(i, r)| open(i, &r.cycle))
+                .collect(),
+            Environment::Foraging(x) => (x.bots.iter().enumerate())
+                .filter_map(|(i, b)| open(i, &b.cycle))
+                .collect(),
+        }
+    }
+
+    /// The robots whose actions come from outside (policy `external`).
+    pub fn external_robots(&self) -> Vec<RobotId> {
+        (self.core().learners().iter().enumerate())
+            .filter(|(_, l)| l.policy == crate::learning::Policy::External)
+            .map(|(i, _)| RobotId(i as u32))
+            .collect()
     }
 
     /// The world, to read its own state.
