@@ -95,6 +95,9 @@ impl Decisions {
     /// Lets every built-in learner answer its robot's request (once per
     /// decision point); true when every request has its action.
     pub(crate) fn ready(&mut self, agents: &mut Agents) -> bool {
+        if self.requests.is_empty() {
+            return true;
+        }
         if !self.asked {
             for (r, a) in self.requests.iter().zip(&mut self.actions) {
                 *a = agents.choose(r.robot.idx());
@@ -161,6 +164,9 @@ impl Decisions {
     /// the decision point empty for the next one. Called once
     /// [`Decisions::ready`] is true.
     pub(crate) fn take(&mut self) -> Vec<(Request, u16)> {
+        if self.requests.is_empty() {
+            return Vec::new();
+        }
         self.asked = false;
         let actions = std::mem::take(&mut self.actions);
         std::mem::take(&mut self.requests)

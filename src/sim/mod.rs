@@ -346,6 +346,9 @@ impl Simulation {
         // 3. Decide.
         self.decide(t);
         for (i, it) in self.intents.iter_mut().enumerate() {
+            if it.declared.is_none() {
+                continue;
+            }
             if let Some((occasion, closed)) = it.declared.take() {
                 self.core.decisions.file(Request {
                     robot: RobotId(i as u32),
