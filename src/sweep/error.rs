@@ -39,6 +39,17 @@ pub enum SweepError {
     /// The folder's manifest could not be written at the end of the sweep.
     #[error("writing manifest.json: {0}")]
     Manifest(OutputError),
+
+    /// The sweep was told to stop ([`super::run_prepared_until`]) before
+    /// its shard was done.
+    #[error(
+        "stopped: {ran} runs finished in this invocation and {skipped} were finished before, of {total} in the shard; run the same sweep again to go on"
+    )]
+    Stopped {
+        ran: usize,
+        skipped: usize,
+        total: usize,
+    },
 }
 
 impl SweepError {

@@ -1,5 +1,6 @@
 //! Sweeps: the `[sweep]` axes crossed with the seeds into runs, run in
-//! parallel into a hive-partitioned dataset, and summarised.
+//! parallel into a hive-partitioned dataset, and summarised; and the
+//! bounds on run options that are not scenario keys (`limits`).
 //!
 //! Run order: axes in key order (the `BTreeMap` order of `[sweep]`), the
 //! last key varying fastest, then seeds innermost. A run's id is
@@ -8,6 +9,7 @@
 //! The run list is never held whole: runs are resolved one at a time.
 
 mod error;
+pub mod limits;
 mod runner;
 pub mod stats;
 pub mod summary;
@@ -15,7 +17,7 @@ pub mod summary;
 pub use error::SweepError;
 pub use runner::{
     FolderStatus, Progress, RunState, SweepOptions, SweepReport, folder_plan, folder_status,
-    prepare_folder, run_prepared, run_state, run_sweep,
+    prepare_folder, run_prepared, run_prepared_until, run_state, run_sweep,
 };
 
 use crate::output::dataset::encode_value;

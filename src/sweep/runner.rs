@@ -531,6 +531,21 @@ pub fn run_prepared(
     prepared: Prepared,
     on_progress: impl Fn(Progress) + Sync,
 ) -> Result<SweepReport, SweepError> {
+    run_prepared_until(plan, opts, prepared, on_progress, &AtomicBool::new(false))
+}
+
+/// [`run_prepared`] that stops early when `stop` is set (by another
+/// thread: the Python package sets it on Ctrl-C): the workers finish the
+/// runs they are running and start no other, and the sweep ends with
+/// [`SweepError::Stopped`], the folder as an interrupted sweep leaves it
+/// (every finished run kept; the same sweep again goes on).
+pub fn run_prepared_until(
+    plan: &SweepPlan,
+    opts: &SweepOptions,
+    prepared: Prepared,
+    on_progress: impl Fn(Progress) + Sync,
+    stop: &AtomicBool,
+) -> Result<SweepReport, SweepError> {
     let tables = prepared.tables.clone();
     let total = plan.shard_len(opts.shard);
     let runs = Mutex::new(plan.shard_runs(opts.shard));
@@ -552,7 +567,7 @@ pub fn run_prepared(
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs.max(1).min(total.max(1)) {
             scope.spawn(|| {
-                while !failed.load(Ordering::Relaxed) {
+                while !failed.load(Ordering::Relaxed) && !stop.load(Ordering::Relaxed) {
                     let next = runs.lock().expect("run list").next();
                     let r = match next {
                         None => return,
@@ -585,6 +600,14 @@ pub fn run_prepared(
     });
     if let Some(e) = first_error.into_inner().expect("error slot") {
         return Err(e);
+    }
+    let p = progress();
+    if stop.load(Ordering::Relaxed) && p.ran + p.skipped < total {
+        return Err(SweepError::Stopped {
+            ran: p.ran,
+            skipped: p.skipped,
+            total,
+        });
     }
     finish_manifest(&opts.out, prepared.manifest)?;
     drop(prepared.lock);

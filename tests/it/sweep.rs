@@ -7,8 +7,11 @@ use broth::output::frame::{value, values};
 use broth::output::{DataFrame, Value, first_difference, run_tables};
 use broth::scenario::load_str;
 use broth::sim::Simulation;
-use broth::sweep::{Shard, SweepOptions, SweepPlan, run_sweep};
+use broth::sweep::{
+    Shard, SweepError, SweepOptions, SweepPlan, prepare_folder, run_prepared_until, run_sweep,
+};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 const SWEEP: &str = r#"
 name = "sweep-test"
@@ -159,6 +162,57 @@ fn interrupted_then_resumed_gives_the_same_rows() {
     assert_same_dataset(whole.path(), cut.path());
     // A second rerun finds everything finished.
     let r = run_sweep(&p, &opts(cut.path(), 2, WHOLE), |_| {}).unwrap();
+    assert_eq!((r.ran, r.skipped), (0, 12));
+}
+
+#[test]
+fn a_stopped_sweep_keeps_its_finished_runs_and_goes_on_when_run_again() {
+    let p = plan();
+    let dir = TempDir::new("sweep-stopped");
+    let o = opts(dir.path(), 1, WHOLE);
+    // Told to stop from the first progress report that shows a finished run.
+    let stop = AtomicBool::new(false);
+    let prepared = prepare_folder(&p, &o).unwrap();
+    let e = run_prepared_until(
+        &p,
+        &o,
+        prepared,
+        |pr| {
+            if pr.ran >= 2 {
+                stop.store(true, Ordering::Relaxed);
+            }
+        },
+        &stop,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("run the same sweep again"), "{e}");
+    let SweepError::Stopped {
+        ran,
+        skipped,
+        total,
+    } = e
+    else {
+        panic!("expected Stopped, got {e}");
+    };
+    assert_eq!((ran, skipped, total), (2, 0, 12));
+    assert_eq!(part_files(dir.path(), "runs").unwrap().len(), 2);
+    let r = run_sweep(&p, &o, |_| {}).unwrap();
+    assert_eq!((r.ran, r.skipped), (10, 2));
+    // A stop that comes after the last run changes nothing.
+    let again = AtomicBool::new(false);
+    let prepared = prepare_folder(&p, &o).unwrap();
+    let r = run_prepared_until(
+        &p,
+        &o,
+        prepared,
+        |pr| {
+            if pr.skipped == pr.total {
+                again.store(true, Ordering::Relaxed);
+            }
+        },
+        &again,
+    )
+    .unwrap();
     assert_eq!((r.ran, r.skipped), (0, 12));
 }
 

@@ -118,25 +118,11 @@ pub struct RunArgs {
     pub threads: Option<usize>,
 }
 
-/// How many threads a thread flag may ask for, per core this process may
-/// use: more only adds switching between them (and 65,536 of them take
-/// minutes to start).
-pub const THREADS_PER_CORE: usize = 4;
-
-/// Checks a thread-count flag (`--threads`, `--threads-per-run`, `--jobs`):
-/// at least 1 and at most [`THREADS_PER_CORE`] times the cores; `None`
-/// means all cores.
+/// Checks a thread-count flag (`--threads`, `--threads-per-run`, `--jobs`)
+/// against `broth::sweep::limits`: at least 1 and at most
+/// `THREADS_PER_CORE` times the cores; `None` means all cores.
 pub fn check_threads(flag: &str, asked: Option<usize>) -> Result<usize, Failure> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let max = cores * THREADS_PER_CORE;
-    match asked {
-        None => Ok(cores),
-        Some(0) => Err(Failure::input(anyhow::anyhow!("{flag} must be at least 1"))),
-        Some(n) if n > max => Err(Failure::input(anyhow::anyhow!(
-            "{flag} {n}: at most {max} ({THREADS_PER_CORE} per core, and this machine lets broth use {cores} cores)"
-        ))),
-        Some(n) => Ok(n),
-    }
+    broth::sweep::limits::check_threads(flag, asked).map_err(|e| Failure::input(anyhow::anyhow!(e)))
 }
 
 /// A failure with its exit status.

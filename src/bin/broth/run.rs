@@ -48,26 +48,12 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The most bins `--series` may make over a run (each bin is a row of the
-/// `series` table, and is held in memory during the run).
-pub const MAX_SERIES_BINS: f64 = 1_000_000.0;
-
-/// Checks a `--series` bin width: at least one time step, and at most
-/// [`MAX_SERIES_BINS`] bins over a run of `duration` s.
+/// Checks a `--series` bin width against `broth::sweep::limits`: at
+/// least one time step, and at most `MAX_SERIES_BINS` bins over a run of
+/// `duration` s.
 pub(super) fn check_series(w: f64, dt: f64, duration: f64) -> Result<f64, Failure> {
-    if !(w.is_finite() && w >= dt) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--series {w}: the bin width must be a number of seconds >= the time step dt = {dt} s"
-        )));
-    }
-    let bins = (duration / w).ceil();
-    if bins > MAX_SERIES_BINS {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--series {w}: {bins:.0} bins over the {duration} s run; at most {MAX_SERIES_BINS:.0} are allowed: use bins of at least {} s",
-            duration / MAX_SERIES_BINS
-        )));
-    }
-    Ok(w)
+    broth::sweep::limits::check_series("--series", w, dt, duration)
+        .map_err(|e| Failure::input(anyhow::anyhow!(e)))
 }
 
 /// Where `broth run --out` writes: the folder, its lock and the staged set.

@@ -181,13 +181,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     }
     if let Some(w) = args.series {
         // The longest run of the plan sets the number of bins.
-        let longest = match base.sweep.get("duration") {
-            Some(values) => values
-                .iter()
-                .filter_map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-                .fold(base.duration, f64::max),
-            None => base.duration,
-        };
+        let longest = broth::sweep::limits::longest_duration(&base);
         let w = super::run::check_series(w, base.dt, longest)?;
         optional.insert("series".to_string(), serde_json::json!(w));
     }

@@ -1,0 +1,192 @@
+"""Type stubs of broth's compiled module (``broth._broth``); use it through ``broth``."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping
+
+import polars as pl
+
+from ._result import RunResult
+
+__version__: str
+#: The tables a run or sweep writes: robots, cycles, series, runs.
+TABLES: list[str]
+
+_Path = str | os.PathLike[str]
+_Set = Mapping[str, Any] | None
+
+class Scenario:
+    """A complete, validated scenario: every parameter of a run.
+
+    Make one with ``Scenario.default()``, ``Scenario.load(path)`` or
+    ``Scenario.from_toml(text)``, each taking ``set=`` overrides like the
+    command line's ``--set``: dotted keys to Python values, written as TOML
+    (``{"world.robots": 30, "avoidance.selector": "random"}``; a ``str`` is
+    a TOML string, a ``list`` an array, a ``dict`` an inline table; a single
+    method for ``avoidance.actions`` is a one-entry list, as with
+    ``--set``). Bad input raises ``broth.ScenarioError`` with the file,
+    line, column, key and what is allowed, as the command line reports it
+    (overrides are in the file ``"--set"``). A scenario does not change:
+    ``with_values`` returns a new one. Scenarios compare equal when every
+    parameter is equal, and pickle as their TOML text.
+    """
+
+    @staticmethod
+    def default(set: _Set = None) -> Scenario:
+        """The built-in default world (``scenarios/default.toml``), with overrides."""
+    @staticmethod
+    def load(path: _Path, set: _Set = None) -> Scenario:
+        """The scenario file at ``path``, with overrides."""
+    @staticmethod
+    def from_toml(text: str, set: _Set = None, *, file: str = "<string>") -> Scenario:
+        """A scenario from TOML text; ``file`` names it in errors."""
+    def to_toml(self) -> str:
+        """The scenario as a scenario file (TOML): every key, resolved.
+        ``Scenario.from_toml`` of it is the same scenario."""
+    def with_values(self, values: Mapping[str, Any]) -> Scenario:
+        """A copy with ``values`` applied and validated again, as ``set=`` would."""
+    def to_dict(self) -> dict[str, Any]:
+        """Every parameter as ``{dotted key: value}``, as the ``runs`` table's
+        parameter columns hold them (without ``seeds`` and ``[sweep]``)."""
+    def __getitem__(self, key: str) -> Any:
+        """The value of one dotted key, e.g. ``scenario["world.robots"]``."""
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+    @property
+    def duration(self) -> float:
+        """The run's length, s."""
+    @property
+    def warmup(self) -> float:
+        """The start of the measured window, s."""
+    @property
+    def seed(self) -> int:
+        """The seed of a run of this scenario."""
+    @property
+    def seeds(self) -> list[int]:
+        """The seeds a sweep crosses with its axes."""
+    @property
+    def robots(self) -> int:
+        """The number of robots."""
+    @property
+    def environment(self) -> str:
+        """``"warehouse"``, or ``"foraging"`` for the arena (a ``[foraging]`` table)."""
+    @property
+    def actions(self) -> list[str]:
+        """The action set: the avoidance methods, canonically written."""
+    @property
+    def sweep(self) -> dict[str, list[Any]]:
+        """The ``[sweep]`` axes: ``{dotted key: [values]}``."""
+    @property
+    def hash(self) -> str:
+        """The ``scenario_hash`` column: names the configuration (all but the seeds)."""
+    @property
+    def run_id(self) -> str:
+        """The ``run_id`` column of a run of this scenario with its seed."""
+    def __eq__(self, other: object) -> bool: ...
+
+def run(
+    scenario: Scenario,
+    seed: int | None = None,
+    cycles: bool = False,
+    series: float | None = None,
+    threads: int | None = 1,
+) -> RunResult:
+    """Runs ``scenario`` to its end and returns its tables.
+
+    The tables are those ``broth run --out DIR [--cycles] [--series S]``
+    writes for the same scenario and seed: the same columns, types and
+    values. seed: the run's seed (default: the scenario's ``seed``).
+    cycles: also the ``cycles`` table. series: also the ``series`` table,
+    in bins of this many seconds. threads: threads of each step (``None``:
+    all cores); the results are the same for any number. The GIL is
+    released while it simulates, so runs in several Python threads go on
+    at once; Ctrl-C raises ``KeyboardInterrupt`` within a fraction of a
+    second.
+    """
+
+class Simulation:
+    """A run in progress, advanced from Python.
+
+    Built at time 0 exactly as ``broth.run`` builds the run (the same
+    arguments); ``step`` and ``run_until`` advance it with the GIL released
+    (Ctrl-C stops them between slices of about 50 ms, leaving the run where
+    it got to, able to go on). Stepped to its end, ``result()`` holds the
+    tables ``broth.run`` returns. In Jupyter it shows itself as the
+    snapshot ``broth snapshot`` draws. Warehouse and arena scenarios.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        seed: int | None = None,
+        *,
+        cycles: bool = False,
+        series: float | None = None,
+        threads: int | None = 1,
+    ) -> None: ...
+    def step(self, n: int = 1) -> int:
+        """Takes ``n`` steps (fewer at the end of the run); returns how many."""
+    def run_until(self, t: float) -> int:
+        """Steps until simulated time ``t``, s (or the end of the run);
+        returns the steps taken. A time already passed takes none."""
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+    @property
+    def steps(self) -> int:
+        """Steps taken."""
+    @property
+    def finished(self) -> bool:
+        """Whether the run has reached its duration."""
+    @property
+    def duration(self) -> float:
+        """The run's length, s."""
+    @property
+    def seed(self) -> int:
+        """The run's seed."""
+    @property
+    def scenario(self) -> Scenario:
+        """The run's scenario (with its seed)."""
+    @property
+    def wall_seconds(self) -> float:
+        """Wall time spent stepping so far, s."""
+    def robots(self) -> pl.DataFrame:
+        """One row per robot, now.
+
+        ``id`` (UInt32), ``x``, ``y`` (u; cm in the arena), ``heading``
+        (rad, from +x), ``speed`` (per s), ``mode`` (``"program"`` or
+        ``"avoidance"``), ``blocked`` (standing after a physical collision),
+        ``task`` (``"deliver"``, ``"refill"``, ``"store"``, ``"park"``,
+        ``"idle"``; in the arena ``"wander"`` or ``"go_home"``), ``stage``
+        (the warehouse task's stage, e.g. ``"to bucket"``; null in the
+        arena), ``action`` (UInt32) and ``method`` (the running avoidance
+        method's index in the action set and its text; null in program
+        mode), ``loaded`` (carrying a bucket; in the arena an item).
+        """
+    def metrics(self) -> dict[str, int | float | bool | str]:
+        """The run's metrics so far: the metric columns of the ``runs``
+        table, over the measured window up to now."""
+    def result(self) -> RunResult:
+        """The run's tables now, as ``broth.run`` returns them at the end."""
+    def svg(self, scale: float | None = None) -> str:
+        """The snapshot ``broth snapshot`` draws, as SVG text, at ``scale``
+        px per unit (default 3 in the warehouse, 6 in the arena; at most 50)."""
+    def _repr_svg_(self) -> str: ...
+
+def run_sweep(
+    scenario: Scenario,
+    out: str,
+    jobs: int | None = None,
+    shard: str | tuple[int, int] | None = None,
+    *,
+    threads_per_run: int = 1,
+    cycles: bool = False,
+    series: float | None = None,
+    force: bool = False,
+) -> dict[str, Any]:
+    """``broth sweep`` into ``out``; ``broth.sweep`` wraps it."""
+
+def dataset(out: str, table: str, partial: bool = False) -> dict[str, Any]:
+    """What ``broth.scan`` reads of a result folder; ``broth.scan`` wraps it."""
