@@ -82,9 +82,14 @@ class ScenarioError(BrothError, ValueError):
 
 
 class SweepError(BrothError):
-    """A sweep was refused (``refused``: its folder holds another plan, a
-    single run, ...; nothing was run) or failed while running, or a result
-    folder cannot be read as asked."""
+    """A sweep was refused or failed, or a result folder cannot be read as asked.
+
+    ``refused`` is True for bad input, where the command line exits with
+    status 2 and nothing is run or changed: a folder that holds another
+    plan, a single run or parts of other options; a folder ``scan`` cannot
+    open (no manifest, runs missing or damaged, no such table). It is False
+    for a sweep that failed while running (a part that cannot be written).
+    """
 
     refused: bool
 

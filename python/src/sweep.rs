@@ -13,7 +13,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::Duration;
 
 /// How often a waiting sweep looks for Ctrl-C.
@@ -86,12 +88,25 @@ pub fn run_sweep<'py>(
         .detach(|| prepare_folder(&plan, &opts))
         .map_err(|e| sweep_error(py, &e))?;
     let notes = prepared.notes.clone();
+    // The sweep runs on a thread of its own while this one, the GIL
+    // released, waits for it and looks for Ctrl-C every POLL.
     let stop = AtomicBool::new(false);
     let mut interrupt = None;
+    let (done, finished) = mpsc::channel::<()>();
+    // In a mutex so that the waiting closure, which runs without the GIL, may borrow it.
+    let finished = Mutex::new(finished);
     let outcome = std::thread::scope(|scope| {
-        let worker = scope.spawn(|| run_prepared_until(&plan, &opts, prepared, |_| {}, &stop));
-        while !worker.is_finished() {
-            py.detach(|| std::thread::sleep(POLL));
+        let worker = scope.spawn(|| {
+            let report = run_prepared_until(&plan, &opts, prepared, |_| {}, &stop);
+            let _ = done.send(());
+            report
+        });
+        // A worker that panicked drops `done`, which ends the wait too.
+        let wait = || match finished.lock() {
+            Ok(rx) => rx.recv_timeout(POLL),
+            Err(_) => Err(RecvTimeoutError::Disconnected),
+        };
+        while let Err(RecvTimeoutError::Timeout) = py.detach(wait) {
             if interrupt.is_none()
                 && let Err(e) = py.check_signals()
             {
