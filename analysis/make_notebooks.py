@@ -1307,6 +1307,165 @@ figure(10, with_ctql=True)"""
     ]
 
 
+def python_api() -> list:
+    return [
+        new_markdown_cell(
+            """\
+# broth from Python: a sweep into a plot, and a learner written in Python
+
+Two uses of the Python package (`pip install './python[env]'`; see
+`python/README.md`):
+
+1. **A sweep from Python**: the paper's Figure 7 population-mix sweep run
+   with `broth.sweep` (the same folder as `broth sweep` writes) and read
+   back as a polars LazyFrame, letters placed over whole runs against the
+   share p of BE20 robots.
+2. **A tabular learner written in Python** on the PettingZoo environment
+   (`broth.env`): every robot's selector is `external`, and a Python
+   stateless ε-greedy Q-learner with the paper's EI-adaptation settings
+   (α 0.5, ε 0.1) picks BE20 or BE2000 at each conflict from the
+   environment's EI reward. It is the algorithm of broth's built-in
+   `ei_adaptation`, so over the same seeds the two should agree within
+   noise; the last cell says whether they do.
+
+`BROTH_PY_SEEDS` and `BROTH_PY_DURATION` set the size (default 10 seeds of
+600 s; `analysis/run_notebooks.sh` runs it small)."""
+        ),
+        new_code_cell(
+            SETUP
+            + """\
+import os
+import time
+
+import numpy as np
+
+import broth
+from broth.env import parallel_env
+
+SEEDS = int(os.environ.get("BROTH_PY_SEEDS", "10"))
+DURATION = float(os.environ.get("BROTH_PY_DURATION", "600"))
+REPO = bd.REPO
+print(f"broth {broth.__version__}: {SEEDS} seeds of {DURATION:g} s")
+"""
+        ),
+        new_markdown_cell("## 1. A sweep from Python"),
+        new_code_cell(
+            """\
+base = broth.Scenario.load(
+    REPO / "scenarios/paper/fig7-population-mix.toml",
+    set={"duration": DURATION, "warmup": 0.0, "seeds": SEEDS},
+)
+out = bd.sweeps_root() / "python-api-population-mix"
+runs = broth.sweep(base, out).collect()
+runs = runs.with_columns(
+    pl.col("avoidance.selector").str.split(":").list.get(1).cast(pl.Float64).alias("p")
+)
+stats = (
+    runs.group_by("p")
+    .agg(
+        pl.col("letters_placed").mean().alias("mean"),
+        (pl.col("letters_placed").std() / pl.len().sqrt() * 1.96).alias("ci"),
+    )
+    .sort("p")
+)
+fig, ax = plt.subplots(figsize=(6, 3.5))
+ax.errorbar(stats["p"], stats["mean"], yerr=stats["ci"].fill_null(0.0), marker="o", capsize=3)
+ax.set_xlabel("p, share of robots on BE20 (the rest BE2000)")
+ax.set_ylabel("letters placed (whole run)")
+ax.set_title(f"Population mix from broth.sweep: 20 robots, {SEEDS} seeds, {DURATION:g} s")
+fig.tight_layout()
+fig.savefig(bd.figure_path("python_api_sweep.png"), dpi=120)
+stats
+"""
+        ),
+        new_markdown_cell(
+            """\
+## 2. A tabular learner in Python against the built-in `ei_adaptation`
+
+The learner keeps one Q-value per robot and action, starting at 0. At a
+robot's conflict it takes a uniform action with probability ε, otherwise
+the greedy one (ties broken uniformly). When one of its cycles closes the
+environment hands it that cycle's reward (−EI's cost, the same number the
+built-in learner learns from) and the cycle's action (`infos[a]["cycle"]`):
+Q ← (1 − α)·Q + α·r. Its random numbers are NumPy's, not broth's, so its
+runs are other draws of the same algorithm, not copies of the built-in's."""
+        ),
+        new_code_cell(
+            """\
+ACTIONS = ["best_evade:0.02", "best_evade:2.0"]
+ALPHA, EPSILON = 0.5, 0.1
+
+
+def scenario(selector):
+    return broth.Scenario.default(
+        set={"duration": DURATION, "avoidance.actions": ACTIONS, "avoidance.selector": selector}
+    )
+
+
+def python_learner(seed):
+    \"\"\"One episode with the Python learner; its runs table, decisions and wall time.\"\"\"
+    rng = np.random.default_rng(seed)
+    env = parallel_env(scenario("external"), seed=seed)
+    q = {a: np.zeros(len(ACTIONS)) for a in env.possible_agents}
+    obs, infos = env.reset()
+    clock = time.perf_counter()
+    while env.agents:
+        actions = {}
+        for a in env.deciding:
+            if rng.random() < EPSILON:
+                actions[a] = int(rng.integers(len(ACTIONS)))
+            else:
+                best = np.flatnonzero(q[a] == q[a].max())
+                actions[a] = int(rng.choice(best))
+        obs, rewards, _, _, infos = env.step(actions)
+        for a, info in infos.items():
+            c = info["cycle"]
+            if c is not None:
+                k = c["action"]
+                q[a][k] = (1 - ALPHA) * q[a][k] + ALPHA * rewards[a]
+    wall = time.perf_counter() - clock
+    return env.result().runs, env.decisions, wall
+
+
+rows = []
+for seed in range(SEEDS):
+    py_runs, decisions, wall = python_learner(seed)
+    builtin = broth.run(scenario("ei_adaptation"), seed=seed)
+    for who, r, w in (("Python learner", py_runs, wall), ("built-in ei_adaptation", builtin.runs, builtin.wall_seconds)):
+        rows.append({"learner": who, "seed": seed, "letters": r["letters_placed"][0],
+                     "conflicts": r["conflicts"][0], "wall_s": w})
+compare = pl.DataFrame(rows)
+compare.group_by("learner").agg(
+    pl.col("letters").mean().alias("letters (mean)"),
+    pl.col("letters").std().alias("sd"),
+    pl.col("conflicts").mean().alias("conflicts (mean)"),
+    pl.col("wall_s").mean().alias("wall s (mean)"),
+).sort("learner")
+"""
+        ),
+        new_code_cell(
+            """\
+a = compare.filter(pl.col("learner") == "Python learner")["letters"].to_numpy().astype(float)
+b = compare.filter(pl.col("learner") == "built-in ei_adaptation")["letters"].to_numpy().astype(float)
+se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b)) if len(a) > 1 else float("nan")
+t = (a.mean() - b.mean()) / se if se and np.isfinite(se) and se > 0 else float("nan")
+fig, ax = plt.subplots(figsize=(5, 3.5))
+ax.boxplot([a, b], tick_labels=["Python learner", "built-in\nei_adaptation"])
+ax.set_ylabel("letters placed (whole run)")
+ax.set_title(f"The same algorithm, two implementations ({SEEDS} seeds)")
+fig.tight_layout()
+fig.savefig(bd.figure_path("python_api_learner.png"), dpi=120)
+if not np.isfinite(t):
+    print("too few seeds to compare")
+elif abs(t) < 2:
+    print(f"they agree within noise: {a.mean():.1f} vs {b.mean():.1f} letters, Welch t = {t:.2f} (|t| < 2)")
+else:
+    print(f"they differ: {a.mean():.1f} vs {b.mean():.1f} letters, Welch t = {t:.2f} (|t| >= 2)")
+"""
+        ),
+    ]
+
+
 NOTEBOOKS = {
     "fig6_group_size.ipynb": fig6,
     "fig7_mixes.ipynb": fig7,
@@ -1314,6 +1473,7 @@ NOTEBOOKS = {
     "fig8_fig10_foraging.ipynb": foraging,
     "co_vs_letters.ipynb": co_vs_letters,
     "validation.ipynb": validation,
+    "python_api.ipynb": python_api,
 }
 
 

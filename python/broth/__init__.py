@@ -11,6 +11,10 @@ robot swarms, with runs and sweeps as polars DataFrames.
   ``scan(out, table)``: a LazyFrame over a finished folder.
 - ``Simulation(scenario, seed)``: a run stepped from a notebook, with
   ``robots()``, ``metrics()`` and its picture.
+- ``broth.env.parallel_env(scenario, seed)``: a PettingZoo environment in
+  which your policy picks the avoidance method of every robot whose
+  selector is ``external``, at each of its conflicts (``pip install
+  './python[env]'``).
 
 The simulation is broth's Rust library; this package releases the GIL
 while it runs. See the package's README for more.

@@ -10,8 +10,10 @@ import polars as pl
 from ._result import RunResult
 
 __version__: str
-#: The tables a run or sweep writes: robots, cycles, series, runs.
+#: The tables a run or sweep writes: runs, robots, cycles, series.
 TABLES: list[str]
+#: The names of a deciding robot's observation entries (``broth.env``), in order.
+OBSERVATION_FIELDS: list[str]
 
 _Path = str | os.PathLike[str]
 _Set = Mapping[str, Any] | None
@@ -168,6 +170,10 @@ class Simulation:
     def metrics(self) -> dict[str, int | float | bool | str]:
         """The run's metrics so far: the metric columns of the ``runs``
         table, over the measured window up to now."""
+    def open_cycles(self) -> list[tuple[int, float, int]]:
+        """The cycles still open now, as (robot, start, action): each robot's
+        last conflict, whose P still runs (at the end of a run, the actions
+        the ``cycles`` table does not hold)."""
     def result(self) -> RunResult:
         """The run's tables now, as ``broth.run`` returns them at the end."""
     def svg(self, scale: float | None = None) -> str:
@@ -190,3 +196,40 @@ def run_sweep(
 
 def dataset(out: str, table: str, partial: bool = False) -> dict[str, Any]:
     """What ``broth.scan`` reads of a result folder; ``broth.scan`` wraps it."""
+
+class DecisionRun:
+    """A run whose ``external`` robots take their actions from Python, one
+    call per decision point; ``broth.env`` builds the PettingZoo
+    environment on it. Raises ``ValueError`` if no selector is
+    ``external``."""
+
+    def __init__(self, scenario: Scenario, seed: int | None = None) -> None: ...
+    def advance(self) -> bool:
+        """Runs on (GIL released) to the next decision point with robots
+        waiting, or to the end; True when robots wait."""
+    def decision(self) -> tuple[list[int], bytes]:
+        """The waiting robots' ids and their observations: float32, row by
+        row, ``len(OBSERVATION_FIELDS)`` per robot."""
+    def rewards(self) -> tuple[list[int], list[float], list[dict[str, Any]]]:
+        """The external robots that closed cycles since the last call, the
+        sum of those cycles' rewards, and the last of them."""
+    def answer(self, actions: list[int]) -> None:
+        """The waiting robots' actions, in the order ``decision`` listed
+        them; ``ValueError`` (changing nothing) for a wrong count or an
+        action out of range."""
+    @property
+    def external(self) -> list[int]: ...
+    @property
+    def n_actions(self) -> int: ...
+    @property
+    def actions(self) -> list[str]: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def decisions(self) -> int: ...
+    @property
+    def delivered(self) -> int: ...
+    def result(self) -> RunResult: ...
+    def svg(self, scale: float | None = None) -> str: ...

@@ -9,11 +9,14 @@
 //! handed to polars through the Arrow C stream interface), `scenario`
 //! (`Scenario`), `stepping` (advancing a run in slices, with Ctrl-C
 //! checked between them), `run` (`run` and the result tables),
-//! `simulation` (`Simulation`) and `sweep` (`sweep` and what `scan` reads).
+//! `simulation` (`Simulation`), `sweep` (`sweep` and what `scan` reads)
+//! and `decisions` (`DecisionRun`, a run answered at its decision points,
+//! under the PettingZoo environment `broth.env`).
 
 use pyo3::prelude::*;
 
 mod arrow;
+mod decisions;
 mod errors;
 mod run;
 mod scenario;
@@ -26,10 +29,17 @@ mod values;
 #[pymodule]
 fn _broth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", broth::output::VERSION)?;
-    m.add("TABLES", broth::output::TABLES.to_vec())?;
+    m.add(
+        "TABLES",
+        (broth::output::Table::ALL.iter())
+            .map(|t| t.name())
+            .collect::<Vec<_>>(),
+    )?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<arrow::ArrowTable>()?;
+    m.add_class::<decisions::DecisionRun>()?;
+    m.add("OBSERVATION_FIELDS", decisions::observation_fields())?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::run_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::dataset, m)?)?;

@@ -40,7 +40,7 @@ pub fn start(
         .map_err(PyValueError::new_err)?;
     let asked = o.threads.map(|n| usize::try_from(n).unwrap_or(0));
     let threads = limits::check_threads("threads", asked).map_err(PyValueError::new_err)?;
-    let mut env = Environment::new(&s).map_err(|e| broth_error(py, e))?;
+    let mut env = Environment::unattended(&s).map_err(|e| broth_error(py, e))?;
     env.set_threads(threads).map_err(|e| broth_error(py, e))?;
     env.keep_cycles(o.cycles);
     if let Some(w) = series {

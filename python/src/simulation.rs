@@ -98,7 +98,7 @@ impl PySimulation {
                         task,
                         None,
                         self.method(b.avoiding.map(|x| x.action)),
-                        b.carrying,
+                        b.carrying(),
                     );
                 }
             }
@@ -305,6 +305,15 @@ impl PySimulation {
             }
         }
         Ok(d)
+    }
+
+    /// The cycles still open now, as (robot, start, action): each robot's
+    /// last conflict, whose P still runs. At the end of a run these are
+    /// the actions its `cycles` table does not hold.
+    fn open_cycles(&self) -> Vec<(u32, f64, u16)> {
+        (self.env.open_cycles().iter())
+            .map(|(r, c)| (r.0, c.start, c.action))
+            .collect()
     }
 
     /// The run's tables now, as `broth.run` returns them at the end.

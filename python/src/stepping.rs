@@ -6,6 +6,7 @@
 //! world's size. The steps taken are the steps the run takes in one go:
 //! where it stops between slices changes nothing.
 
+use broth::engine::Engine;
 use broth::env::Environment;
 use pyo3::prelude::*;
 use std::time::{Duration, Instant};
@@ -17,10 +18,7 @@ const FIRST_SLICE: u64 = 64;
 
 /// Whether the run has reached its duration.
 pub fn finished(env: &Environment) -> bool {
-    match env {
-        Environment::Warehouse(sim) => sim.finished(),
-        Environment::Foraging(arena) => arena.finished(),
-    }
+    env.finished()
 }
 
 /// How far to go.

@@ -3,7 +3,7 @@
 
 use crate::errors::{broth_error, folder_error, panicked, sweep_error};
 use crate::scenario::PyScenario;
-use broth::output::{self, OutputError};
+use broth::output::{self, OutputError, Table};
 use broth::sweep::{
     Shard, SweepOptions, SweepPlan, folder_plan, folder_status, limits, prepare_folder,
     run_prepared_until,
@@ -68,13 +68,13 @@ pub fn run_sweep<'py>(
         .map_err(PyValueError::new_err)?;
     let mut optional = BTreeMap::new();
     if cycles {
-        optional.insert("cycles".to_string(), serde_json::Value::Null);
+        optional.insert(Table::Cycles, serde_json::Value::Null);
     }
     if let Some(w) = series {
         let longest = limits::longest_duration(base);
         let w =
             limits::check_series("series", w, base.dt, longest).map_err(PyValueError::new_err)?;
-        optional.insert("series".to_string(), serde_json::json!(w));
+        optional.insert(Table::Series, serde_json::json!(w));
     }
     let opts = SweepOptions {
         out,
@@ -166,12 +166,13 @@ pub fn dataset<'py>(
     table: &str,
     partial: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !output::TABLES.contains(&table) {
+    let Ok(table) = table.parse::<Table>() else {
+        let names: Vec<&str> = Table::ALL.iter().map(|t| t.name()).collect();
         return Err(PyValueError::new_err(format!(
             "table {table:?}: one of {}",
-            output::TABLES.join(", ")
+            names.join(", ")
         )));
-    }
+    };
     if !out.is_dir() {
         return Err(PyFileNotFoundError::new_err(format!(
             "{}: no such folder",
@@ -193,7 +194,7 @@ pub fn dataset<'py>(
                     "{}: this run folder has no {table} table (it holds {}); run it with {} to write one",
                     out.display(),
                     m.files.join(", "),
-                    if table == "series" {
+                    if table == Table::Series {
                         "series=SECONDS"
                     } else {
                         "cycles=True"
@@ -231,8 +232,12 @@ pub fn dataset<'py>(
             format!(
                 "{}: this sweep has no {table} dataset (its runs write {}); sweep it again with {} to add it",
                 out.display(),
-                tables.join(", "),
-                if table == "series" {
+                tables
+                    .iter()
+                    .map(|t| t.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if table == Table::Series {
                     "series=SECONDS"
                 } else {
                     "cycles=True"
@@ -339,7 +344,7 @@ pub fn dataset<'py>(
             .collect();
         Some(ids)
     };
-    let glob = out.join(table).join("**").join("*.parquet");
+    let glob = out.join(table.name()).join("**").join("*.parquet");
     d.set_item("kind", "sweep")?;
     d.set_item("source", glob.to_string_lossy())?;
     d.set_item("hive_schema", schema)?;

@@ -103,7 +103,7 @@ def test_scan_names_the_folder_and_what_is_missing(cli, sweep_file, tmp_path, sh
     broth.sweep(sweep_file, out)
     with pytest.raises(broth.SweepError, match=r"out: this sweep has no cycles dataset \(its runs write robots, runs\); sweep it again with cycles=True"):
         broth.scan(out, "cycles")
-    with pytest.raises(ValueError, match='table "run": one of robots, cycles, series, runs'):
+    with pytest.raises(ValueError, match='table "run": one of runs, robots, cycles, series'):
         broth.scan(out, "run")
     # A damaged part is named.
     part = sorted((out / "runs").rglob("*.parquet"))[0]

@@ -199,7 +199,12 @@ fn a_stopped_sweep_keeps_its_finished_runs_and_goes_on_when_run_again() {
         panic!("expected Stopped, got {e}");
     };
     assert_eq!((ran, skipped, total), (2, 0, 12));
-    assert_eq!(part_files(dir.path(), "runs").unwrap().len(), 2);
+    assert_eq!(
+        part_files(dir.path(), broth::output::Table::Runs)
+            .unwrap()
+            .len(),
+        2
+    );
     let r = run_sweep(&p, &o, |_| {}).unwrap();
     assert_eq!((r.ran, r.skipped), (10, 2));
     // A stop that comes after the last run changes nothing.
