@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping
+from typing import Any, Mapping, final
 
 import polars as pl
 
 from ._result import RunResult
 
+__all__ = ["__version__", "TABLES", "Scenario", "Simulation", "_ArrowTable", "run", "run_sweep", "dataset"]
 __version__: str
 #: The tables a run or sweep writes: robots, cycles, series, runs.
 TABLES: list[str]
@@ -16,6 +17,7 @@ TABLES: list[str]
 _Path = str | os.PathLike[str]
 _Set = Mapping[str, Any] | None
 
+@final
 class Scenario:
     """A complete, validated scenario: every parameter of a run.
 
@@ -49,7 +51,7 @@ class Scenario:
     def to_dict(self) -> dict[str, Any]:
         """Every parameter as ``{dotted key: value}``, as the ``runs`` table's
         parameter columns hold them (without ``seeds`` and ``[sweep]``)."""
-    def __getitem__(self, key: str) -> Any:
+    def __getitem__(self, key: str, /) -> Any:
         """The value of one dotted key, e.g. ``scenario["world.robots"]``."""
     @property
     def name(self) -> str:
@@ -84,7 +86,7 @@ class Scenario:
     @property
     def run_id(self) -> str:
         """The ``run_id`` column of a run of this scenario with its seed."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
 def run(
     scenario: Scenario,
@@ -106,6 +108,7 @@ def run(
     second.
     """
 
+@final
 class Simulation:
     """A run in progress, advanced from Python.
 
@@ -117,15 +120,15 @@ class Simulation:
     snapshot ``broth snapshot`` draws. Warehouse and arena scenarios.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: Scenario,
         seed: int | None = None,
         *,
         cycles: bool = False,
         series: float | None = None,
         threads: int | None = 1,
-    ) -> None: ...
+    ) -> Simulation: ...
     def step(self, n: int = 1) -> int:
         """Takes ``n`` steps (fewer at the end of the run); returns how many."""
     def run_until(self, t: float) -> int:
@@ -174,6 +177,12 @@ class Simulation:
         """The snapshot ``broth snapshot`` draws, as SVG text, at ``scale``
         px per unit (default 3 in the warehouse, 6 in the arena; at most 50)."""
     def _repr_svg_(self) -> str: ...
+
+@final
+class _ArrowTable:
+    """A table on its way to polars, read once through the Arrow PyCapsule protocol."""
+
+    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
 
 def run_sweep(
     scenario: Scenario,

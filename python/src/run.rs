@@ -85,7 +85,10 @@ pub fn result<'py>(
 /// simulates; Ctrl-C raises `KeyboardInterrupt` within a fraction of a
 /// second.
 #[pyfunction]
-#[pyo3(signature = (scenario, seed = None, cycles = false, series = None, threads = Some(1)))]
+#[pyo3(
+    signature = (scenario, seed = None, cycles = false, series = None, threads = Some(1)),
+    text_signature = "(scenario, seed=None, cycles=False, series=None, threads=1)"
+)]
 pub fn run<'py>(
     py: Python<'py>,
     scenario: PyRef<'py, PyScenario>,

@@ -199,7 +199,10 @@ impl RobotColumns {
 #[pymethods]
 impl PySimulation {
     #[new]
-    #[pyo3(signature = (scenario, seed = None, *, cycles = false, series = None, threads = Some(1)))]
+    #[pyo3(
+        signature = (scenario, seed = None, *, cycles = false, series = None, threads = Some(1)),
+        text_signature = "(scenario, seed=None, *, cycles=False, series=None, threads=1)"
+    )]
     fn new(
         py: Python<'_>,
         scenario: PyRef<'_, PyScenario>,
