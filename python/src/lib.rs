@@ -5,15 +5,17 @@
 //! the GIL while broth simulates; loading and validating scenarios, the
 //! runs, the tables, sweeps and pictures are all the library's. Modules:
 //! `values` (Python values as TOML overrides, table cells as Python),
-//! `errors` (library errors as the package's exceptions), `arrow` (tables
-//! handed to polars through the Arrow C stream interface), `scenario`
-//! (`Scenario`), `stepping` (advancing a run in slices, with Ctrl-C
-//! checked between them), `run` (`run` and the result tables),
-//! `simulation` (`Simulation`) and `sweep` (`sweep` and what `scan` reads).
+//! `cpu` (the binary's CPU check, at import), `errors` (library errors as
+//! the package's exceptions), `arrow` (tables handed to polars through the
+//! Arrow C stream interface), `scenario` (`Scenario`), `stepping`
+//! (advancing a run in slices, with Ctrl-C checked between them), `run`
+//! (`run` and the result tables), `simulation` (`Simulation`) and `sweep`
+//! (`sweep` and what `scan` reads).
 
 use pyo3::prelude::*;
 
 mod arrow;
+mod cpu;
 mod errors;
 mod run;
 mod scenario;
@@ -25,6 +27,7 @@ mod values;
 /// The compiled core of the `broth` package; use it through `broth`.
 #[pymodule]
 fn _broth(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    cpu::check()?;
     m.add("__version__", broth::output::VERSION)?;
     m.add("TABLES", broth::output::TABLES.to_vec())?;
     m.add_class::<scenario::PyScenario>()?;
