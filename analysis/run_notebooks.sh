@@ -24,6 +24,8 @@
 #   JOBS     worker threads for broth sweep (default: all cores)
 #   NOTEBOOKS  the folder of notebooks to execute (default: analysis/)
 #   BROTH    the broth binary to use (default: build and use target/release/broth)
+#   BROTH_REQUIRE_PYTHON_PACKAGE=1   fail instead of skipping python_api.ipynb
+#            when $PYTHON lacks the package (pip install './python[env]')
 #
 # The committed notebooks are not modified: executed copies, with their
 # outputs, are written to $OUT/notebooks/ and the figures to $OUT/figures/.
@@ -99,6 +101,20 @@ notebooks=("${NOTEBOOKS:-$ROOT/analysis}"/*.ipynb)
 if [ ${#notebooks[@]} -eq 0 ]; then
   echo "no notebooks in ${NOTEBOOKS:-$ROOT/analysis}" >&2
   exit 1
+fi
+# python_api.ipynb drives broth from Python: it needs the package.
+export BROTH_PY_SEEDS="$SEEDS" BROTH_PY_DURATION="$DURATION"
+if ! "$PYTHON" -c 'import broth.env' 2>/dev/null; then
+  if [ "${BROTH_REQUIRE_PYTHON_PACKAGE:-0}" = 1 ]; then
+    echo "error: $PYTHON lacks the Python package; run: $PYTHON -m pip install './python[env]'" >&2
+    exit 2
+  fi
+  echo "SKIPPED python_api.ipynb: $PYTHON lacks the Python package (pip install './python[env]'); set BROTH_REQUIRE_PYTHON_PACKAGE=1 to fail instead"
+  kept=()
+  for nb in "${notebooks[@]}"; do
+    [ "$(basename "$nb")" = python_api.ipynb ] || kept+=("$nb")
+  done
+  notebooks=("${kept[@]}")
 fi
 "$PYTHON" "$ROOT/analysis/execute_notebooks.py" "$OUT/notebooks" "$ROOT/analysis" "${notebooks[@]}"
 
