@@ -1450,7 +1450,7 @@ b = compare.filter(pl.col("learner") == "built-in ei_adaptation")["letters"].to_
 se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b)) if len(a) > 1 else float("nan")
 t = (a.mean() - b.mean()) / se if se and np.isfinite(se) and se > 0 else float("nan")
 fig, ax = plt.subplots(figsize=(5, 3.5))
-ax.boxplot([a, b], tick_labels=["Python learner", "built-in\nei_adaptation"])
+ax.boxplot([a, b], tick_labels=["Python learner", "built-in ei_adaptation"])
 ax.set_ylabel("letters placed (whole run)")
 ax.set_title(f"The same algorithm, two implementations ({SEEDS} seeds)")
 fig.tight_layout()
