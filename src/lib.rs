@@ -15,6 +15,7 @@
 pub mod allocation;
 pub mod arena;
 pub mod avoidance;
+pub mod cpu;
 pub mod engine;
 pub mod env;
 pub mod events;

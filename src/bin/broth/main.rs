@@ -13,28 +13,6 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Does this CPU have the instruction-set extensions the build assumes
-/// (`.cargo/config.toml`: x86-64-v3 on x86-64)? Err names the first one
-/// missing. Checked first thing, before any code that could use them.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-fn cpu_supported() -> Result<(), &'static str> {
-    macro_rules! need {
-        ($($f:tt),*) => {$(
-            if !std::arch::is_x86_feature_detected!($f) {
-                return Err($f);
-            }
-        )*};
-    }
-    need!("avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "movbe");
-    Ok(())
-}
-
-/// Builds for other targets assume nothing beyond their baseline.
-#[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
-fn cpu_supported() -> Result<(), &'static str> {
-    Ok(())
-}
-
 /// broth: a warehouse order-picking simulator for heterogeneous robot swarms.
 #[derive(Debug, Parser)]
 #[command(name = "broth", version, about, long_about = None)]
@@ -153,7 +131,7 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
 
 /// Parses the command line, runs the subcommand and maps its failure to an exit status.
 fn main() -> ExitCode {
-    if let Err(missing) = cpu_supported() {
+    if let Err(missing) = broth::cpu::supported() {
         eprintln!(
             "error: this broth was built for x86-64-v3 CPUs (the project's .cargo/config.toml), \
              and this CPU lacks {missing}. Build it for any x86-64 CPU instead (the same \
