@@ -31,7 +31,7 @@ pub fn step(a: &mut Active, s: &Sense<'_>) -> Command {
             let still_blocking = s.blocker.is_some_and(|b| {
                 let d = b - s.pos;
                 let l = d.length();
-                l <= s.evade_distance && d.dot(s.heading) >= s.cone_cos * l
+                l <= s.frame.evade_distance && d.dot(s.heading) >= s.frame.cone_cos * l
             });
             if still_blocking && s.t + 1e-9 < a.until {
                 Command::Stop

@@ -33,7 +33,7 @@ struct Entry {
 /// The original's best evade direction (module docs); the current heading
 /// when no obstacle is close.
 pub fn most_vacant_direction(s: &Sense<'_>) -> DVec2 {
-    let de = s.evade_distance;
+    let de = s.frame.evade_distance;
     let mut entries: Vec<Entry> = Vec::with_capacity(s.robots.len() + s.buckets.len() + 4);
     let mut discs = |points: &[DVec2], radius: f64| {
         for &p in points {
@@ -49,17 +49,17 @@ pub fn most_vacant_direction(s: &Sense<'_>) -> DVec2 {
             }
         }
     };
-    discs(s.robots, s.robot_radius);
+    discs(s.robots, s.frame.robot_radius);
     if s.loaded {
-        discs(s.buckets, s.obstacle_radius);
+        discs(s.buckets, s.frame.obstacle_radius);
     }
     // Walls nearer than the evade distance: the chord each cuts from the
     // evade circle, along the wall's normal.
     for (w, bearing) in [
         (s.pos.x, PI),
-        (s.width - s.pos.x, 0.0),
+        (s.frame.width - s.pos.x, 0.0),
         (s.pos.y, -FRAC_PI_2),
-        (s.length - s.pos.y, FRAC_PI_2),
+        (s.frame.length - s.pos.y, FRAC_PI_2),
     ] {
         if w < de {
             let w = w.max(0.0);
@@ -111,29 +111,33 @@ fn gap_weight(a: Entry, b: Entry, width: f64) -> f64 {
 mod tests {
     use super::*;
 
+    const FRAME: crate::avoidance::SenseFrame = crate::avoidance::SenseFrame {
+        dt: 0.01,
+        width: 200.0,
+        length: 300.0,
+        sense_radius: 27.6,
+        evade_distance: 9.2,
+        cone_cos: 0.28,
+        robot_radius: 4.0,
+        obstacle_radius: 4.0,
+        v_max: 50.0,
+        a_max: 100.0,
+    };
+
     fn sense<'a>(pos: DVec2, robots: &'a [DVec2], buckets: &'a [DVec2]) -> Sense<'a> {
         Sense {
+            frame: &FRAME,
             t: 0.0,
             pos,
             heading: DVec2::Y,
             speed: 0.0,
-            dt: 0.01,
             loaded: true,
             conflict: pos,
             blocker: None,
             robots,
             buckets,
-            width: 200.0,
-            length: 300.0,
-            sense_radius: 27.6,
             target: None,
             target_occupied: false,
-            evade_distance: 9.2,
-            cone_cos: 0.28,
-            robot_radius: 4.0,
-            obstacle_radius: 4.0,
-            v_max: 50.0,
-            a_max: 100.0,
         }
     }
 

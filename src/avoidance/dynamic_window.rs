@@ -38,7 +38,7 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
     let goal_dir = s
         .target
         .map_or(s.heading, |t| unit_or(t - s.pos, s.heading));
-    let dv = s.a_max * dt;
+    let dv = s.frame.a_max * dt;
     // Gap to the nearest sensed obstacle if the robot kept velocity `v` for `h` s, u
     // (one square root for the nearest: the root and the subtraction keep
     // order, so this is the least gap, bit for bit).
@@ -50,14 +50,14 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
             .map(|&q| q.distance_squared(p))
             .fold(f64::INFINITY, f64::min)
             .sqrt()
-            - 2.0 * s.robot_radius
+            - 2.0 * s.frame.robot_radius
     };
     // Admissible: no overlap after the next step; score: clearance over the horizon.
     let clearance = |v: DVec2| {
         if gap(v, dt) <= 0.0 {
             f64::NEG_INFINITY
         } else {
-            (gap(v, HORIZON) / s.evade_distance).clamp(-1.0, 1.0)
+            (gap(v, HORIZON) / s.frame.evade_distance).clamp(-1.0, 1.0)
         }
     };
     let mut best = (f64::NEG_INFINITY, v_now);
@@ -67,10 +67,10 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
         } else {
             v_now + directions()[k] * dv
         };
-        if v.length() > s.v_max {
-            v = v.normalize() * s.v_max;
+        if v.length() > s.frame.v_max {
+            v = v.normalize() * s.frame.v_max;
         }
-        let score = v.dot(goal_dir) / s.v_max + CLEARANCE_WEIGHT * clearance(v);
+        let score = v.dot(goal_dir) / s.frame.v_max + CLEARANCE_WEIGHT * clearance(v);
         if score > best.0 {
             best = (score, v);
         }

@@ -257,7 +257,7 @@ impl Method {
             }
             Method::Aggression { .. } => aggression::step(a, s),
             Method::Original => original::step(a, s, rng),
-            Method::DynamicWindow { .. } => dynamic_window::step(a, s, s.speed, s.dt),
+            Method::DynamicWindow { .. } => dynamic_window::step(a, s, s.speed, s.frame.dt),
         }
     }
 }
@@ -280,9 +280,65 @@ impl serde::Serialize for Method {
     }
 }
 
+/// What a method knows of its world that does not change during a run:
+/// the world's size, the conflict geometry, the robot's size and caps.
+/// Each environment builds it once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SenseFrame {
+    /// Time step, s (the nominal one under the events clock).
+    pub dt: f64,
+    /// Map size, u.
+    pub width: f64,
+    pub length: f64,
+    /// Radius of the sensed neighbourhood, u.
+    pub sense_radius: f64,
+    /// Conflict geometry: distance, u, and cosine of the cone half-angle.
+    pub evade_distance: f64,
+    pub cone_cos: f64,
+    /// Robot radius, u; caps, u/s and u/s².
+    pub robot_radius: f64,
+    /// Radius of the discs in `Sense::buckets` (stored buckets; the arena's
+    /// stations), u.
+    pub obstacle_radius: f64,
+    pub v_max: f64,
+    pub a_max: f64,
+}
+
+impl SenseFrame {
+    /// The frame of a run: its step `dt`, map `width` × `length`, conflict
+    /// geometry (the sensed radius is its vicinity radius), robot radius,
+    /// obstacle radius and caps.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        dt: f64,
+        width: f64,
+        length: f64,
+        conflict: &conflict::ConflictParams,
+        robot_radius: f64,
+        obstacle_radius: f64,
+        v_max: f64,
+        a_max: f64,
+    ) -> SenseFrame {
+        SenseFrame {
+            dt,
+            width,
+            length,
+            sense_radius: conflict.vicinity_radius,
+            evade_distance: conflict.evade_distance,
+            cone_cos: conflict.cone_cos,
+            robot_radius,
+            obstacle_radius,
+            v_max,
+            a_max,
+        }
+    }
+}
+
 /// What a method sees at one decision.
 #[derive(Debug, Clone, Copy)]
 pub struct Sense<'a> {
+    /// The run's fixed part.
+    pub frame: &'a SenseFrame,
     /// Simulated time, s.
     pub t: f64,
     pub pos: DVec2,
@@ -290,35 +346,18 @@ pub struct Sense<'a> {
     pub heading: DVec2,
     /// Speed along the heading, u/s.
     pub speed: f64,
-    /// Time step, s.
-    pub dt: f64,
     pub loaded: bool,
     /// Where the conflicting robot or bucket was at the conflict.
     pub conflict: DVec2,
     /// Where the conflicting robot is now (None for a bucket or a stuck conflict).
     pub blocker: Option<DVec2>,
-    /// Robots within `sense_radius` (not this one).
+    /// Robots within `frame.sense_radius` (not this one).
     pub robots: &'a [DVec2],
-    /// Stored buckets within `sense_radius`, when loaded.
+    /// Stored buckets within `frame.sense_radius`, when loaded.
     pub buckets: &'a [DVec2],
-    /// Map size, u.
-    pub width: f64,
-    pub length: f64,
-    /// Radius of the sensed neighbourhood, u.
-    pub sense_radius: f64,
     /// Next waypoint of the robot's task, and whether another robot occupies it.
     pub target: Option<DVec2>,
     pub target_occupied: bool,
-    /// Conflict geometry: distance, u, and cosine of the cone half-angle.
-    pub evade_distance: f64,
-    pub cone_cos: f64,
-    /// Robot radius, u; caps, u/s and u/s².
-    pub robot_radius: f64,
-    /// Radius of the discs in `buckets` (stored buckets; the arena's
-    /// stations), u.
-    pub obstacle_radius: f64,
-    pub v_max: f64,
-    pub a_max: f64,
 }
 
 /// What a method asks of the robot for one step.
@@ -372,29 +411,33 @@ mod tests {
 
     /// A robot at (50, 50) heading +y among `robots`, with its next waypoint
     /// just ahead; `occupied` says whether another robot stands on it.
+    static FRAME: std::sync::LazyLock<SenseFrame> = std::sync::LazyLock::new(|| SenseFrame {
+        dt: 0.01,
+        width: 200.0,
+        length: 300.0,
+        sense_radius: 27.6,
+        evade_distance: 9.2,
+        cone_cos: 1.2853981633974483_f64.cos(),
+        robot_radius: 4.0,
+        obstacle_radius: 4.0,
+        v_max: 50.0,
+        a_max: 100.0,
+    });
+
     fn sense_at<'a>(t: f64, robots: &'a [DVec2], occupied: bool) -> Sense<'a> {
         Sense {
+            frame: &FRAME,
             t,
             pos: DVec2::new(50.0, 50.0),
             heading: DVec2::Y,
             speed: 20.0,
-            dt: 0.01,
             loaded: false,
             conflict: DVec2::new(50.0, 58.0),
             blocker: Some(DVec2::new(50.0, 58.0)),
             robots,
             buckets: &[],
-            width: 200.0,
-            length: 300.0,
-            sense_radius: 27.6,
             target: Some(DVec2::new(50.0, 63.0)),
             target_occupied: occupied,
-            evade_distance: 9.2,
-            cone_cos: 1.2853981633974483_f64.cos(),
-            robot_radius: 4.0,
-            obstacle_radius: 4.0,
-            v_max: 50.0,
-            a_max: 100.0,
         }
     }
 

@@ -22,7 +22,7 @@ pub const P_LEAVE: f64 = 0.75;
 
 /// Cruise time that clears one robot radius from standstill at full acceleration, s.
 pub fn cruise_time(s: &Sense<'_>) -> f64 {
-    let (a, v, r) = (s.a_max, s.v_max, s.robot_radius);
+    let (a, v, r) = (s.frame.a_max, s.frame.v_max, s.frame.robot_radius);
     ((2.0 * a * r + v * v).sqrt() - v) / (2.0 * a)
 }
 

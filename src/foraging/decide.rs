@@ -325,29 +325,19 @@ impl Arena {
     /// in the slot the warehouse uses for stored buckets, the stations.
     fn sense(&self, i: usize, t: f64) -> Sense<'_> {
         let b = &self.bots[i];
-        let f = &self.params;
         Sense {
+            frame: &self.frame,
             t,
             pos: self.snapshot[i],
             heading: b.heading(),
             speed: b.speed,
-            dt: self.core.scenario.dt,
             loaded: true,
             conflict: b.conflict_point,
             blocker: b.blocker.map(|j| self.snapshot[j]),
             robots: &self.scratch_robots,
             buckets: &self.scratch_stations,
-            width: f.width,
-            length: f.height,
-            sense_radius: self.conflict.vicinity_radius,
             target: None,
             target_occupied: false,
-            evade_distance: self.conflict.evade_distance,
-            cone_cos: self.conflict.cone_cos,
-            robot_radius: f.robot_radius,
-            obstacle_radius: f.station_radius,
-            v_max: f.max_velocity,
-            a_max: f.max_acceleration,
         }
     }
 }

@@ -40,6 +40,7 @@ pub use crate::engine::{Engine, Progress};
 pub use bot::{Bot, Escape, State};
 
 use crate::arena::{Statics, layout};
+use crate::avoidance::SenseFrame;
 use crate::avoidance::conflict::ConflictParams;
 use crate::engine::rng::{self, Stream};
 use crate::engine::{Core, Observation, Request};
@@ -90,6 +91,8 @@ pub struct Arena {
     pub items_delivered: u64,
     pub total_steps: u64,
     conflict: ConflictParams,
+    /// What the methods know of the arena that does not change.
+    frame: SenseFrame,
     /// Angular speed at full turn, rad/s.
     omega: f64,
     grid: Grid,
@@ -173,6 +176,16 @@ impl Arena {
             items_delivered: 0,
             total_steps: (s.duration / s.dt).round() as u64,
             conflict,
+            frame: SenseFrame::new(
+                s.dt,
+                f.width,
+                f.height,
+                &conflict,
+                f.robot_radius,
+                f.station_radius,
+                f.max_velocity,
+                f.max_acceleration,
+            ),
             snapshot: cur_pos.clone(),
             cur_pos,
             rng_behaviour,

@@ -8,7 +8,9 @@
 //! into its [`Intent`], which the step applies in robot-id order. So
 //! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
-use crate::avoidance::{Active, CollisionRule, Command, Method, Phase, Sense, UNIT_MIN, unit_or};
+use crate::avoidance::{
+    Active, CollisionRule, Command, Method, Phase, Sense, SenseFrame, UNIT_MIN, unit_or,
+};
 use crate::engine::{Occasion, close_cycle, open_cycle};
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
@@ -43,6 +45,8 @@ pub(super) struct StepParams {
     pub horizon: Horizon,
     /// What a collision does to a running method.
     pub rule: CollisionRule,
+    /// What the methods know of the world that does not change.
+    pub frame: SenseFrame,
 }
 
 /// How far ahead in time a conflict scan vouches for a robot's
@@ -749,7 +753,7 @@ pub(super) fn next_event(
 /// (gathered into the workspace's lists), and whether another robot stands
 /// on its next waypoint; without `around` (a step that reads neither, see
 /// `Method::step_senses`) the lists are empty and the waypoint free.
-fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bool) -> Sense<'w> {
+fn sense<'w>(c: &Ctx<'w>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bool) -> Sense<'w> {
     let p = c.p;
     let target = r.next.map(|_| r.next_pos);
     let occupied = if around {
@@ -767,26 +771,17 @@ fn sense<'w>(c: &Ctx<'_>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bo
         false
     };
     Sense {
+        frame: &p.frame,
         t: c.t,
         pos: c.near.robot_pos[i],
         heading: r.heading,
         speed: r.speed,
-        dt: p.kin.dt,
         loaded: r.carrying.is_some(),
         conflict: r.conflict_point,
         blocker: r.blocker.map(|b| c.near.robot_pos[b.idx()]),
         robots: &ws.robots,
         buckets: &ws.buckets,
-        width: p.width,
-        length: p.length,
-        sense_radius: p.conflict.vicinity_radius,
         target,
         target_occupied: occupied,
-        evade_distance: p.conflict.evade_distance,
-        cone_cos: p.conflict.cone_cos,
-        robot_radius: p.robot_radius,
-        obstacle_radius: c.check.bucket_radius,
-        v_max: p.kin.v_max,
-        a_max: p.kin.a_max,
     }
 }

@@ -51,7 +51,7 @@ pub use crate::events::{Cycle, Event};
 
 use crate::allocation::Allocator;
 use crate::avoidance::conflict::ConflictParams;
-use crate::avoidance::{CollisionRule, Method};
+use crate::avoidance::{CollisionRule, Method, SenseFrame};
 use crate::engine::rng::{self, Stream};
 use crate::engine::{Core, Observation, Occasion, Request, close_cycle, drain_events, open_cycle};
 use crate::learning::Learner;
@@ -212,6 +212,16 @@ impl Simulation {
             pickup_time: w.pickup_time,
             horizon,
             rule: scenario.avoidance.collision_rule,
+            frame: SenseFrame::new(
+                nominal,
+                size.width,
+                size.length,
+                &conflict,
+                w.robot_radius,
+                w.bucket_radius,
+                w.max_velocity,
+                w.max_acceleration,
+            ),
         };
         let times = ServiceTimes {
             letter: w.letter_time,
