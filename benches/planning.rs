@@ -97,7 +97,7 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
     for _ in 0..500 {
         sim.step();
     }
-    let size = sim.world.layout.size;
+    let size = sim.world().layout.size;
     let w = &s.world;
     let evade = s.avoidance.evade_distance * w.robot_radius;
     // As in `Simulation::new`: at least one conflict distance, and about
@@ -107,7 +107,7 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
         .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt)
         .max(per_robot)
         .max(1.0);
-    let pos = sim.world.robots.iter().map(|r| r.pos).collect();
+    let pos = sim.world().robots.iter().map(|r| r.pos).collect();
     (pos, size.width, size.length, cell, s)
 }
 

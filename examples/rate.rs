@@ -20,13 +20,13 @@ fn main() {
         while !sim.finished() {
             sim.step();
             if sim.core().steps().is_multiple_of(per_window) {
-                row.push(sim.world.letters_placed - last);
-                last = sim.world.letters_placed;
+                row.push(sim.world().letters_placed - last);
+                last = sim.world().letters_placed;
             }
         }
         println!(
             "seed {seed}: {:4} letters; per 50 s {row:?}",
-            sim.world.letters_placed
+            sim.world().letters_placed
         );
     }
 }

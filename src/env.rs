@@ -119,10 +119,10 @@ impl Environment {
     pub fn open_cycles(&self) -> Vec<(RobotId, OpenCycle)> {
         let open = |i: usize, c: &Option<OpenCycle>| c.map(|c| (RobotId(i as u32), c));
         match self {
-            Environment::Warehouse(x) => (x.world.robots.iter().enumerate())
+            Environment::Warehouse(x) => (x.world().robots.iter().enumerate())
                 .filter_map(|(i, r)| open(i, &r.cycle))
                 .collect(),
-            Environment::Foraging(x) => (x.bots.iter().enumerate())
+            Environment::Foraging(x) => (x.bots().iter().enumerate())
                 .filter_map(|(i, b)| open(i, &b.cycle))
                 .collect(),
         }

@@ -65,7 +65,7 @@ impl PySimulation {
         let mut c = RobotColumns::default();
         match &self.env {
             Environment::Warehouse(sim) => {
-                for (i, r) in sim.world.robots.iter().enumerate() {
+                for (i, r) in sim.world().robots.iter().enumerate() {
                     let action = match &r.mode {
                         Mode::Avoidance(a) => Some(a.action),
                         Mode::Program => None,
@@ -84,7 +84,7 @@ impl PySimulation {
                 }
             }
             Environment::Foraging(a) => {
-                for (i, b) in a.bots.iter().enumerate() {
+                for (i, b) in a.bots().iter().enumerate() {
                     let task = match b.state {
                         State::Wander => "wander",
                         State::GoHome => "go_home",

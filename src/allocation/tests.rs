@@ -224,7 +224,7 @@ fn agree(overrides: &[&str], steps: u64, every: u64) -> (usize, usize) {
     let mut scratch = Scratch::default();
     for step in 0..=steps {
         if step % every == 0 {
-            let (a, world, load) = (&sim.alloc, &sim.world, sim.node_load());
+            let (a, world, load) = (sim.alloc(), sim.world(), sim.node_load());
             check_indexes(a, world);
             for i in 0..world.robots.len() {
                 let r = RobotId(i as u32);

@@ -81,15 +81,16 @@ pub struct Arena {
     /// Where the step in progress stands.
     stage: Stage,
     /// The scenario's `[foraging]` table.
-    pub params: ForagingParams,
-    pub statics: Statics,
+    params: ForagingParams,
+    statics: Statics,
     /// Station centres, cm.
-    pub stations: Vec<DVec2>,
-    pub bots: Vec<Bot>,
+    stations: Vec<DVec2>,
+    bots: Vec<Bot>,
     /// Items taken from stations and delivered home (whole run).
-    pub items_taken: u64,
-    pub items_delivered: u64,
-    pub total_steps: u64,
+    items_taken: u64,
+    items_delivered: u64,
+    /// Steps of the whole run: round(duration / dt).
+    total_steps: u64,
     conflict: ConflictParams,
     /// What the methods know of the arena that does not change.
     frame: SenseFrame,
@@ -198,6 +199,42 @@ impl Arena {
             panic!("invariant broken in the initial state: {e}");
         }
         Ok(arena)
+    }
+
+    /// The scenario's `[foraging]` table.
+    pub fn params(&self) -> &ForagingParams {
+        &self.params
+    }
+
+    /// The walls and station cylinders.
+    pub fn statics(&self) -> &Statics {
+        &self.statics
+    }
+
+    /// Station centres, cm.
+    pub fn stations(&self) -> &[DVec2] {
+        &self.stations
+    }
+
+    /// The robots.
+    pub fn bots(&self) -> &[Bot] {
+        &self.bots
+    }
+
+    /// The robots, to change: for tests and set-ups that plant a state
+    /// (the invariants are checked after the next step).
+    pub fn bots_mut(&mut self) -> &mut [Bot] {
+        &mut self.bots
+    }
+
+    /// Items taken from stations and delivered home (whole run).
+    pub fn items_moved(&self) -> (u64, u64) {
+        (self.items_taken, self.items_delivered)
+    }
+
+    /// Steps of the whole run: round(duration / dt).
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
     }
 
     /// Robot positions as moves are applied (the same as the robots'

@@ -78,7 +78,7 @@ impl View {
 /// The still of the arena now, at `scale` px per cm. Drawn bottom layer
 /// first: header, table, home light, walls, stations, robots, legend.
 pub fn picture(a: &Arena, scale: f64) -> Picture {
-    let f = &a.params;
+    let f = a.params();
     let (width, height) = size(f.width, f.height, scale);
     let v = View {
         scale,
@@ -87,7 +87,7 @@ pub fn picture(a: &Arena, scale: f64) -> Picture {
     let mut sh = Vec::new();
     header_shapes(&mut sh, a);
     table_shapes(&mut sh, &v, a);
-    for s in &a.stations {
+    for s in a.stations() {
         let (cx, cy) = v.p(*s);
         sh.push(Shape::Circle {
             cx,
@@ -109,21 +109,21 @@ pub fn picture(a: &Arena, scale: f64) -> Picture {
 
 /// The two header lines: scenario, seed, robots and table; clock and items.
 fn header_shapes(out: &mut Vec<Shape>, a: &Arena) {
-    let f = &a.params;
+    let f = a.params();
     let lines = [
         format!(
             "broth · \"{}\" · seed {} · {} robots · foraging arena {} × {} cm",
             a.core().scenario().name,
             a.core().scenario().seed,
-            a.bots.len(),
+            a.bots().len(),
             f.width,
             f.height
         ),
         format!(
             "t = {:.1} s · items collected {} · carried {}",
             a.core().t(),
-            a.items_delivered,
-            a.bots.iter().filter(|b| b.carrying()).count()
+            a.items_moved().1,
+            a.bots().iter().filter(|b| b.carrying()).count()
         ),
     ];
     super::still::header_lines(out, lines);
@@ -132,7 +132,7 @@ fn header_shapes(out: &mut Vec<Shape>, a: &Arena) {
 /// The table, the home light round its corner (quarter discs, brighter
 /// inwards, and the arc of the home radius) and the walls over them.
 fn table_shapes(out: &mut Vec<Shape>, v: &View, a: &Arena) {
-    let f = &a.params;
+    let f = a.params();
     let (x0, y0) = v.p(DVec2::new(0.0, f.height));
     let (w, h) = (f.width * v.scale, f.height * v.scale);
     out.push(Shape::Rect {
@@ -177,9 +177,9 @@ fn table_shapes(out: &mut Vec<Shape>, v: &View, a: &Arena) {
 /// The robots in their LED colours, with a heading tick and, while
 /// carrying, the item.
 fn robot_shapes(out: &mut Vec<Shape>, v: &View, a: &Arena) {
-    let f = &a.params;
+    let f = a.params();
     let r = f.robot_radius * v.scale;
-    for b in &a.bots {
+    for b in a.bots() {
         let (cx, cy) = v.p(b.pos);
         out.push(Shape::Circle {
             cx,

@@ -81,7 +81,7 @@ pub struct Recorder {
 impl Recorder {
     /// Records every `every` s over `[from, to]`.
     pub fn new(a: &Arena, every: f64, from: f64, to: f64) -> Recorder {
-        let f = &a.params;
+        let f = a.params();
         let h = |c: style::Rgb| serde_json::Value::String(c.hex());
         let scene = serde_json::json!({
             "name": a.core().scenario().name,
@@ -91,8 +91,8 @@ impl Recorder {
             "robotRadius": f.robot_radius,
             "stationRadius": f.station_radius,
             "homeRadius": f.home_radius,
-            "stations": a.stations.iter().map(|s| [s.x, s.y]).collect::<Vec<_>>(),
-            "robots": a.bots.len(),
+            "stations": a.stations().iter().map(|s| [s.x, s.y]).collect::<Vec<_>>(),
+            "robots": a.bots().len(),
             "actions": a.core().scenario().avoidance.actions,
             "colors": {
                 "wander": h(WANDER), "goHome": h(GO_HOME), "resolve": h(RESOLVE),
@@ -130,8 +130,8 @@ impl Recorder {
         self.next = self.from + (self.frames + 1) as f64 * self.every;
         self.frames += 1;
         self.data.extend((a.core().t() as f32).to_le_bytes());
-        self.data.extend((a.items_delivered as u32).to_le_bytes());
-        for b in &a.bots {
+        self.data.extend((a.items_moved().1 as u32).to_le_bytes());
+        for b in a.bots() {
             self.data.extend((b.pos.x as f32).to_le_bytes());
             self.data.extend((b.pos.y as f32).to_le_bytes());
             self.data.extend((b.theta as f32).to_le_bytes());

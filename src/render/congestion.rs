@@ -133,7 +133,7 @@ impl Congestion {
 
     /// An empty map with at most about `max_cells` cells.
     pub fn with_cells(sim: &Simulation, max_cells: f64) -> Congestion {
-        let size = sim.world.layout.size;
+        let size = sim.world().layout.size;
         let (w, l) = (size.width, size.length);
         let mut cell =
             (2.0 * sim.core().scenario().world.robot_radius).max((w * l / max_cells).sqrt());
@@ -166,12 +166,12 @@ impl Congestion {
     /// Counts every robot's state after the step just taken.
     pub fn observe(&mut self, sim: &Simulation) {
         if self.steps == 0 {
-            self.from = sim.core().t() - sim.last_dt;
+            self.from = sim.core().t() - sim.last_dt();
         }
-        let ms = (sim.last_dt / SECONDS_PER_COUNT).round() as u32;
+        let ms = (sim.last_dt() / SECONDS_PER_COUNT).round() as u32;
         self.steps += 1;
         self.to = sim.core().t();
-        for r in &sim.world.robots {
+        for r in &sim.world().robots {
             let Some(c) = classify(r, sim.core().t()) else {
                 continue;
             };
@@ -227,7 +227,7 @@ mod tests {
             let s = builtin(&set).unwrap();
             let sim = Simulation::new(&s);
             let c = Congestion::new(&sim);
-            let size = sim.world.layout.size;
+            let size = sim.world().layout.size;
             assert!(
                 (c.nx * c.ny) as f64 <= MAX_CELLS * 1.05,
                 "{} × {}",
@@ -253,8 +253,8 @@ mod tests {
         while !sim.finished() {
             sim.step();
             c.observe(&sim);
-            let ms = (sim.last_dt * 1000.0).round() as u64;
-            for r in &sim.world.robots {
+            let ms = (sim.last_dt() * 1000.0).round() as u64;
+            for r in &sim.world().robots {
                 match classify(r, sim.core().t()) {
                     Some(Congested::Blocked) => blocked += ms,
                     Some(Congested::Avoiding) => avoiding += ms,

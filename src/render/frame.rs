@@ -89,7 +89,7 @@ pub struct Scene {
 impl Scene {
     /// Reads the fixed part of a run.
     pub fn of(sim: &Simulation) -> Scene {
-        let l = &sim.world.layout;
+        let l = &sim.world().layout;
         let w = &sim.core().scenario().world;
         let nodes = (0..l.n_nodes())
             .map(|i| (l.pos[i], Waypoint::from(l.kind[i])))
@@ -140,8 +140,8 @@ impl Scene {
             lanes,
             sites,
             actions: sim.core().methods().iter().map(|m| m.to_string()).collect(),
-            n_robots: sim.world.robots.len(),
-            n_buckets: sim.world.buckets.len(),
+            n_robots: sim.world().robots.len(),
+            n_buckets: sim.world().buckets.len(),
         }
     }
 }
@@ -215,7 +215,7 @@ impl Frame {
     /// Reads the current state of a run.
     pub fn capture(sim: &Simulation) -> Frame {
         let t = sim.core().t();
-        let w = &sim.world;
+        let w = sim.world();
         let robots = w
             .robots
             .iter()

@@ -522,8 +522,8 @@ impl Recorder {
             from,
             to,
             n_actions,
-            n_nodes: sim.world.layout.n_nodes(),
-            avoid_time: vec![0.0; sim.world.robots.len() * n_actions],
+            n_nodes: sim.world().layout.n_nodes(),
+            avoid_time: vec![0.0; sim.world().robots.len() * n_actions],
             heat: Congestion::with_cells(sim, HEAT_CELLS),
             frames: 0,
             times: Vec::new(),
@@ -572,9 +572,9 @@ impl Recorder {
     /// is due.
     pub fn observe(&mut self, sim: &Simulation) {
         let t = sim.core().t();
-        let dt = sim.last_dt;
+        let dt = sim.last_dt();
         if sim.core().steps() > 0 {
-            for (i, r) in sim.world.robots.iter().enumerate() {
+            for (i, r) in sim.world().robots.iter().enumerate() {
                 if let crate::world::Mode::Avoidance(a) = &r.mode {
                     self.avoid_time[i * self.n_actions + a.action as usize] += dt;
                 }

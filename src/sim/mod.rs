@@ -100,10 +100,10 @@ pub struct Simulation {
     /// What is not the warehouse: scenario, actions, agents, clock,
     /// metrics, events, the decision point.
     core: Core,
-    pub world: World,
-    pub alloc: Allocator,
+    world: World,
+    alloc: Allocator,
     /// Length of the last step taken, s (0 before the first).
-    pub last_dt: f64,
+    last_dt: f64,
     /// Where the step in progress stands.
     stage: Stage,
     params: StepParams,
@@ -267,6 +267,38 @@ impl Simulation {
             panic!("invariant broken in the initial state: {e}");
         }
         sim
+    }
+
+    /// The warehouse as it stands between steps.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The warehouse, to change: for tests and set-ups that place robots
+    /// or plant a state (the invariants are checked after the next step).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The allocator and the stock it indexes.
+    pub fn alloc(&self) -> &Allocator {
+        &self.alloc
+    }
+
+    /// The allocator, to change (for tests of its bookkeeping).
+    pub fn alloc_mut(&mut self) -> &mut Allocator {
+        &mut self.alloc
+    }
+
+    /// The warehouse and the allocator, to change together (for tests that
+    /// ask the allocator for a task by hand).
+    pub fn parts_mut(&mut self) -> (&mut World, &mut Allocator) {
+        (&mut self.world, &mut self.alloc)
+    }
+
+    /// Length of the last step taken, s (0 before the first).
+    pub fn last_dt(&self) -> f64 {
+        self.last_dt
     }
 
     /// What robot `req.robot`, waiting at a decision point, senses

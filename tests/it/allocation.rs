@@ -92,19 +92,20 @@ fn idle_robot_gets_a_deliver_task_with_consistent_claims() {
     let mut sim = fresh();
     let r = RobotId(0);
     let before = sim
-        .world
+        .world()
         .stations
         .iter()
         .map(|s| s.assigned)
         .collect::<Vec<_>>();
     let load = sim.node_load().to_vec();
-    let task = sim.alloc.assign(&mut sim.world, &load, r);
-    check_deliver(&sim.world, &sim.alloc, r, &task);
+    let (world, alloc) = sim.parts_mut();
+    let task = alloc.assign(world, &load, r);
+    check_deliver(sim.world(), sim.alloc(), r, &task);
     let Task::Deliver { station, .. } = task else {
         unreachable!()
     };
     assert_eq!(
-        sim.world.stations[station.idx()].assigned,
+        sim.world().stations[station.idx()].assigned,
         before[station.idx()] + 1
     );
 }
@@ -115,17 +116,18 @@ fn claims_of_many_robots_never_overlap() {
     let mut buckets = BTreeSet::new();
     let mut requests = BTreeSet::new();
     let mut delivers = 0;
-    for i in 0..sim.world.robots.len() {
+    for i in 0..sim.world().robots.len() {
         let r = RobotId(i as u32);
         let load = sim.node_load().to_vec();
-        let task = sim.alloc.assign(&mut sim.world, &load, r);
+        let (world, alloc) = sim.parts_mut();
+        let task = alloc.assign(world, &load, r);
         match &task {
             Task::Deliver {
                 bucket,
                 requests: qs,
                 ..
             } => {
-                check_deliver(&sim.world, &sim.alloc, r, &task);
+                check_deliver(sim.world(), sim.alloc(), r, &task);
                 delivers += 1;
                 assert!(
                     buckets.insert(*bucket),
@@ -145,7 +147,10 @@ fn claims_of_many_robots_never_overlap() {
                     buckets.insert(*bucket),
                     "bucket {bucket:?} given to two robots"
                 );
-                assert_eq!(sim.world.stations[station.idx()].kind, StationKind::Letter);
+                assert_eq!(
+                    sim.world().stations[station.idx()].kind,
+                    StationKind::Letter
+                );
                 assert!(*bundles >= 1);
             }
             Task::Idle => {}
@@ -158,7 +163,7 @@ fn claims_of_many_robots_never_overlap() {
     );
     // Claimed requests in the world are exactly those handed out.
     let claimed: BTreeSet<_> = sim
-        .world
+        .world()
         .requests
         .iter()
         .enumerate()
@@ -250,30 +255,26 @@ fn store_and_park_spots_are_free_and_distinct() {
     let mut sim = fresh();
     let mut taken = BTreeSet::new();
     for i in 0..5 {
-        let n = sim
-            .alloc
-            .park_spot(&sim.world, RobotId(i))
-            .expect("a free spot");
-        assert!(sim.world.is_storage(n));
+        let (world, alloc) = sim.parts_mut();
+        let n = alloc.park_spot(world, RobotId(i)).expect("a free spot");
+        assert!(sim.world().is_storage(n));
         assert!(
-            sim.world.stored_at[n.idx()].is_none(),
+            sim.world().stored_at[n.idx()].is_none(),
             "parking on a stored bucket"
         );
         assert!(taken.insert(n), "spot {n:?} given twice");
     }
     for i in 5..10 {
-        let (n, bumped) = sim
-            .alloc
-            .store_spot(&sim.world, RobotId(i))
-            .expect("a store spot");
+        let (world, alloc) = sim.parts_mut();
+        let (n, bumped) = alloc.store_spot(world, RobotId(i)).expect("a store spot");
         assert!(
             bumped.is_none(),
             "a parked robot was bumped while free spots remain"
         );
-        assert!(sim.world.stored_at[n.idx()].is_none());
+        assert!(sim.world().stored_at[n.idx()].is_none());
         assert!(taken.insert(n), "spot {n:?} given twice");
     }
-    assert_eq!(sim.alloc.stock.free_spots.len(), 84 - 68 - 10);
+    assert_eq!(sim.alloc().stock.free_spots.len(), 84 - 68 - 10);
 }
 
 /// With `letters_per_delivery = 0` a delivery claims every open request at
@@ -283,6 +284,7 @@ fn unlimited_delivery_claims_everything_the_bucket_serves() {
     let mut sim = Simulation::new(&scenario(&["world.letters_per_delivery=0"]));
     let r = RobotId(0);
     let load = sim.node_load().to_vec();
-    let task = sim.alloc.assign(&mut sim.world, &load, r);
-    check_deliver(&sim.world, &sim.alloc, r, &task);
+    let (world, alloc) = sim.parts_mut();
+    let task = alloc.assign(world, &load, r);
+    check_deliver(sim.world(), sim.alloc(), r, &task);
 }

@@ -66,11 +66,11 @@ fn duration_is_at_least_one_step() {
 fn the_largest_scale_builds() {
     let s = scenario(&["world.scale=1000", "world.robots=20000", "duration=0.01"]);
     let sim = broth::sim::Simulation::new(&s);
-    assert_eq!(sim.world.buckets.len(), 68_000);
-    let letters: u64 = sim.world.buckets.iter().map(|b| u64::from(b.count)).sum();
+    assert_eq!(sim.world().buckets.len(), 68_000);
+    let letters: u64 = sim.world().buckets.iter().map(|b| u64::from(b.count)).sum();
     assert_eq!(letters, (0.8f64 * 68_000.0 * 52.0 / 4.0).round() as u64 * 4);
     assert!(
-        sim.world
+        sim.world()
             .buckets
             .iter()
             .all(|b| b.count <= 52 && b.count % 4 == 0)
@@ -96,7 +96,7 @@ fn stocking_draws_are_those_of_a_scan_over_the_buckets_with_room() {
         let w = &s.world;
         let mut stock = broth::engine::rng::stream(seed, broth::engine::rng::Stream::Stock, 0);
         let alphabet = broth::world::Alphabet::new(w.colors);
-        let mut counts = vec![0u32; sim.world.buckets.len()];
+        let mut counts = vec![0u32; sim.world().buckets.len()];
         let mut letters: Vec<Vec<(broth::world::LetterType, u32)>> = vec![Vec::new(); counts.len()];
         let n = (w.initial_inventory * counts.len() as f64 * f64::from(w.bucket_capacity)
             / f64::from(w.bundle_size))
@@ -116,7 +116,7 @@ fn stocking_draws_are_those_of_a_scan_over_the_buckets_with_room() {
                 Err(i) => letters[b].insert(i, (t, w.bundle_size)),
             }
         }
-        for (b, bucket) in sim.world.buckets.iter().enumerate() {
+        for (b, bucket) in sim.world().buckets.iter().enumerate() {
             assert_eq!(bucket.count, counts[b], "seed {seed} bucket {b}");
             assert_eq!(bucket.letters, letters[b], "seed {seed} bucket {b}");
         }

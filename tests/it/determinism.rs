@@ -50,7 +50,7 @@ fn same_seed_gives_identical_tables() {
 fn same_seed_gives_identical_final_state() {
     let s = scenario(&["duration=30", "seed=3"]);
     let (a, b) = (run(&s), run(&s));
-    for (ra, rb) in a.world.robots.iter().zip(&b.world.robots) {
+    for (ra, rb) in a.world().robots.iter().zip(&b.world().robots) {
         assert_eq!(
             ra.pos.x.to_bits(),
             rb.pos.x.to_bits(),
@@ -65,8 +65,8 @@ fn same_seed_gives_identical_final_state() {
         );
         assert_eq!(ra.task, rb.task, "robot {:?} task", ra.id);
     }
-    assert_eq!(a.world.letters_placed, b.world.letters_placed);
-    assert_eq!(a.world.requests.len(), b.world.requests.len());
+    assert_eq!(a.world().letters_placed, b.world().letters_placed);
+    assert_eq!(a.world().requests.len(), b.world().requests.len());
 }
 
 #[test]

@@ -5,7 +5,7 @@
 use super::{TempDir, broth, root};
 use broth::engine::Engine;
 use broth::env::{Environment, RunOutput};
-use broth::foraging::Arena;
+use broth::foraging::{Arena, State};
 use broth::metrics::Yield;
 use broth::output::run_tables;
 use broth::scenario::{Scenario, load, load_str};
@@ -39,11 +39,11 @@ fn the_arena_keeps_its_invariants_and_robots_forage() {
         while !a.finished() {
             a.step();
             // The step drained its events into the metrics; count them from the state instead.
-            taken = a.items_taken;
-            delivered = a.items_delivered;
+            taken = a.items_moved().0;
+            delivered = a.items_moved().1;
         }
         conflicts += a.core().metrics().conflicts;
-        let carried = a.bots.iter().filter(|b| b.carrying()).count() as u64;
+        let carried = a.bots().iter().filter(|b| b.carrying()).count() as u64;
         assert_eq!(taken, delivered + carried, "{robots} robots");
         assert!(
             delivered >= 5,
@@ -70,13 +70,14 @@ fn check_catches_an_overlap_and_a_lost_item() {
     let s = krembot(&["duration=10", "warmup=0"]);
     let mut a = Arena::new(&s).unwrap();
     assert!(a.check().is_ok());
-    let p = a.bots[0].pos;
-    a.bots[1].pos = p;
-    a.bots[1].pos.x += 1.0;
+    let p = a.bots()[0].pos;
+    a.bots_mut()[1].pos = p;
+    a.bots_mut()[1].pos.x += 1.0;
     let e = a.check().unwrap_err();
     assert!(e.contains("overlap") || e.contains("stale"), "{e}");
+    // A robot going home with an item it never took.
     let mut b = Arena::new(&s).unwrap();
-    b.items_taken = 1;
+    b.bots_mut()[0].state = State::GoHome;
     assert!(b.check().unwrap_err().contains("items not conserved"));
 }
 
@@ -370,15 +371,15 @@ fn items_are_counted_in_the_window_only() {
         let start = a.core().t();
         a.step();
         if start < 200.0 - 1e-9 {
-            before = a.items_delivered;
+            before = a.items_moved().1;
         }
     }
     let counted = items(&a);
     assert!(
-        a.items_delivered > before,
+        a.items_moved().1 > before,
         "nothing delivered in the window"
     );
-    assert_eq!(counted, a.items_delivered - before);
+    assert_eq!(counted, a.items_moved().1 - before);
     let per_robot: u64 = a
         .core()
         .metrics()

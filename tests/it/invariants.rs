@@ -103,10 +103,11 @@ fn assert_accounting(sim: &Simulation) {
         sum_a: sum_a[r],
         robots_with_a,
     });
-    assert_eq!(n, sim.world.robots.len());
+    assert_eq!(n, sim.world().robots.len());
     let placed = int(runs, "letters_placed", 0);
     assert_eq!(
-        placed as u64, sim.world.letters_placed,
+        placed as u64,
+        sim.world().letters_placed,
         "letters_placed vs world (warmup 0)"
     );
     let per_robot: i64 = (0..n).map(|r| int(robots, "letters_placed", r)).sum();
@@ -148,9 +149,9 @@ fn assert_accounting(sim: &Simulation) {
 fn default_world_600s_keeps_invariants_seed_0() {
     let sim = run(&scenario(&["seed=0"]));
     assert!(
-        sim.world.letters_placed > 100,
+        sim.world().letters_placed > 100,
         "only {} letters placed in 600 s",
-        sim.world.letters_placed
+        sim.world().letters_placed
     );
     assert_accounting(&sim);
 }
@@ -159,9 +160,9 @@ fn default_world_600s_keeps_invariants_seed_0() {
 fn default_world_600s_keeps_invariants_seed_1() {
     let sim = run(&scenario(&["seed=1"]));
     assert!(
-        sim.world.letters_placed > 100,
+        sim.world().letters_placed > 100,
         "only {} letters placed in 600 s",
-        sim.world.letters_placed
+        sim.world().letters_placed
     );
     assert!(
         sim.core().metrics().words_completed > 0,
@@ -173,7 +174,7 @@ fn default_world_600s_keeps_invariants_seed_1() {
 #[test]
 fn crowded_world_keeps_invariants() {
     let sim = run(&scenario(&["world.robots=60", "duration=120", "seed=2"]));
-    assert!(sim.world.letters_placed > 0);
+    assert!(sim.world().letters_placed > 0);
     assert_accounting(&sim);
 }
 
@@ -184,8 +185,8 @@ fn scaled_world_keeps_invariants() {
         "world.robots=40",
         "duration=60",
     ]));
-    assert_eq!(sim.world.buckets.len(), 136);
-    assert!(sim.world.letters_placed > 0);
+    assert_eq!(sim.world().buckets.len(), 136);
+    assert!(sim.world().letters_placed > 0);
     assert_accounting(&sim);
 }
 
@@ -206,7 +207,7 @@ fn every_method_keeps_invariants() {
             "{m}: no conflicts in 60 s"
         );
         assert!(
-            sim.world.letters_placed > 0,
+            sim.world().letters_placed > 0,
             "{m}: no letters placed in 60 s"
         );
         assert_accounting(&sim);
@@ -231,11 +232,11 @@ fn warmup_excludes_early_letters() {
     let full = run(&scenario(&["duration=60"]));
     let late = run(&scenario(&["duration=60", "warmup=30"]));
     // The warmup changes only what is measured, not what happens.
-    assert_eq!(full.world.letters_placed, late.world.letters_placed);
+    assert_eq!(full.world().letters_placed, late.world().letters_placed);
     assert!(late.core().metrics().letters_placed <= full.core().metrics().letters_placed);
     assert_eq!(
         full.core().metrics().letters_placed,
-        full.world.letters_placed
+        full.world().letters_placed
     );
 }
 
@@ -252,7 +253,7 @@ fn fresh() -> Simulation {
 #[test]
 fn check_detects_unconserved_letters() {
     let mut sim = fresh();
-    sim.world.letters_placed += 1;
+    sim.world_mut().letters_placed += 1;
     let e = sim.check().expect_err("letters_placed + 1 not detected");
     assert!(
         e.contains("letters"),
@@ -264,13 +265,13 @@ fn check_detects_unconserved_letters() {
 fn check_detects_letters_vanishing_from_a_bucket() {
     let mut sim = fresh();
     let b = sim
-        .world
+        .world()
         .buckets
         .iter()
         .position(|b| b.count > 0)
         .expect("a bucket with letters");
-    let t = sim.world.buckets[b].letters[0].0;
-    assert!(sim.world.buckets[b].take(t));
+    let t = sim.world().buckets[b].letters[0].0;
+    assert!(sim.world_mut().buckets[b].take(t));
     let e = sim.check().expect_err("a lost letter not detected");
     assert!(e.contains("letters"), "{e}");
 }
@@ -278,7 +279,7 @@ fn check_detects_letters_vanishing_from_a_bucket() {
 #[test]
 fn check_detects_robot_outside_map() {
     let mut sim = fresh();
-    sim.world.robots[3].pos = DVec2::new(-50.0, 10.0);
+    sim.world_mut().robots[3].pos = DVec2::new(-50.0, 10.0);
     let e = sim.check().expect_err("robot outside the map not detected");
     assert!(e.contains("outside"), "{e}");
 }
@@ -286,7 +287,7 @@ fn check_detects_robot_outside_map() {
 #[test]
 fn check_detects_non_finite_state() {
     let mut sim = fresh();
-    sim.world.robots[2].speed = f64::NAN;
+    sim.world_mut().robots[2].speed = f64::NAN;
     let e = sim.check().expect_err("NaN speed not detected");
     assert!(e.contains("non-finite"), "{e}");
 }
@@ -296,16 +297,16 @@ fn check_detects_a_stored_bucket_its_spot_does_not_name() {
     // Two stored buckets swap spots but not positions: the stored-bucket
     // index still agrees with the positions, the spots' index does not.
     let mut sim = fresh();
-    let stored: Vec<usize> = (0..sim.world.buckets.len())
-        .filter(|&b| sim.world.buckets[b].is_stored())
+    let stored: Vec<usize> = (0..sim.world().buckets.len())
+        .filter(|&b| sim.world().buckets[b].is_stored())
         .take(2)
         .collect();
     let [a, b] = stored[..] else {
         panic!("two stored buckets");
     };
-    let (pa, pb) = (sim.world.buckets[a].place, sim.world.buckets[b].place);
-    sim.world.buckets[a].place = pb;
-    sim.world.buckets[b].place = pa;
+    let (pa, pb) = (sim.world().buckets[a].place, sim.world().buckets[b].place);
+    sim.world_mut().buckets[a].place = pb;
+    sim.world_mut().buckets[b].place = pa;
     let e = sim
         .check()
         .expect_err("a bucket on a spot that names another not detected");
@@ -316,14 +317,14 @@ fn check_detects_a_stored_bucket_its_spot_does_not_name() {
 #[should_panic(expected = "invariant broken")]
 fn step_panics_on_a_broken_invariant() {
     let mut sim = fresh();
-    sim.world.letters_placed += 4;
+    sim.world_mut().letters_placed += 4;
     sim.step();
 }
 
 #[test]
 fn check_detects_overlap_through_public_positions() {
     let mut sim = fresh();
-    sim.world.robots[1].pos = sim.world.robots[0].pos;
+    sim.world_mut().robots[1].pos = sim.world_mut().robots[0].pos;
     let e = sim
         .check()
         .expect_err("robots 0 and 1 on the same spot not detected");

@@ -81,7 +81,7 @@ fn every_scenario_file_loads_and_runs() {
         assert_time_accounted(&sim, p);
         assert_eq!(
             sim.core().metrics().letters_placed,
-            sim.world.letters_placed,
+            sim.world().letters_placed,
             "{}",
             p.display()
         );

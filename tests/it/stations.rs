@@ -36,20 +36,20 @@ fn station_service_rules_hold_through_a_run() {
     let mut sim = Simulation::new(&s);
     sim.core_mut().check_invariants(true);
     let dt = s.dt;
-    let n_st = sim.world.stations.len();
+    let n_st = sim.world().stations.len();
     let mut watch = Watch {
         last_letter: vec![None; n_st],
         last_word: vec![None; n_st],
-        states: sim.world.requests.iter().map(|q| q.state).collect(),
+        states: sim.world().requests.iter().map(|q| q.state).collect(),
         letters: 0,
         words: 0,
     };
     let mut served_refills = 0;
     while !sim.finished() {
         let t = sim.core().t();
-        let before = sim.world.requests.len();
+        let before = sim.world().requests.len();
         sim.step();
-        let world = &sim.world;
+        let world = sim.world();
         // Placements and word completions of this step, per station.
         let mut placed = vec![0u32; n_st];
         for (i, q) in world.requests.iter().enumerate().take(before) {
@@ -169,7 +169,8 @@ fn station_service_rules_hold_through_a_run() {
         }
     }
     assert_eq!(
-        watch.letters, sim.world.letters_placed,
+        watch.letters,
+        sim.world().letters_placed,
         "placements observed vs world"
     );
     assert_eq!(
@@ -194,17 +195,17 @@ fn slower_service_places_fewer_letters() {
     let fast = super::run(&scenario(&["duration=120"]));
     let slow = super::run(&scenario(&["duration=120", "world.letter_time=8.0"]));
     assert!(
-        slow.world.letters_placed < fast.world.letters_placed,
+        slow.world().letters_placed < fast.world().letters_placed,
         "letter_time 8 s placed {} letters, 2 s placed {}",
-        slow.world.letters_placed,
-        fast.world.letters_placed
+        slow.world().letters_placed,
+        fast.world().letters_placed
     );
     // At most one letter per letter_time per station, whatever the robots do.
     let bound = 7.0 * 120.0 / 8.0;
     assert!(
-        (slow.world.letters_placed as f64) <= bound,
+        (slow.world().letters_placed as f64) <= bound,
         "{} letters > bound {bound}",
-        slow.world.letters_placed
+        slow.world().letters_placed
     );
 }
 
@@ -230,9 +231,9 @@ fn service_goes_on_in_every_100s_window() {
         let mut last = 0;
         watch_run(seed, |sim| {
             let refills: u64 = sim.core().metrics().robots.iter().map(|r| r.tasks[1]).sum();
-            let done = sim.world.letters_placed + refills;
+            let done = sim.world().letters_placed + refills;
             if done > last {
-                per_window[((sim.core().t() - sim.last_dt) / 100.0) as usize] += done - last;
+                per_window[((sim.core().t() - sim.last_dt()) / 100.0) as usize] += done - last;
                 last = done;
             }
         });
@@ -251,12 +252,12 @@ fn no_robot_waits_at_a_station_queue_for_ever() {
     for seed in 0..10 {
         let mut since: Vec<Option<f64>> = Vec::new();
         watch_run(seed, |sim| {
-            since.resize(sim.world.robots.len(), None);
-            for (i, r) in sim.world.robots.iter().enumerate() {
-                let in_queue = sim.world.layout.stations.iter().any(|st| {
+            since.resize(sim.world().robots.len(), None);
+            for (i, r) in sim.world().robots.iter().enumerate() {
+                let in_queue = sim.world().layout.stations.iter().any(|st| {
                     [st.approach, st.service, st.exit]
                         .iter()
-                        .any(|&n| sim.world.layout.pos[n.idx()].distance(r.pos) < 1.0)
+                        .any(|&n| sim.world().layout.pos[n.idx()].distance(r.pos) < 1.0)
                 });
                 let waiting = in_queue && r.stage() == Stage::ToStation && r.speed == 0.0;
                 match (waiting, since[i]) {

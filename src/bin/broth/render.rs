@@ -179,12 +179,12 @@ fn replay_arena(args: &ReplayArgs, a: &mut Arena) -> Result<(), Failure> {
     use broth::render::arena_replay;
     let s = &a.core().scenario().clone();
     let to = replay_span(args, s.duration)?;
-    let every = arena_replay::plan_every(to - args.from, s.dt, a.bots.len(), args.every)
+    let every = arena_replay::plan_every(to - args.from, s.dt, a.bots().len(), args.every)
         .map_err(|e| Failure::input(anyhow!(e)))?;
     check_writable(&args.out)?;
     let mut rec = arena_replay::Recorder::new(a, every, args.from, to);
     rec.observe(a);
-    let target = ((to / s.dt).round() as u64).min(a.total_steps);
+    let target = ((to / s.dt).round() as u64).min(a.total_steps());
     while a.core().steps() < target {
         a.step();
         rec.observe(a);
@@ -221,7 +221,7 @@ fn snapshot_arena(args: &SnapshotArgs, a: &mut Arena, format: Format) -> Result<
     }
     let asked = args.scale.unwrap_or(still::DEFAULT_SCALE);
     let scale = asked * picture::DEFAULT_SCALE / still::DEFAULT_SCALE;
-    let (w, h) = picture::size(a.params.width, a.params.height, scale);
+    let (w, h) = picture::size(a.params().width, a.params().height, scale);
     if f64::from(w) * f64::from(h) > MAX_PIXELS {
         return Err(Failure::input(anyhow!(
             "--scale {asked}: the picture of this arena would be {w} × {h} px; at most {:.0} million pixels are allowed",
@@ -229,7 +229,7 @@ fn snapshot_arena(args: &SnapshotArgs, a: &mut Arena, format: Format) -> Result<
         )));
     }
     check_writable(&args.out)?;
-    let target = ((args.at / s.dt).round() as u64).min(a.total_steps);
+    let target = ((args.at / s.dt).round() as u64).min(a.total_steps());
     while a.core().steps() < target {
         a.step();
     }
