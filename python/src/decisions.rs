@@ -12,8 +12,9 @@
 use crate::errors::broth_error;
 use crate::run::result;
 use crate::scenario::PyScenario;
+use crate::simulation::picture;
 use broth::engine::{Engine, Observation, Progress, Request};
-use broth::env::{Environment, World};
+use broth::env::Environment;
 use broth::events::Cycle;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -271,21 +272,11 @@ impl DecisionRun {
         result(py, &self.env, self.wall)
     }
 
-    /// The snapshot of the warehouse now, as SVG (`scale` px per u).
+    /// The snapshot of the world now, as SVG (`scale` px per unit; the
+    /// default and bounds are `Simulation.svg`'s).
     #[pyo3(signature = (scale = None))]
     fn svg(&self, scale: Option<f64>) -> PyResult<String> {
-        match self.env.world() {
-            World::Warehouse(sim) => {
-                let scene = broth::render::Scene::of(sim);
-                let frame = broth::render::Frame::capture(sim);
-                let scale = scale.unwrap_or(broth::render::still::DEFAULT_SCALE);
-                Ok(broth::render::still::picture(&scene, &frame, scale, None).to_svg())
-            }
-            World::Foraging(a) => {
-                let scale = scale.unwrap_or(broth::render::arena::DEFAULT_SCALE);
-                Ok(broth::render::arena::picture(a, scale).to_svg())
-            }
-        }
+        Ok(picture(&self.env, scale)?.to_svg())
     }
 }
 

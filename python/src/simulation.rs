@@ -105,26 +105,26 @@ impl PySimulation {
         }
         c.frame()
     }
+}
 
-    /// The snapshot at `scale` px per unit (default: `broth snapshot`'s).
-    fn picture(&self, scale: Option<f64>) -> PyResult<broth::render::Picture> {
-        if let Some(s) = scale
-            && !(s > 0.0 && s <= MAX_SCALE)
-        {
-            return Err(PyValueError::new_err(format!(
-                "scale {s}: allowed 0 < scale <= {MAX_SCALE} px per unit"
-            )));
-        }
-        Ok(match &self.env {
-            Environment::Warehouse(sim) => still::picture(
-                &Scene::of(sim),
-                &Frame::capture(sim),
-                scale.unwrap_or(still::DEFAULT_SCALE),
-                None,
-            ),
-            Environment::Foraging(a) => arena::picture(a, scale.unwrap_or(arena::DEFAULT_SCALE)),
-        })
+/// The snapshot at `scale` px per unit (default: `broth snapshot`'s).
+pub fn picture(env: &Environment, scale: Option<f64>) -> PyResult<broth::render::Picture> {
+    if let Some(s) = scale
+        && !(s > 0.0 && s <= MAX_SCALE)
+    {
+        return Err(PyValueError::new_err(format!(
+            "scale {s}: allowed 0 < scale <= {MAX_SCALE} px per unit"
+        )));
     }
+    Ok(match env {
+        Environment::Warehouse(sim) => still::picture(
+            &Scene::of(sim),
+            &Frame::capture(sim),
+            scale.unwrap_or(still::DEFAULT_SCALE),
+            None,
+        ),
+        Environment::Foraging(a) => arena::picture(a, scale.unwrap_or(arena::DEFAULT_SCALE)),
+    })
 }
 
 /// The columns of `Simulation.robots()`.
@@ -328,7 +328,7 @@ impl PySimulation {
     /// per unit (default 3 in the warehouse, 6 in the arena).
     #[pyo3(signature = (scale = None))]
     fn svg(&self, scale: Option<f64>) -> PyResult<String> {
-        Ok(self.picture(scale)?.to_svg())
+        Ok(picture(&self.env, scale)?.to_svg())
     }
 
     /// The snapshot, for Jupyter.

@@ -167,3 +167,13 @@ def test_a_group_of_external_robots_among_builtin_ones():
     assert env.possible_agents == [f"robot_{i}" for i in range(5)]
     total, steps, decisions = play(env, lambda a, o: 0, seed=1)
     assert decisions > 0
+
+
+def test_render_draws_the_world_as_svg():
+    for s in (scenario(duration=5), arena(duration=5)):
+        env = parallel_env(s, render_mode="svg")
+        env.reset(seed=0)
+        assert "<svg" in env.render()
+        assert parallel_env(s).render() is None
+    with pytest.raises(ValueError, match="render_mode"):
+        parallel_env(scenario(), render_mode="human")
