@@ -44,7 +44,7 @@ fn pairs(layout: &Layout, rng: &mut ChaCha8Rng) -> Vec<(NodeId, NodeId)> {
 
 fn next_hop(c: &mut Criterion) {
     let s = Scenario::default();
-    let w = &s.world;
+    let w = s.world().expect("a warehouse scenario");
     let layout = Layout::generate(w).expect("default layout");
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed);
     let pairs = pairs(&layout, &mut rng);
@@ -54,7 +54,10 @@ fn next_hop(c: &mut Criterion) {
     for _ in 0..2 * w.robots {
         crowded[rng.random_range(0..layout.n_nodes())] += 1;
     }
-    let mut planner = Planner::new(&layout, s.planning.crowding_cost);
+    let mut planner = Planner::new(
+        &layout,
+        s.planning().expect("a warehouse scenario").crowding_cost,
+    );
     let mut g = c.benchmark_group("next_hop");
     for (name, loaded, load) in [
         ("unloaded", false, &idle),
@@ -98,13 +101,13 @@ fn positions(robots: u32) -> (Vec<DVec2>, f64, f64, f64, Scenario) {
         sim.step();
     }
     let size = sim.world().layout.size;
-    let w = &s.world;
-    let evade = s.avoidance.evade_distance * w.robot_radius;
+    let w = s.world().expect("a warehouse scenario");
+    let evade = s.avoidance().evade_distance * w.robot_radius;
     // As in `Simulation::new`: at least one conflict distance, and about
     // two cells per robot.
     let per_robot = (size.width * size.length / (2.0 * w.robots.max(1) as f64)).sqrt();
     let cell = evade
-        .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt)
+        .max(2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt())
         .max(per_robot)
         .max(1.0);
     let pos = sim.world().robots.iter().map(|r| r.pos).collect();
@@ -126,14 +129,14 @@ struct GridCase {
 
 fn grid_case(robots: u32) -> GridCase {
     let (pos, width, length, cell, s) = positions(robots);
-    let w = &s.world;
-    let evade = s.avoidance.evade_distance * w.robot_radius;
+    let w = s.world().expect("a warehouse scenario");
+    let evade = s.avoidance().evade_distance * w.robot_radius;
     let mut grid = Grid::new(width, length, cell);
     grid.rebuild(pos.iter().copied());
     let radii = [
-        2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt,
+        2.0 * w.robot_radius + 2.0 * w.max_velocity * s.dt(),
         evade,
-        s.avoidance.vicinity * evade,
+        s.avoidance().vicinity * evade,
     ];
     GridCase { pos, grid, radii }
 }

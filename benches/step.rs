@@ -37,7 +37,7 @@ fn warmed(robots: u32) -> Simulation {
     .expect("scaled built-in scenario");
     let mut sim = Simulation::new(&s);
     sim.core_mut().check_invariants(false);
-    let warm = (WARMUP_S / s.dt).round() as u64;
+    let warm = (WARMUP_S / s.dt()).round() as u64;
     for _ in 0..warm {
         sim.step();
     }

@@ -11,11 +11,12 @@ use broth::sim::Simulation;
 fn main() {
     let overrides: Vec<String> = std::env::args().skip(1).collect();
     for seed in 0..10 {
-        let mut s = broth::scenario::builtin(&overrides).unwrap_or_else(|e| panic!("{e}"));
-        s.seed = seed;
+        let s = broth::scenario::builtin(&overrides)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .with_seed(seed);
         let mut sim = Simulation::new(&s);
         sim.core_mut().check_invariants(false);
-        let per_window = (50.0 / s.dt).round() as u64;
+        let per_window = (50.0 / s.dt()).round() as u64;
         let (mut last, mut row) = (0, Vec::new());
         while !sim.finished() {
             sim.step();

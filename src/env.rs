@@ -9,11 +9,12 @@
 //! [`Engine`]) and [`RunOutput`]; the pictures read each world's own state
 //! through [`Environment::world`].
 
+pub use crate::engine::ThreadsError;
 use crate::engine::{Core, Engine, Observation, Progress, Request};
 use crate::foraging::Arena;
 use crate::learning::Learner;
 use crate::metrics::Collector;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Setting};
 use crate::sim::{Cycle, Simulation};
 use crate::world::RobotId;
 use crate::world::robot::OpenCycle;
@@ -70,8 +71,8 @@ pub enum EnvError {
     #[error(transparent)]
     Arena(#[from] crate::foraging::ArenaError),
     /// A number of threads that cannot be had.
-    #[error("{0}")]
-    Threads(String),
+    #[error(transparent)]
+    Threads(#[from] ThreadsError),
     /// A run with no program to answer its decision points.
     #[error(
         "{key} = \"external\": its robots take their actions from a program that drives the run through its decision points (the library's `Engine::advance` and `Engine::answer`); `broth run`, `replay`, `snapshot` and sweeps run built-in selectors only"
@@ -93,9 +94,9 @@ impl Environment {
     /// Builds the initial state: the arena when the scenario has a
     /// `[foraging]` table, the warehouse otherwise.
     pub fn new(s: &Scenario) -> Result<Environment, EnvError> {
-        Ok(match s.foraging {
-            Some(_) => Environment::Foraging(Box::new(Arena::new(s)?)),
-            None => Environment::Warehouse(Box::new(Simulation::new(s))),
+        Ok(match s.setting() {
+            Setting::Arena { .. } => Environment::Foraging(Box::new(Arena::new(s)?)),
+            Setting::Warehouse { .. } => Environment::Warehouse(Box::new(Simulation::new(s))),
         })
     }
 
@@ -149,10 +150,8 @@ impl Environment {
     /// whatever the number. Results do not depend on it.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), EnvError> {
         match self {
-            Environment::Warehouse(x) => x.set_threads(threads).map_err(EnvError::Threads),
-            Environment::Foraging(_) if threads == 0 => Err(EnvError::Threads(
-                "the number of threads must be at least 1".into(),
-            )),
+            Environment::Warehouse(x) => Ok(x.set_threads(threads)?),
+            Environment::Foraging(_) if threads == 0 => Err(ThreadsError::None.into()),
             Environment::Foraging(_) => Ok(()),
         }
     }
@@ -175,7 +174,7 @@ impl Environment {
     /// The run's length in the units [`Environment::run`] reports progress
     /// in: milliseconds of simulated time.
     pub fn progress_total(&self) -> u64 {
-        (self.core().scenario().duration * 1000.0).round() as u64
+        (self.core().scenario().duration() * 1000.0).round() as u64
     }
 
     /// Steps taken.

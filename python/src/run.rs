@@ -35,7 +35,7 @@ pub fn start(
     let s = scenario.seeded(py, seed)?;
     let series = o
         .series
-        .map(|w| limits::check_series("series", w, s.dt, s.duration))
+        .map(|w| limits::check_series("series", w, s.dt(), s.duration()))
         .transpose()
         .map_err(PyValueError::new_err)?;
     let asked = o.threads.map(|n| usize::try_from(n).unwrap_or(0));

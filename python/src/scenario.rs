@@ -132,31 +132,31 @@ impl PyScenario {
     /// The scenario's name.
     #[getter]
     fn name(&self) -> &str {
-        &self.inner.name
+        self.inner.name()
     }
 
     /// The run's length, s.
     #[getter]
     fn duration(&self) -> f64 {
-        self.inner.duration
+        self.inner.duration()
     }
 
     /// The start of the measured window, s.
     #[getter]
     fn warmup(&self) -> f64 {
-        self.inner.warmup
+        self.inner.warmup()
     }
 
     /// The seed of a run of this scenario.
     #[getter]
     fn seed(&self) -> u64 {
-        self.inner.seed
+        self.inner.seed()
     }
 
     /// The seeds a sweep crosses with its axes.
     #[getter]
     fn seeds(&self) -> Vec<u64> {
-        match &self.inner.seeds {
+        match self.inner.seeds() {
             scenario::Seeds::Count(n) => (0..*n).collect(),
             scenario::Seeds::List(v) => v.clone(),
         }
@@ -171,7 +171,7 @@ impl PyScenario {
     /// `"warehouse"`, or `"foraging"` for the arena (a `[foraging]` table).
     #[getter]
     fn environment(&self) -> &'static str {
-        if self.inner.foraging.is_some() {
+        if self.inner.foraging().is_some() {
             "foraging"
         } else {
             "warehouse"
@@ -182,7 +182,7 @@ impl PyScenario {
     #[getter]
     fn actions(&self) -> Vec<String> {
         self.inner
-            .avoidance
+            .avoidance()
             .actions
             .iter()
             .map(|m| m.canonical())
@@ -193,7 +193,7 @@ impl PyScenario {
     #[getter]
     fn sweep<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (k, values) in &self.inner.sweep {
+        for (k, values) in self.inner.sweep() {
             d.set_item(k, toml_to_py(py, &toml::Value::Array(values.clone()))?)?;
         }
         Ok(d)
@@ -215,17 +215,17 @@ impl PyScenario {
     fn __repr__(&self) -> String {
         format!(
             "<broth.Scenario {:?}: {} robots{}, {} s, seed {}, actions [{}], selector {}>",
-            self.inner.name,
+            self.inner.name(),
             self.inner.robots(),
-            if self.inner.foraging.is_some() {
+            if self.inner.foraging().is_some() {
                 " in the foraging arena"
             } else {
                 ""
             },
-            self.inner.duration,
-            self.inner.seed,
+            self.inner.duration(),
+            self.inner.seed(),
             self.actions().join(", "),
-            self.inner.avoidance.selector
+            self.inner.avoidance().selector
         )
     }
 

@@ -51,7 +51,7 @@ impl PySimulation {
     fn method(&self, action: Option<u16>) -> (Option<u32>, Option<String>) {
         let text = action.and_then(|a| {
             self.scenario
-                .avoidance
+                .avoidance()
                 .actions
                 .get(usize::from(a))
                 .map(|m| m.canonical())
@@ -262,13 +262,13 @@ impl PySimulation {
     /// The run's length, s.
     #[getter]
     fn duration(&self) -> f64 {
-        self.scenario.duration
+        self.scenario.duration()
     }
 
     /// The run's seed.
     #[getter]
     fn seed(&self) -> u64 {
-        self.scenario.seed
+        self.scenario.seed()
     }
 
     /// The run's scenario (with its seed).
@@ -339,10 +339,10 @@ impl PySimulation {
     fn __repr__(&self) -> String {
         format!(
             "<broth.Simulation {:?} seed {}: t = {:.2} s of {} s, {} steps, {} robots>",
-            self.scenario.name,
-            self.scenario.seed,
+            self.scenario.name(),
+            self.scenario.seed(),
             self.env.t(),
-            self.scenario.duration,
+            self.scenario.duration(),
             self.env.steps(),
             self.scenario.robots()
         )

@@ -73,7 +73,7 @@ pub fn run_sweep<'py>(
     if let Some(w) = series {
         let longest = limits::longest_duration(base);
         let w =
-            limits::check_series("series", w, base.dt, longest).map_err(PyValueError::new_err)?;
+            limits::check_series("series", w, base.dt(), longest).map_err(PyValueError::new_err)?;
         optional.insert(Table::Series, serde_json::json!(w));
     }
     let opts = SweepOptions {

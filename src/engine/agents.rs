@@ -32,28 +32,28 @@ impl Agents {
     /// 0). Validation resolved the selectors against the action set and
     /// checked that the groups hold at most the `n` robots.
     pub fn new(s: &Scenario, n: usize) -> Agents {
-        let l = &s.learning;
-        let n_actions = s.avoidance.actions.len();
+        let l = s.learning();
+        let n_actions = s.avoidance().actions.len();
         let spec = RewardSpec {
             kind: l.reward,
             a0: l.a0,
             window: l.window as usize,
         };
-        let mut plan: Vec<_> = (s.avoidance.groups.iter())
+        let mut plan: Vec<_> = (s.avoidance().groups.iter())
             .map(|g| (g.selector.selector(), g.robots as usize))
             .collect();
         let in_groups: usize = plan.iter().map(|g| g.1).sum();
         let rest = n
             .checked_sub(in_groups)
             .expect("validation: the group sizes sum to at most world.robots");
-        plan.push((s.avoidance.selector.selector(), rest));
+        plan.push((s.avoidance().selector.selector(), rest));
         let mut learners = Vec::with_capacity(n);
         let mut groups = Vec::with_capacity(n);
         for (g, (selector, size)) in plan.into_iter().enumerate() {
             let mut on_zero = vec![false; size];
             if let crate::learning::Selector::PopulationMix(p) = *selector {
                 let mut ids: Vec<usize> = (0..size).collect();
-                ids.shuffle(&mut rng::stream(s.seed, Stream::PopulationMix, g as u64));
+                ids.shuffle(&mut rng::stream(s.seed(), Stream::PopulationMix, g as u64));
                 for &k in &ids[..(p * size as f64).round() as usize] {
                     on_zero[k] = true;
                 }
@@ -70,8 +70,8 @@ impl Agents {
         Agents {
             learners,
             groups,
-            rng_methods: rng::per_robot(s.seed, Stream::RobotMethods, n),
-            rng_learners: rng::per_robot(s.seed, Stream::RobotLearner, n),
+            rng_methods: rng::per_robot(s.seed(), Stream::RobotMethods, n),
+            rng_learners: rng::per_robot(s.seed(), Stream::RobotLearner, n),
         }
     }
 

@@ -14,10 +14,12 @@
 //! advancing again resume the step.
 
 mod agents;
+mod broken;
 pub mod decisions;
 pub mod rng;
 
 pub use agents::{Agents, close_cycle, open_cycle};
+pub use broken::{Broken, ThreadsError};
 pub use decisions::{DecisionError, Decisions, Observation, Occasion, Request};
 
 use crate::avoidance::Method;
@@ -53,7 +55,7 @@ impl Core {
     pub(crate) fn new(s: &Scenario, n: usize, metrics: Collector) -> Core {
         Core {
             scenario: s.clone(),
-            methods: s.avoidance.actions.clone(),
+            methods: s.avoidance().actions.clone(),
             agents: Agents::new(s, n),
             t: 0.0,
             steps: 0,
@@ -141,7 +143,7 @@ impl Core {
 
     /// Has the run reached its duration?
     pub fn finished(&self) -> bool {
-        self.t >= self.scenario.duration
+        self.t >= self.scenario.duration()
     }
 
     /// The step's events into the metrics (and the cycle log when kept).
@@ -156,7 +158,7 @@ impl Core {
 
     /// Panics with the step and the time when an invariant check after a
     /// step failed.
-    pub(crate) fn assert_invariants(&self, checked: Result<(), String>) {
+    pub(crate) fn assert_invariants(&self, checked: Result<(), Broken>) {
         if let Err(e) = checked {
             panic!(
                 "invariant broken after step {} (t = {:.2} s): {e}",
@@ -251,6 +253,6 @@ pub trait Engine {
                 progress((self.core().t * 1000.0) as u64);
             }
         }
-        progress((self.core().scenario.duration * 1000.0).round() as u64);
+        progress((self.core().scenario.duration() * 1000.0).round() as u64);
     }
 }

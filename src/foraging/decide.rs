@@ -166,7 +166,7 @@ impl Arena {
 
     /// `drive`, moving only once the heading is within `tolerance` of the goal.
     fn drive_within(&mut self, i: usize, heading: f64, speed: f64, tolerance: f64) {
-        let dt = self.core.scenario.dt;
+        let dt = self.core.scenario.dt();
         let f = &self.params;
         let b = &mut self.bots[i];
         let err = wrap(heading - b.theta);
@@ -283,7 +283,7 @@ impl Arena {
             && let Command::Move(dir) = cmd
             && wrap(dir.to_angle() - self.bots[i].theta).abs() >= ALIGNED
         {
-            active.until += self.core.scenario.dt;
+            active.until += self.core.scenario.dt();
         }
     }
 

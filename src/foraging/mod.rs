@@ -125,12 +125,12 @@ impl Arena {
     /// Builds the initial state of a foraging run from a validated scenario.
     /// It fails only for a scenario that validation would refuse.
     pub fn new(s: &Scenario) -> Result<Arena, ArenaError> {
-        let f = s.foraging.ok_or(ArenaError::NoTable)?;
-        layout::check_fits(&f)?;
-        let seed = s.seed;
-        let stations = layout::stations(&f);
+        let f = s.foraging().ok_or(ArenaError::NoTable)?;
+        layout::check_fits(f)?;
+        let seed = s.seed();
+        let stations = layout::stations(f);
         let statics = Statics::new(f.width, f.height, &stations, f.station_radius);
-        let starts = layout::starts(&f, &stations, &mut rng::stream(seed, Stream::Layout, 0));
+        let starts = layout::starts(f, &stations, &mut rng::stream(seed, Stream::Layout, 0));
         let n = starts.len();
         let mut rng_behaviour = rng::per_robot(seed, Stream::RobotBehaviour, n);
         let bots = starts
@@ -152,33 +152,33 @@ impl Arena {
                 blocker: None,
             })
             .collect();
-        let evade = s.avoidance.evade_distance * f.robot_radius;
+        let evade = s.avoidance().evade_distance * f.robot_radius;
         let conflict = ConflictParams {
             evade_distance: evade,
-            cone_cos: s.avoidance.cone_half_angle.cos(),
-            vicinity_radius: s.avoidance.vicinity * evade,
-            stuck_decisions: s.avoidance.stuck_decisions,
+            cone_cos: s.avoidance().cone_half_angle.cos(),
+            vicinity_radius: s.avoidance().vicinity * evade,
+            stuck_decisions: s.avoidance().stuck_decisions,
         };
         let cell = evade
-            .max(2.0 * f.robot_radius + 2.0 * f.max_velocity * s.dt)
+            .max(2.0 * f.robot_radius + 2.0 * f.max_velocity * s.dt())
             .max(1.0);
-        let metrics = Collector::new(s, n, s.avoidance.actions.len());
+        let metrics = Collector::new(s, n, s.avoidance().actions.len());
         let cur_pos: Vec<DVec2> = starts.iter().map(|p| p.0).collect();
         let arena = Arena {
             core: Core::new(s, n, metrics),
             stage: Stage::Start,
             omega: PI / f.turn_time,
             grid: Grid::new(f.width, f.height, cell),
-            params: f,
+            params: *f,
             statics,
             stations,
             bots,
             items_taken: 0,
             items_delivered: 0,
-            total_steps: (s.duration / s.dt).round() as u64,
+            total_steps: (s.duration() / s.dt()).round() as u64,
             conflict,
             frame: SenseFrame::new(
-                s.dt,
+                s.dt(),
                 f.width,
                 f.height,
                 &conflict,
@@ -283,7 +283,7 @@ impl Arena {
     /// The chosen methods begin, then phases 3 to 5; the clock moves on.
     fn finish_step(&mut self) {
         let t = self.core.t;
-        let dt = self.core.scenario.dt;
+        let dt = self.core.scenario.dt();
         for (req, action) in self.core.decisions.take() {
             self.begin_chosen(req.robot.idx(), t, action);
         }

@@ -16,7 +16,7 @@ impl Arena {
     /// refused: a bumper hit.
     pub(super) fn move_bot(&mut self, i: usize, t: f64) {
         let f = self.params;
-        let dt = self.core.scenario.dt;
+        let dt = self.core.scenario.dt();
         let b = &self.bots[i];
         if b.speed <= 0.0 {
             return;

@@ -23,7 +23,7 @@
 
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Setting};
 use crate::world::{Mode, Station, StationKind, TaskKind, World};
 
 mod value;
@@ -153,23 +153,23 @@ impl Collector {
             ..Default::default()
         };
         Collector {
-            warmup: s.warmup,
-            duration: s.duration,
+            warmup: s.warmup(),
+            duration: s.duration(),
             series_interval: None,
             series: Vec::new(),
             letters_placed: 0,
             words_completed: 0,
             collisions: 0,
             conflicts: 0,
-            yield_: match s.foraging {
+            yield_: match s.foraging() {
                 Some(_) => Yield::Items { collected: 0 },
                 None => Yield::Letters,
             },
             bucket_pickups: 0,
             bucket_setdowns: 0,
-            collision_penalty: match &s.foraging {
-                Some(f) => f.collision_penalty,
-                None => s.world.collision_penalty,
+            collision_penalty: match s.setting() {
+                Setting::Arena { foraging } => foraging.collision_penalty,
+                Setting::Warehouse { world, .. } => world.collision_penalty,
             },
             evading_penalty: 0.0,
             robots: vec![robot; n_robots],
@@ -658,7 +658,7 @@ fn mean_total_variation(mixes: &[Vec<f64>]) -> f64 {
 mod tests {
     use super::{Collector, Value, mean_total_variation};
     use crate::events::Event;
-    use crate::scenario::{ForagingParams, Scenario};
+    use crate::scenario::Scenario;
     use crate::world::{BucketId, RobotId, Station, StationKind};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -666,18 +666,23 @@ mod tests {
     /// A collector of `robots` robots over the window [10, 20] s, with a
     /// collision penalty of 0.5 s.
     fn collector(robots: usize) -> Collector {
-        let mut s = window();
-        s.world.collision_penalty = 0.5;
+        let s = set(
+            &window(),
+            "world.collision_penalty",
+            toml::Value::Float(0.5),
+        );
         Collector::new(&s, robots, 1)
     }
 
     /// The default scenario measured over [10, 20] s.
     fn window() -> Scenario {
-        Scenario {
-            warmup: 10.0,
-            duration: 20.0,
-            ..Default::default()
-        }
+        let s = set(&Scenario::default(), "duration", toml::Value::Float(20.0));
+        set(&s, "warmup", toml::Value::Float(10.0))
+    }
+
+    /// `s` with `key` set to `value`, validated.
+    fn set(s: &Scenario, key: &str, value: toml::Value) -> Scenario {
+        crate::scenario::with_value(s, key, &value).unwrap_or_else(|e| panic!("{e}"))
     }
 
     /// The run metric called `key`, if the row has it.
@@ -798,13 +803,12 @@ mod tests {
     /// letters and tasks.
     #[test]
     fn the_arena_has_the_evading_share_only() {
-        let s = Scenario {
-            foraging: Some(ForagingParams {
-                collision_penalty: 0.25,
-                ..Default::default()
-            }),
-            ..window()
-        };
+        let s = crate::scenario::load_str(
+            "duration = 20.0\nwarmup = 10.0\n[foraging]\ncollision_penalty = 0.25\n",
+            "<test>",
+            &[],
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
         let mut c = Collector::new(&s, 1, 1);
         c.on_event(&collision(0, 12.0, true));
         assert_eq!(c.evading_penalty, 0.25);

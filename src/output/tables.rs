@@ -61,7 +61,7 @@ fn id_columns(s: &Scenario) -> Vec<(String, Value)> {
     vec![
         ("run_id".to_string(), Value::Str(run_id(s))),
         ("scenario_hash".to_string(), Value::Str(scenario_hash(s))),
-        ("seed".to_string(), Value::U64(s.seed)),
+        ("seed".to_string(), Value::U64(s.seed())),
     ]
 }
 
@@ -128,7 +128,7 @@ where
 pub fn cycle_table(s: &Scenario, log: &[Cycle]) -> Result<DataFrame, OutputError> {
     frame(vec![
         col("run_id", vec![run_id(s); log.len()]),
-        col("seed", vec![s.seed; log.len()]),
+        col("seed", vec![s.seed(); log.len()]),
         col(
             "robot",
             log.iter().map(|c| c.robot.0 as i64).collect::<Vec<_>>(),
@@ -170,7 +170,7 @@ pub fn series_table(sim: &impl RunOutput) -> Result<DataFrame, OutputError> {
     frame(vec![
         col("run_id", vec![run_id(s); n]),
         col("scenario_hash", vec![scenario_hash(s); n]),
-        col("seed", vec![s.seed; n]),
+        col("seed", vec![s.seed(); n]),
         col("t_start", bins.iter().map(|b| b.0).collect::<Vec<_>>()),
         col("t_end", bins.iter().map(|b| b.1).collect::<Vec<_>>()),
         count(delivered, |b| b.letters_placed),

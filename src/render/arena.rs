@@ -113,8 +113,8 @@ fn header_shapes(out: &mut Vec<Shape>, a: &Arena) {
     let lines = [
         format!(
             "broth · \"{}\" · seed {} · {} robots · foraging arena {} × {} cm",
-            a.core().scenario().name,
-            a.core().scenario().seed,
+            a.core().scenario().name(),
+            a.core().scenario().seed(),
             a.bots().len(),
             f.width,
             f.height

@@ -84,8 +84,8 @@ impl Recorder {
         let f = a.params();
         let h = |c: style::Rgb| serde_json::Value::String(c.hex());
         let scene = serde_json::json!({
-            "name": a.core().scenario().name,
-            "seed": a.core().scenario().seed,
+            "name": a.core().scenario().name(),
+            "seed": a.core().scenario().seed(),
             "width": f.width,
             "height": f.height,
             "robotRadius": f.robot_radius,
@@ -93,7 +93,7 @@ impl Recorder {
             "homeRadius": f.home_radius,
             "stations": a.stations().iter().map(|s| [s.x, s.y]).collect::<Vec<_>>(),
             "robots": a.bots().len(),
-            "actions": a.core().scenario().avoidance.actions,
+            "actions": a.core().scenario().avoidance().actions,
             "colors": {
                 "wander": h(WANDER), "goHome": h(GO_HOME), "resolve": h(RESOLVE),
                 "table": h(TABLE), "station": h(STATION), "light": h(LIGHT),

@@ -135,8 +135,7 @@ impl Congestion {
     pub fn with_cells(sim: &Simulation, max_cells: f64) -> Congestion {
         let size = sim.world().layout.size;
         let (w, l) = (size.width, size.length);
-        let mut cell =
-            (2.0 * sim.core().scenario().world.robot_radius).max((w * l / max_cells).sqrt());
+        let mut cell = (2.0 * sim.table().robot_radius).max((w * l / max_cells).sqrt());
         let cells = |c: f64| (((w / c).ceil()).max(1.0), ((l / c).ceil()).max(1.0));
         // Rounding up each side can pass the bound on a long, thin floor:
         // widen the cells until the whole grid fits.
@@ -235,7 +234,7 @@ mod tests {
                 c.ny
             );
             assert!(c.nx as f64 * c.cell >= size.width && c.ny as f64 * c.cell >= size.length);
-            assert!(c.cell >= 2.0 * s.world.robot_radius);
+            assert!(c.cell >= 2.0 * s.world().unwrap().robot_radius);
             assert_eq!(
                 c.cell_of(DVec2::new(size.width, size.length)),
                 c.nx * c.ny - 1

@@ -90,7 +90,7 @@ impl Scene {
     /// Reads the fixed part of a run.
     pub fn of(sim: &Simulation) -> Scene {
         let l = &sim.world().layout;
-        let w = &sim.core().scenario().world;
+        let w = sim.table();
         let nodes = (0..l.n_nodes())
             .map(|i| (l.pos[i], Waypoint::from(l.kind[i])))
             .collect();
@@ -127,9 +127,9 @@ impl Scene {
             })
             .collect();
         Scene {
-            name: sim.core().scenario().name.clone(),
-            seed: sim.core().scenario().seed,
-            duration: sim.core().scenario().duration,
+            name: sim.core().scenario().name().to_string(),
+            seed: sim.core().scenario().seed(),
+            duration: sim.core().scenario().duration(),
             width: l.size.width,
             length: l.size.length,
             robot_radius: w.robot_radius,

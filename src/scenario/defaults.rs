@@ -2,7 +2,7 @@
 //! from the key tables in `spec` and the `Default` values of `Scenario`.
 
 use super::hash::flat_all;
-use super::params::Scenario;
+use super::params::{Scenario, Setting};
 use super::spec::{FORAGING_PARAMS, Kind, PARAMS, TABLES};
 use crate::arena::ForagingParams;
 use std::fmt::Write as _;
@@ -74,13 +74,15 @@ pub fn defaults_toml() -> String {
 /// the table's presence is what selects the arena.
 fn foraging_section() -> String {
     let d = flat_all(&Scenario {
-        foraging: Some(ForagingParams::default()),
+        setting: Setting::Arena {
+            foraging: ForagingParams::default(),
+        },
         ..Scenario::default()
     });
     let mut out = String::from(
         "\n# The Krembot foraging arena: a [foraging] table (even an empty one) runs the\n\
          # scenario there instead of the warehouse, with the [avoidance] and [learning]\n\
-         # keys above; [world] and [planning] are ignored. Lengths in cm.\n# [foraging]\n",
+         # keys above; it has no use for [world] and [planning]. Lengths in cm.\n# [foraging]\n",
     );
     for spec in FORAGING_PARAMS {
         let value = d

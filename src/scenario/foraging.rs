@@ -12,9 +12,8 @@ use super::error::{Location, ScenarioError};
 use super::params::Scenario;
 
 /// The checks between keys of a foraging scenario: the groups within the
-/// swarm, and an arena the stations and robots fit in. `[world]` and
-/// `[planning]` keys reach here only at their defaults (a manifest's
-/// scenario text holds them all), and are ignored.
+/// swarm, and an arena the stations and robots fit in. The scenario has
+/// no `[world]` and `[planning]` tables (`Setting::Arena`).
 /// `at(key)` locates a key (or its table) in the file.
 pub(crate) fn check(
     s: &Scenario,
@@ -22,7 +21,7 @@ pub(crate) fn check(
     header: Option<&Location>,
     at: &dyn Fn(&str) -> Location,
 ) -> Vec<ScenarioError> {
-    let Some(f) = &s.foraging else {
+    let Some(f) = s.foraging() else {
         return Vec::new();
     };
     let mut errors = Vec::new();

@@ -20,11 +20,9 @@ fn to_table(s: &Scenario) -> toml::Table {
         Seeds::List(v) => toml::Value::Array(v.iter().map(|n| seed(*n)).collect()),
     };
     table.insert("seeds".into(), seeds);
-    if s.foraging.is_some() {
-        // The arena reads none of these (it steps at a fixed dt and keeps
-        // its own collision rule): they would only be noise in its columns.
-        table.remove("world");
-        table.remove("planning");
+    if s.foraging().is_some() {
+        // The arena reads neither (it steps at a fixed dt and keeps its own
+        // collision rule): they would only be noise in its columns.
         table.remove("clock");
         if let Some(toml::Value::Table(avoidance)) = table.get_mut("avoidance") {
             avoidance.remove("collision_rule");
@@ -87,7 +85,7 @@ pub(super) fn canonical_text(s: &Scenario, with_seed: bool) -> String {
     }
     // Likewise the arena's method clock at its default, so arena scenarios
     // keep the hashes they had before the key existed.
-    if s.foraging
+    if s.foraging()
         .is_some_and(|f| f.method_clock == crate::arena::MethodClock::default())
         && let Some(toml::Value::Table(foraging)) = table.get_mut("foraging")
     {

@@ -9,8 +9,11 @@
 //! `Default` impls below. Closed sets are enums, parsed once by validation:
 //! the action set is `Vec<Method>`, the selectors are `SelectorSpec`s
 //! resolved against it, the reward and A0 estimator are `RewardKind` and
-//! `A0Estimator`. Fields are public for reading; a changed scenario goes
-//! through `scenario::with_value`, which validates it again.
+//! `A0Estimator`. Where the run happens is a [`Setting`]: the warehouse
+//! with its `[world]` and `[planning]` tables, or the foraging arena with
+//! its `[foraging]` table, never both. Fields are read through accessors; a
+//! changed scenario goes through `scenario::with_value`, which validates it
+//! again, so a `Scenario` is always one that validation accepted.
 
 use crate::avoidance::{CollisionRule, Method};
 pub use crate::learning::LearningParams;
@@ -22,34 +25,146 @@ use std::collections::BTreeMap;
 /// One complete, validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scenario {
+    pub(super) name: String,
+    pub(super) duration: f64,
+    pub(super) warmup: f64,
+    pub(super) dt: f64,
+    pub(super) clock: Clock,
+    pub(super) seed: u64,
+    pub(super) seeds: Seeds,
+    /// The environment and its own tables (`[world]` and `[planning]`, or
+    /// `[foraging]`), written at the top level of the scenario's table.
+    #[serde(flatten)]
+    pub(super) setting: Setting,
+    pub(super) avoidance: AvoidanceParams,
+    pub(super) learning: LearningParams,
+    /// Dotted scalar key -> its checked values to cross.
+    pub(super) sweep: BTreeMap<String, Vec<toml::Value>>,
+}
+
+/// Where a scenario runs, with the tables only that environment reads.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Setting {
+    /// The warehouse (a scenario without a `[foraging]` table).
+    Warehouse {
+        /// The `[world]` table.
+        world: WorldParams,
+        /// The `[planning]` table.
+        planning: PlanningParams,
+    },
+    /// The foraging arena (a scenario with a `[foraging]` table, even an
+    /// empty one).
+    Arena {
+        /// The `[foraging]` table.
+        foraging: crate::arena::ForagingParams,
+    },
+}
+
+impl Scenario {
     /// `name` in `PARAMS`.
-    pub name: String,
-    /// `duration` in `PARAMS`.
-    pub duration: f64,
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// `duration` in `PARAMS`: simulated seconds of the run.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
     /// `warmup` in `PARAMS`.
-    pub warmup: f64,
+    pub fn warmup(&self) -> f64 {
+        self.warmup
+    }
+
     /// `dt` in `PARAMS`.
-    pub dt: f64,
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
     /// `clock` in `PARAMS`.
-    pub clock: Clock,
-    /// `seed` in `PARAMS`.
-    pub seed: u64,
-    /// `seeds` in `PARAMS`.
-    pub seeds: Seeds,
-    /// The `[world]` table.
-    pub world: WorldParams,
-    /// The `[planning]` table.
-    pub planning: PlanningParams,
+    pub fn clock(&self) -> Clock {
+        self.clock
+    }
+
+    /// `seed` in `PARAMS`: the seed of this run.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// `seeds` in `PARAMS`: the seeds a sweep runs.
+    pub fn seeds(&self) -> &Seeds {
+        &self.seeds
+    }
+
+    /// Where the scenario runs, with that environment's tables.
+    pub fn setting(&self) -> &Setting {
+        &self.setting
+    }
+
+    /// The `[world]` table, when the scenario runs in the warehouse.
+    pub fn world(&self) -> Option<&WorldParams> {
+        match &self.setting {
+            Setting::Warehouse { world, .. } => Some(world),
+            Setting::Arena { .. } => None,
+        }
+    }
+
+    /// The `[planning]` table, when the scenario runs in the warehouse.
+    pub fn planning(&self) -> Option<&PlanningParams> {
+        match &self.setting {
+            Setting::Warehouse { planning, .. } => Some(planning),
+            Setting::Arena { .. } => None,
+        }
+    }
+
+    /// The `[foraging]` table, when the scenario runs in the arena.
+    pub fn foraging(&self) -> Option<&crate::arena::ForagingParams> {
+        match &self.setting {
+            Setting::Arena { foraging } => Some(foraging),
+            Setting::Warehouse { .. } => None,
+        }
+    }
+
     /// The `[avoidance]` table.
-    pub avoidance: AvoidanceParams,
+    pub fn avoidance(&self) -> &AvoidanceParams {
+        &self.avoidance
+    }
+
     /// The `[learning]` table.
-    pub learning: LearningParams,
-    /// The `[foraging]` table (default none: the warehouse). Present when
-    /// the file has one; then `world` and `planning` are unused.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub foraging: Option<crate::arena::ForagingParams>,
-    /// The `[sweep]` table: dotted scalar key -> its checked values to cross (default empty).
-    pub sweep: BTreeMap<String, Vec<toml::Value>>,
+    pub fn learning(&self) -> &LearningParams {
+        &self.learning
+    }
+
+    /// The `[sweep]` table: dotted scalar key -> its checked values to
+    /// cross (empty for a single run).
+    pub fn sweep(&self) -> &BTreeMap<String, Vec<toml::Value>> {
+        &self.sweep
+    }
+
+    /// This scenario as the base of another plan: the same run, with other
+    /// seeds and sweep axes (each value of which validation checked).
+    pub(crate) fn with_plan(
+        &self,
+        seeds: Seeds,
+        sweep: BTreeMap<String, Vec<toml::Value>>,
+    ) -> Scenario {
+        Scenario {
+            seeds,
+            sweep,
+            ..self.clone()
+        }
+    }
+
+    /// This scenario for another seed (`seeds` becomes that one seed, as a
+    /// scenario file without `seeds` has it). Every seed is valid.
+    pub fn with_seed(&self, seed: u64) -> Scenario {
+        Scenario {
+            seed,
+            seeds: Seeds::List(vec![seed]),
+            ..self.clone()
+        }
+    }
 }
 
 /// How the warehouse's time advances (`clock`).
@@ -149,9 +264,9 @@ pub struct GroupParams {
 impl Scenario {
     /// Number of robots of the run, in whichever environment it runs.
     pub fn robots(&self) -> u32 {
-        match &self.foraging {
-            Some(f) => f.robots,
-            None => self.world.robots,
+        match &self.setting {
+            Setting::Arena { foraging } => foraging.robots,
+            Setting::Warehouse { world, .. } => world.robots,
         }
     }
 
@@ -183,11 +298,12 @@ impl Default for Scenario {
             clock: Clock::Events,
             seed: 0,
             seeds: Seeds::List(vec![0]),
-            world: WorldParams::default(),
-            planning: PlanningParams::default(),
+            setting: Setting::Warehouse {
+                world: WorldParams::default(),
+                planning: PlanningParams::default(),
+            },
             avoidance: AvoidanceParams::default(),
             learning: LearningParams::default(),
-            foraging: None,
             sweep: BTreeMap::new(),
         }
     }

@@ -85,16 +85,18 @@ pub(super) fn check(
         format!("a number in [0, duration) = [0, {})", s.duration),
         Value::Float(s.warmup).to_string(),
     ));
-    errors.extend(cx.relation(
-        "world.bundle_size",
-        "world.bucket_capacity",
-        s.world.bundle_size > s.world.bucket_capacity,
-        format!(
-            "an integer in 1..=bucket_capacity = 1..={}",
-            s.world.bucket_capacity
-        ),
-        s.world.bundle_size.to_string(),
-    ));
+    if let Some(w) = s.world() {
+        errors.extend(cx.relation(
+            "world.bundle_size",
+            "world.bucket_capacity",
+            w.bundle_size > w.bucket_capacity,
+            format!(
+                "an integer in 1..=bucket_capacity = 1..={}",
+                w.bucket_capacity
+            ),
+            w.bundle_size.to_string(),
+        ));
+    }
     selectors(s, pending, cx, errors);
     errors.extend(cx.relation(
         "duration",
@@ -103,7 +105,9 @@ pub(super) fn check(
         format!("at least one time step, dt = {} s", s.dt),
         Value::Float(s.duration).to_string(),
     ));
-    world_fit(&s.world, cx, errors);
+    if let Some(w) = s.world() {
+        world_fit(w, cx, errors);
+    }
 }
 
 /// Resolves the selector and the group selectors against the action set
@@ -149,7 +153,10 @@ fn selectors(
         }
     }
     let grouped: u64 = pending.groups.iter().map(|g| u64::from(g.0)).sum();
-    if cx.ok(&["world.robots"]) && grouped > u64::from(s.world.robots) {
+    if let Some(w) = s.world()
+        && cx.ok(&["world.robots"])
+        && grouped > u64::from(w.robots)
+    {
         let sizes: Vec<String> = pending.groups.iter().map(|g| g.0.to_string()).collect();
         errors.push(ScenarioError::Invalid {
             at: cx.at("avoidance.groups"),
@@ -158,7 +165,7 @@ fn selectors(
                 "the groups hold {grouped} robots ({}), more than world.robots = {}; \
                  the group sizes must sum to at most the number of robots",
                 sizes.join(" + "),
-                s.world.robots
+                w.robots
             ),
         });
     }

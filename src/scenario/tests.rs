@@ -66,7 +66,7 @@ fn overrides_parse_toml_or_bare_strings() {
         "seeds=5",
     ]))
     .expect("overrides apply");
-    assert_eq!(s.world.robots, 30);
+    assert_eq!(s.world().unwrap().robots, 30);
     assert_eq!(s.duration, 300.0);
     assert_eq!(s.avoidance.selector.text(), "fixed:0");
     assert_eq!(
@@ -92,7 +92,7 @@ fn override_of_string_key_takes_raw_text() {
 fn override_replaces_file_value_and_its_error() {
     let text = "[world]\nrobots = -3\n";
     let s = load_str(text, "x.toml", &set(&["world.robots=12"])).expect("override wins");
-    assert_eq!(s.world.robots, 12);
+    assert_eq!(s.world().unwrap().robots, 12);
 }
 
 #[test]
@@ -373,7 +373,7 @@ fn sweep_override() {
 fn with_value_applies_one_key() {
     let base = Scenario::default();
     let s = with_value(&base, "world.robots", &toml::Value::Integer(40)).expect("applies");
-    assert_eq!(s.world.robots, 40);
+    assert_eq!(s.world().unwrap().robots, 40);
     assert_eq!(s.seeds, base.seeds);
     assert!(with_value(&base, "world.robots", &toml::Value::Integer(0)).is_err());
     assert!(with_value(&base, "world.nope", &toml::Value::Integer(0)).is_err());
@@ -391,8 +391,7 @@ fn hash_names_configuration_and_run_id_names_run() {
     assert_eq!(scenario_hash(&a).len(), 64);
     assert_ne!(run_id(&a), run_id(&b));
     assert_eq!(run_id(&a).len(), 16);
-    let mut c = a.clone();
-    c.world.robots = 21;
+    let c = with_value(&a, "world.robots", &toml::Value::Integer(21)).unwrap();
     assert_ne!(scenario_hash(&a), scenario_hash(&c));
     let mut d = b.clone();
     d.seeds = Seeds::Count(1);
@@ -651,7 +650,7 @@ fn the_method_clock_at_its_default_keeps_the_arena_hash() {
     let facing = load_str("[foraging]\nmethod_clock = \"facing\"\n", "a.toml", &[]).unwrap();
     assert_eq!(start, written);
     assert_eq!(
-        facing.foraging.map(|f| f.method_clock),
+        facing.foraging().map(|f| f.method_clock),
         Some(MethodClock::Facing)
     );
     assert!(!canonical_text(&start, true).contains("method_clock"));

@@ -6,7 +6,7 @@
 //! follow in `relations`.
 
 use super::error::{Location, ScenarioError, describe_type, describe_value, group_key, suggest};
-use super::params::{PlanningParams, Scenario, Seeds, WorldParams};
+use super::params::{PlanningParams, Scenario, Seeds, Setting, WorldParams};
 use super::raw::Leaf;
 use super::relations::Pending;
 use super::spec::{self, Kind, MAX_SEED, MAX_SEED_COUNT, ParamSpec};
@@ -303,32 +303,27 @@ pub(super) fn build(
     // fills them in over the defaults.
     let world: Result<WorldParams, _> = Value::Table(world).try_into();
     let planning: Result<PlanningParams, _> = Value::Table(planning).try_into();
-    match (world, planning) {
-        (Ok(w), Ok(p)) => (s.world, s.planning) = (w, p),
-        (Err(e), _) | (_, Err(e)) => {
-            errors.push(ScenarioError::Invalid {
-                at: fallback.clone(),
-                key: String::new(),
-                message: format!(
-                    "internal error: checked values do not deserialise: {}",
-                    e.message()
-                ),
-            });
-            return (None, errors);
-        }
-    }
+    let internal = |key: &str, e: toml::de::Error| ScenarioError::Invalid {
+        at: fallback.clone(),
+        key: key.into(),
+        message: format!(
+            "internal error: checked values do not deserialise: {}",
+            e.message()
+        ),
+    };
     if leaves.keys().any(|k| k.starts_with("foraging.")) {
         match Value::Table(foraging).try_into() {
-            Ok(f) => s.foraging = Some(f),
+            Ok(foraging) => s.setting = Setting::Arena { foraging },
             Err(e) => {
-                errors.push(ScenarioError::Invalid {
-                    at: fallback.clone(),
-                    key: "foraging".into(),
-                    message: format!(
-                        "internal error: checked values do not deserialise: {}",
-                        e.message()
-                    ),
-                });
+                errors.push(internal("foraging", e));
+                return (None, errors);
+            }
+        }
+    } else {
+        match (world, planning) {
+            (Ok(world), Ok(planning)) => s.setting = Setting::Warehouse { world, planning },
+            (Err(e), _) | (_, Err(e)) => {
+                errors.push(internal("", e));
                 return (None, errors);
             }
         }

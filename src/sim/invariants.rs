@@ -7,13 +7,13 @@
 
 use super::Simulation;
 use super::loads::NodeLoads;
-use crate::engine::Engine;
+use crate::engine::{Broken, Engine};
 use crate::world::{BucketId, Place};
 
 impl Simulation {
     /// Returns the first broken invariant, if any.
-    pub fn check(&self) -> Result<(), String> {
-        let w = &self.core().scenario().world;
+    pub fn check(&self) -> Result<(), Broken> {
+        let w = self.table();
         let size = self.world.layout.size;
         let r = w.robot_radius;
         let min_d2 = (2.0 * r) * (2.0 * r) - 1e-9;
@@ -23,50 +23,56 @@ impl Simulation {
                 && a.speed.is_finite()
                 && a.heading.is_finite())
             {
-                return Err(format!(
-                    "robot {i} has a non-finite state: pos {:?}, vel {:?}, speed {}",
-                    a.pos, a.vel, a.speed
-                ));
+                return Err(Broken::NonFinite {
+                    robot: i,
+                    state: format!(
+                        "pos {:?}, vel {:?}, speed {}, heading {}",
+                        a.pos, a.vel, a.speed, a.heading
+                    ),
+                });
             }
             if a.pos.x < r - 1e-9
                 || a.pos.y < r - 1e-9
                 || a.pos.x > size.width - r + 1e-9
                 || a.pos.y > size.length - r + 1e-9
             {
-                return Err(format!("robot {i} at {:?} is outside the map", a.pos));
+                return Err(Broken::Outside {
+                    robot: i,
+                    pos: a.pos,
+                });
             }
         }
         // A robot's copy of its next waypoint's position must be the layout's.
         let layout = &self.world.layout;
-        if let Some(a) = self
-            .world
-            .robots
-            .iter()
-            .find(|a| a.next.is_some_and(|n| layout.pos[n.idx()] != a.next_pos))
-        {
-            return Err(format!(
-                "robot {} keeps {:?} as the position of waypoint {:?}, which is at {:?}",
-                a.id.0,
-                a.next_pos,
-                a.next,
-                a.next.map(|n| layout.pos[n.idx()])
-            ));
+        for a in &self.world.robots {
+            if let Some(n) = a.next
+                && layout.pos[n.idx()] != a.next_pos
+            {
+                return Err(Broken::WaypointCopy {
+                    robot: a.id.idx(),
+                    kept: a.next_pos,
+                    waypoint: n.idx(),
+                    at: layout.pos[n.idx()],
+                });
+            }
         }
         // The move phase's position mirror must agree with the robots.
         if let Some(i) =
             (0..self.cur_pos.len()).find(|&i| self.cur_pos[i] != self.world.robots[i].pos)
         {
-            return Err(format!(
-                "robot {i}'s position {:?} disagrees with the step's mirror {:?}",
-                self.world.robots[i].pos, self.cur_pos[i]
-            ));
+            return Err(Broken::StaleCopy {
+                robot: i,
+                pos: self.world.robots[i].pos,
+                copy: self.cur_pos[i],
+            });
         }
         let loads = NodeLoads::count(self.world.layout.n_nodes(), &self.world.robots);
         if let Some(n) = (0..loads.0.len()).find(|&n| loads.0[n] != self.loads.0[n]) {
-            return Err(format!(
-                "node {n} has a load of {} but {} robots are on or heading to it",
-                self.loads.0[n], loads.0[n]
-            ));
+            return Err(Broken::NodeLoad {
+                node: n,
+                kept: self.loads.0[n].into(),
+                counted: loads.0[n].into(),
+            });
         }
         // All pairs through a grid of the robots' positions.
         let pos: Vec<glam::DVec2> = self.world.robots.iter().map(|a| a.pos).collect();
@@ -80,10 +86,12 @@ impl Simulation {
                 }
             });
             if let Some(j) = bad {
-                return Err(format!(
-                    "robots {i} and {j} overlap: centres {:.4} u apart, radius {r}",
-                    p.distance(pos[j as usize])
-                ));
+                return Err(Broken::Overlap {
+                    a: i,
+                    b: j as usize,
+                    distance: p.distance(pos[j as usize]),
+                    radius: r,
+                });
             }
         }
         self.check_horizons()?;
@@ -100,25 +108,30 @@ impl Simulation {
         let backlog = self.alloc.stock.backlog.len() as u64 * size_b;
         let total = in_buckets + at_stations + backlog + self.world.letters_placed;
         if total != self.world.letters_created {
-            return Err(format!(
-                "letters not conserved: {in_buckets} in buckets + {at_stations} at stations + {backlog} ordered + {} placed = {total}, but {} were created",
-                self.world.letters_placed, self.world.letters_created
-            ));
+            return Err(Broken::Letters {
+                in_buckets,
+                at_stations,
+                ordered: backlog,
+                placed: self.world.letters_placed,
+                created: self.world.letters_created,
+            });
         }
         for (i, b) in self.world.buckets.iter().enumerate() {
             if b.count > w.bucket_capacity {
-                return Err(format!(
-                    "bucket {i} holds {} letters, over its capacity {}",
-                    b.count, w.bucket_capacity
-                ));
+                return Err(Broken::OverCapacity {
+                    bucket: i,
+                    count: b.count,
+                    capacity: w.bucket_capacity,
+                });
             }
             if let Place::Stored(spot) = b.place
                 && self.world.stored_at[spot.idx()] != Some(BucketId(i as u32))
             {
-                return Err(format!(
-                    "bucket {i} is stored on {spot:?}, but the spot's index names {:?}",
-                    self.world.stored_at[spot.idx()]
-                ));
+                return Err(Broken::SpotIndex {
+                    bucket: i,
+                    spot: spot.idx(),
+                    named: self.world.stored_at[spot.idx()].map(|b| b.idx()),
+                });
             }
         }
         Ok(())
@@ -133,7 +146,7 @@ impl Simulation {
     /// That is the argument for horizons (see `decide::Horizon`), so a
     /// bucket set down near a robot without resetting its horizon is caught
     /// even when nothing comes of it.
-    fn check_horizons(&self) -> Result<(), String> {
+    fn check_horizons(&self) -> Result<(), Broken> {
         if self.core().steps() == 0 {
             return Ok(());
         }
@@ -147,10 +160,13 @@ impl Simulation {
             // v_max.
             let moved = a.pos.distance(sp.snapshot[i]);
             if moved > reach {
-                return Err(format!(
-                    "robot {i} moved {moved} u in the step at t = {start:.4} s, more than the {reach} u its {} s allow",
-                    self.last_dt
-                ));
+                return Err(Broken::TooFar {
+                    robot: i,
+                    moved,
+                    t: start,
+                    reach,
+                    dt: self.last_dt,
+                });
             }
             if a.clear_until <= start {
                 continue;
@@ -174,11 +190,15 @@ impl Simulation {
                     }
                 });
             }
-            if let Some((what, d, r)) = bad {
-                return Err(format!(
-                    "robot {i}'s conflict-scan horizon (to t = {:.4} s) covers the step at t = {start:.4} s, but a {what} is {d:.4} u from it, within the {r:.4} u it needs",
-                    a.clear_until
-                ));
+            if let Some((what, distance, needed)) = bad {
+                return Err(Broken::Horizon {
+                    robot: i,
+                    until: a.clear_until,
+                    t: start,
+                    what,
+                    distance,
+                    needed,
+                });
             }
         }
         Ok(())

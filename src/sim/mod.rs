@@ -46,21 +46,21 @@ mod moves;
 mod sense;
 mod stations;
 
-pub use crate::engine::{Engine, Progress};
+use crate::engine::{Engine, Progress};
 pub use crate::events::{Cycle, Event};
 
 use crate::allocation::Allocator;
 use crate::avoidance::conflict::ConflictParams;
 use crate::avoidance::{CollisionRule, Method, SenseFrame};
+use crate::engine::ThreadsError;
 use crate::engine::rng::{self, Stream};
 use crate::engine::{Core, Observation, Occasion, Request, close_cycle, drain_events, open_cycle};
 use crate::learning::Learner;
 use crate::metrics::Collector;
 use crate::motion::{Kinematics, MoveCheck};
 use crate::planning::Planner;
-use crate::scenario::Clock;
-use crate::scenario::Scenario;
-use crate::world::{RobotId, World};
+use crate::scenario::{Clock, Scenario, Setting};
+use crate::world::{RobotId, World, WorldParams};
 use decide::{Agent, Ctx, Horizon, Intent, StepParams, Workspace, decide_one, prepare_move};
 use glam::DVec2;
 use loads::NodeLoads;
@@ -82,7 +82,7 @@ macro_rules! step_ctx {
             &$s.world.layout,
             &$s.world.stored_at,
             &$s.spatial,
-            &$s.core.scenario.world,
+            &$s.table,
             &$s.core.methods,
             $reach,
         )
@@ -100,6 +100,8 @@ pub struct Simulation {
     /// What is not the warehouse: scenario, actions, agents, clock,
     /// metrics, events, the decision point.
     core: Core,
+    /// The scenario's `[world]` table.
+    table: WorldParams,
     world: World,
     alloc: Allocator,
     /// Length of the last step taken, s (0 before the first).
@@ -145,11 +147,22 @@ enum Stage {
 }
 
 impl Simulation {
-    /// Builds the initial state of a run from a validated scenario. It cannot
-    /// fail: validation (`scenario::load`) checked everything that could.
+    /// Builds the initial state of a run from a validated scenario of the
+    /// warehouse. It cannot fail: validation (`scenario::load`) checked
+    /// everything that could.
+    ///
+    /// # Panics
+    /// If the scenario runs in the foraging arena (`Setting::Arena`):
+    /// [`crate::env::Environment::new`] builds whichever engine a scenario
+    /// names.
     pub fn new(scenario: &Scenario) -> Simulation {
-        let seed = scenario.seed;
-        let w = &scenario.world;
+        let seed = scenario.seed();
+        let Setting::Warehouse { world: w, planning } = scenario.setting() else {
+            panic!(
+                "Simulation::new: scenario `{}` runs in the foraging arena; build it with Environment::new or Arena::new",
+                scenario.name()
+            );
+        };
         // Building the world fails only when the layout does not fit, which
         // validation checks with `world::layout::check_fits`.
         let mut world = World::new(
@@ -162,21 +175,21 @@ impl Simulation {
         let mut rng_words = rng::stream(seed, Stream::Words, 0);
         alloc.stock.open_initial_words(&mut world, &mut rng_words);
         let n = world.robots.len();
-        let planner = Planner::new(&world.layout, scenario.planning.crowding_cost);
-        let evade = scenario.avoidance.evade_distance * w.robot_radius;
+        let planner = Planner::new(&world.layout, planning.crowding_cost);
+        let evade = scenario.avoidance().evade_distance * w.robot_radius;
         let conflict = ConflictParams {
             evade_distance: evade,
-            cone_cos: scenario.avoidance.cone_half_angle.cos(),
-            vicinity_radius: scenario.avoidance.vicinity * evade,
-            stuck_decisions: scenario.avoidance.stuck_decisions,
+            cone_cos: scenario.avoidance().cone_half_angle.cos(),
+            vicinity_radius: scenario.avoidance().vicinity * evade,
+            stuck_decisions: scenario.avoidance().stuck_decisions,
         };
         // The events clock's floor: the time to cover the arrival distance
         // (a third of the tolerance) at top speed; its cap: 1.8 robot radii
         // at top speed (so that no move can pass through another robot).
         let floor = w.tolerance / 3.0 / w.max_velocity;
         let cap = 1.8 * w.robot_radius / w.max_velocity;
-        let (nominal, longest) = match scenario.clock {
-            Clock::Fixed => (scenario.dt, scenario.dt),
+        let (nominal, longest) = match scenario.clock() {
+            Clock::Fixed => (scenario.dt(), scenario.dt()),
             Clock::Events => (floor, cap),
         };
         let kin = Kinematics {
@@ -211,7 +224,7 @@ impl Simulation {
             length: size.length,
             pickup_time: w.pickup_time,
             horizon,
-            rule: scenario.avoidance.collision_rule,
+            rule: scenario.avoidance().collision_rule,
             frame: SenseFrame::new(
                 nominal,
                 size.width,
@@ -236,10 +249,11 @@ impl Simulation {
             cur_pos.clone(),
             &world.buckets,
         );
-        let mut metrics = Collector::new(scenario, n, scenario.avoidance.actions.len());
+        let mut metrics = Collector::new(scenario, n, scenario.avoidance().actions.len());
         metrics.watch_stations(&world.stations);
         let sim = Simulation {
             core: Core::new(scenario, n, metrics),
+            table: w.clone(),
             world,
             alloc,
             last_dt: 0.0,
@@ -267,6 +281,11 @@ impl Simulation {
             panic!("invariant broken in the initial state: {e}");
         }
         sim
+    }
+
+    /// The scenario's `[world]` table, which built this world.
+    pub fn table(&self) -> &WorldParams {
+        &self.table
     }
 
     /// The warehouse as it stands between steps.
@@ -328,9 +347,9 @@ impl Simulation {
 
     /// Runs the decide phase on `threads` threads (1: on the calling thread,
     /// the default). The run's results do not depend on it.
-    pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), ThreadsError> {
         if threads == 0 {
-            return Err("the number of threads must be at least 1".into());
+            return Err(ThreadsError::None);
         }
         self.pool = if threads == 1 {
             None
@@ -339,7 +358,10 @@ impl Simulation {
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
-                    .map_err(|e| format!("cannot start {threads} threads: {e}"))?,
+                    .map_err(|e| ThreadsError::Pool {
+                        threads,
+                        reason: e.to_string(),
+                    })?,
             ))
         };
         let first = self.workspaces[0]
@@ -438,7 +460,7 @@ impl Simulation {
             metrics: &mut self.core.metrics,
             events: &mut self.core.events,
         }
-        .run(&self.intents, &self.core.scenario.world, t);
+        .run(&self.intents, &self.table, t);
         if self.params.rule == CollisionRule::Redeclare {
             for i in collided {
                 self.redeclare(i, t);
@@ -491,9 +513,9 @@ impl Simulation {
     /// warm-up is not an event: the measurement window changes only what
     /// is measured; a step that straddles it is counted from it on.)
     fn next_time(&self, t: f64) -> f64 {
-        let end = self.core.scenario.duration;
-        let next = match self.core.scenario.clock {
-            Clock::Fixed => (self.core.steps + 1) as f64 * self.core.scenario.dt,
+        let end = self.core.scenario.duration();
+        let next = match self.core.scenario.clock() {
+            Clock::Fixed => (self.core.steps + 1) as f64 * self.core.scenario.dt(),
             Clock::Events => {
                 let a_max = self.params.kin.a_max;
                 let stations = &self.world.stations;

@@ -56,24 +56,24 @@ impl StoredBuckets {
     }
 
     /// Agrees with the buckets: exactly the stored ones, each where it is.
-    pub fn check(&self, buckets: &[Bucket]) -> Result<(), String> {
+    pub fn check(&self, buckets: &[Bucket]) -> Result<(), crate::engine::Broken> {
         let mut stored = 0;
         for (b, bucket) in buckets.iter().enumerate() {
             if bucket.is_stored() {
                 stored += 1;
                 if self.pos[b] != bucket.pos || !self.index.contains(b as u32, bucket.pos) {
-                    return Err(format!(
-                        "stored bucket {b} at {:?} is not in the stored-bucket index there",
-                        bucket.pos
-                    ));
+                    return Err(crate::engine::Broken::NotIndexed {
+                        bucket: b,
+                        pos: bucket.pos,
+                    });
                 }
             }
         }
         if stored != self.index.len() {
-            return Err(format!(
-                "the stored-bucket index holds {} buckets, but {stored} are stored",
-                self.index.len()
-            ));
+            return Err(crate::engine::Broken::IndexCount {
+                indexed: self.index.len(),
+                stored,
+            });
         }
         Ok(())
     }

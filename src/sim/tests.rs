@@ -67,7 +67,7 @@ fn redeclare_closes_the_cycle_and_opens_the_next_at_once() {
     );
     let mut sim = Simulation::new(&s);
     sim.core_mut().keep_cycles(true);
-    let penalty = sim.core().scenario().world.collision_penalty;
+    let penalty = sim.table().collision_penalty;
     let mut log: Vec<Vec<Cycle>> = vec![Vec::new(); sim.world.robots.len()];
     let mut preempted = 0;
     while !sim.finished() {
@@ -381,5 +381,8 @@ fn a_false_horizon_breaks_the_invariants() {
     let e = sim
         .check()
         .expect_err("a false horizon passes the invariants");
-    assert!(e.contains("conflict-scan horizon"), "{e}");
+    assert!(
+        matches!(e, crate::engine::Broken::Horizon { robot, .. } if robot == i),
+        "{e}"
+    );
 }

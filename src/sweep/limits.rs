@@ -58,12 +58,12 @@ pub fn check_series(name: &str, w: f64, dt: f64, duration: f64) -> Result<f64, S
 /// The longest run of a sweep plan, s: the scenario's `duration`, or the
 /// largest value of a `duration` axis. It sets the number of `series` bins.
 pub fn longest_duration(base: &Scenario) -> f64 {
-    match base.sweep.get("duration") {
+    match base.sweep().get("duration") {
         Some(values) => values
             .iter()
             .filter_map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-            .fold(base.duration, f64::max),
-        None => base.duration,
+            .fold(base.duration(), f64::max),
+        None => base.duration(),
     }
 }
 
@@ -101,12 +101,13 @@ mod tests {
 
     #[test]
     fn the_longest_run_of_a_plan_counts_a_duration_axis() {
-        let mut s = Scenario::default();
-        assert_eq!(longest_duration(&s), s.duration);
-        s.sweep.insert(
-            "duration".into(),
+        let s = Scenario::default();
+        assert_eq!(longest_duration(&s), s.duration());
+        let axes = [(
+            "duration".to_string(),
             vec![toml::Value::Integer(900), toml::Value::Float(30.0)],
-        );
+        )];
+        let s = s.with_plan(s.seeds().clone(), axes.into_iter().collect());
         assert_eq!(longest_duration(&s), 900.0);
     }
 }

@@ -74,9 +74,9 @@ pub struct PlanIdentity {
 impl SweepPlan {
     /// Crosses the axes of `base.sweep` with `base.seeds`.
     pub fn new(base: &Scenario) -> Result<SweepPlan, ScenarioErrors> {
-        let keys: Vec<String> = base.sweep.keys().cloned().collect();
-        let axes: Vec<Vec<toml::Value>> = base.sweep.values().cloned().collect();
-        let n_seeds = match &base.seeds {
+        let keys: Vec<String> = base.sweep().keys().cloned().collect();
+        let axes: Vec<Vec<toml::Value>> = base.sweep().values().cloned().collect();
+        let n_seeds = match base.seeds() {
             Seeds::Count(n) => usize::try_from(*n).unwrap_or(usize::MAX),
             Seeds::List(v) => v.len(),
         };
@@ -84,9 +84,7 @@ impl SweepPlan {
         // Resolved runs carry neither the seed list nor the axes (neither is
         // part of a run's tables or id), so each run costs the same whatever
         // the size of the plan.
-        let mut lean = base.clone();
-        lean.seeds = Seeds::List(vec![base.seed]);
-        lean.sweep = BTreeMap::new();
+        let lean = base.with_plan(Seeds::List(vec![base.seed()]), BTreeMap::new());
         let plan = SweepPlan {
             base: base.clone(),
             keys,
@@ -115,7 +113,7 @@ impl SweepPlan {
 
     /// The seed of position `i` of the seed list.
     fn seed(&self, i: usize) -> u64 {
-        match &self.base.seeds {
+        match self.base.seeds() {
             Seeds::Count(_) => i as u64,
             Seeds::List(v) => v[i],
         }
@@ -140,9 +138,7 @@ impl SweepPlan {
 
     fn resolve(&self, index: usize, combo: &(Scenario, Vec<(String, String)>)) -> PlannedRun {
         let seed = self.seed(index % self.n_seeds);
-        let mut r = combo.0.clone();
-        r.seed = seed;
-        r.seeds = Seeds::List(vec![seed]);
+        let r = combo.0.with_seed(seed);
         PlannedRun {
             index,
             seed,

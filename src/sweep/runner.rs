@@ -228,7 +228,7 @@ fn manifest(
             "hash": id.hash,
             "keys": id.keys,
             "axes": axes,
-            "seeds": serde_json::to_value(&plan.base.seeds).unwrap_or_default(),
+            "seeds": serde_json::to_value(plan.base.seeds()).unwrap_or_default(),
             "runs": plan.len(),
             "fixed": id.fixed,
         }),
@@ -236,14 +236,14 @@ fn manifest(
     let names: Vec<&str> = tables.iter().map(|t| t.name()).collect();
     extra.insert("tables".into(), names.into());
     extra.insert("shard".into(), format!("{}/{}", shard.k, shard.n).into());
-    let seeds = match &plan.base.seeds {
+    let seeds = match plan.base.seeds() {
         Seeds::Count(n) if *n <= 1000 => (0..*n).collect(),
         Seeds::Count(_) => Vec::new(),
         Seeds::List(v) => v.clone(),
     };
     Manifest {
         broth_version: output::VERSION.to_string(),
-        scenario_name: plan.base.name.clone(),
+        scenario_name: plan.base.name().to_string(),
         scenario_hash: crate::scenario::scenario_hash(&plan.base),
         scenario_toml: toml::to_string(&plan.base).unwrap_or_default(),
         seeds,
@@ -406,18 +406,18 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
                     )));
                 }
                 // Same plan: extend it with new seeds and axis values.
-                let seeds = union_seeds(&old.base.seeds, &plan.base.seeds);
+                let seeds = union_seeds(old.base.seeds(), plan.base.seeds());
                 let mut grew = Vec::new();
-                if seeds != old.base.seeds {
+                if seeds != *old.base.seeds() {
                     grew.push(format!(
                         "seeds {} → {}",
-                        describe_seeds(&old.base.seeds),
+                        describe_seeds(old.base.seeds()),
                         describe_seeds(&seeds)
                     ));
                 }
-                union.seeds = seeds;
-                for (k, values) in union.sweep.iter_mut() {
-                    let old_values = old.base.sweep.get(k).cloned().unwrap_or_default();
+                let mut axes = union.sweep().clone();
+                for (k, values) in axes.iter_mut() {
+                    let old_values = old.base.sweep().get(k).cloned().unwrap_or_default();
                     let added: Vec<String> = values
                         .iter()
                         .filter(|v| !old_values.contains(v))
@@ -434,6 +434,7 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
                     }
                     *values = merged;
                 }
+                union = union.with_plan(seeds, axes);
                 if !grew.is_empty() {
                     notes.push(format!(
                         "extending the sweep in {}: {}",

@@ -90,10 +90,9 @@ fn stocking_draws_are_those_of_a_scan_over_the_buckets_with_room() {
         (2, vec!["world.bucket_capacity=8", "world.bundle_size=3"]),
         (3, vec![]),
     ] {
-        let mut s = scenario(&sets);
-        s.seed = seed;
+        let s = scenario(&sets).with_seed(seed);
         let sim = broth::sim::Simulation::new(&s);
-        let w = &s.world;
+        let w = sim.table();
         let mut stock = broth::engine::rng::stream(seed, broth::engine::rng::Stream::Stock, 0);
         let alphabet = broth::world::Alphabet::new(w.colors);
         let mut counts = vec![0u32; sim.world().buckets.len()];
@@ -134,7 +133,7 @@ fn method_strings_are_canonical() {
     .iter()
     .map(|a| {
         let s = scenario(&[&format!("avoidance.actions={a}")]);
-        assert_eq!(canonical(&s.avoidance.actions), ["best_evade:2.0"]);
+        assert_eq!(canonical(&s.avoidance().actions), ["best_evade:2.0"]);
         run_id(&s)
     })
     .collect();
@@ -143,14 +142,14 @@ fn method_strings_are_canonical() {
     assert_eq!(
         canonical(
             &scenario(&["avoidance.actions=[\"best_evade\", \"original\"]"])
-                .avoidance
+                .avoidance()
                 .actions
         ),
         ["best_evade:0.02", "original"]
     );
     assert_eq!(
         scenario(&["avoidance.selector= fixed:0 "])
-            .avoidance
+            .avoidance()
             .selector
             .text(),
         "fixed:0"
@@ -500,10 +499,21 @@ fn keys_of_the_other_environment_are_refused() {
     let manifest_like = broth::scenario::load(std::path::Path::new(arena), &[]).unwrap();
     let text = toml::to_string(&manifest_like).unwrap();
     assert!(
-        text.contains("[world]"),
-        "a manifest's text holds the defaults"
+        !text.contains("[world]") && !text.contains("[planning]"),
+        "an arena scenario has no warehouse tables: {text}"
     );
-    assert!(load_str(&text, "manifest.json", &[]).is_ok());
+    assert_eq!(
+        load_str(&text, "manifest.json", &[]).unwrap(),
+        manifest_like
+    );
+    // A text that also holds the warehouse's tables at their defaults (as an
+    // arena sweep's manifest may) loads as the same scenario.
+    let with_defaults =
+        format!("{text}\n[world]\nrobots = 20\n\n[planning]\ncrowding_cost = 40.0\n");
+    assert_eq!(
+        load_str(&with_defaults, "manifest.json", &[]).unwrap(),
+        manifest_like
+    );
 }
 
 #[test]

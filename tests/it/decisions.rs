@@ -48,8 +48,8 @@ fn builtin(s: &Scenario) -> Environment {
 /// What the `random` selector draws for robot `i`: uniform over the
 /// actions from the robot's learner stream.
 fn random_policy(s: &Scenario, n: usize) -> impl FnMut(usize) -> u16 {
-    let k = s.avoidance.actions.len() as u16;
-    let mut streams: Vec<ChaCha8Rng> = rng::per_robot(s.seed, Stream::RobotLearner, n);
+    let k = s.avoidance().actions.len() as u16;
+    let mut streams: Vec<ChaCha8Rng> = rng::per_robot(s.seed(), Stream::RobotLearner, n);
     move |i| streams[i].random_range(0..k)
 }
 
@@ -247,9 +247,10 @@ fn the_cli_refuses_an_external_selector() {
 #[test]
 fn observations_describe_the_conflict() {
     for s in [warehouse("redeclare", "external"), arena("external")] {
-        let evade = s.avoidance.evade_distance
-            * s.foraging.map_or(s.world.robot_radius, |f| f.robot_radius);
-        let half = s.avoidance.cone_half_angle;
+        let evade = s.avoidance().evade_distance
+            * s.foraging()
+                .map_or_else(|| s.world().unwrap().robot_radius, |f| f.robot_radius);
+        let half = s.avoidance().cone_half_angle;
         let mut env = Environment::new(&s).expect("builds");
         let (mut robots, mut previous) = (0, 0);
         while !env.finished() {
@@ -266,7 +267,7 @@ fn observations_describe_the_conflict() {
                 if o.occasion == Occasion::Robot {
                     robots += 1;
                     assert!(o.conflict_distance <= evade + 1e-9, "{o:?}");
-                    if s.foraging.is_none() {
+                    if s.foraging().is_none() {
                         assert!(o.conflict_bearing.abs() <= half + 1e-9, "{o:?}");
                     }
                 }

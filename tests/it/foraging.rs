@@ -3,7 +3,7 @@
 //! input, and a fixed-seed statistical contrast the paper reports.
 
 use super::{TempDir, broth, root};
-use broth::engine::Engine;
+use broth::engine::{Broken, Engine};
 use broth::env::{Environment, RunOutput};
 use broth::foraging::{Arena, State};
 use broth::metrics::Yield;
@@ -74,11 +74,20 @@ fn check_catches_an_overlap_and_a_lost_item() {
     a.bots_mut()[1].pos = p;
     a.bots_mut()[1].pos.x += 1.0;
     let e = a.check().unwrap_err();
-    assert!(e.contains("overlap") || e.contains("stale"), "{e}");
+    assert!(
+        matches!(
+            e,
+            Broken::Overlap { a: 0, b: 1, .. } | Broken::StaleCopy { robot: 1, .. }
+        ),
+        "{e}"
+    );
     // A robot going home with an item it never took.
     let mut b = Arena::new(&s).unwrap();
     b.bots_mut()[0].state = State::GoHome;
-    assert!(b.check().unwrap_err().contains("items not conserved"));
+    assert!(matches!(
+        b.check().unwrap_err(),
+        Broken::Items { carried: 1, .. }
+    ));
 }
 
 #[test]
@@ -141,7 +150,7 @@ fn the_environment_runs_the_arena_with_the_shared_metrics() {
 #[test]
 fn a_warehouse_scenario_stays_a_warehouse() {
     let s = Scenario::default();
-    assert!(s.foraging.is_none());
+    assert!(s.foraging().is_none());
     assert!(matches!(
         Environment::new(&s).unwrap(),
         Environment::Warehouse(_)
@@ -151,7 +160,10 @@ fn a_warehouse_scenario_stays_a_warehouse() {
 #[test]
 fn an_empty_foraging_table_selects_the_arena_with_defaults() {
     let s = load_str("[foraging]\n", "t.toml", &[]).unwrap();
-    assert_eq!(s.foraging, Some(broth::scenario::ForagingParams::default()));
+    assert_eq!(
+        s.foraging(),
+        Some(&broth::scenario::ForagingParams::default())
+    );
     assert_eq!(s.robots(), 4);
 }
 
@@ -273,8 +285,13 @@ fn every_figure_8_and_10_sweep_runs_short() {
     assert_eq!(files.len(), 3, "{files:?}");
     for f in files {
         let s = load(&f, &[]).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-        assert!(s.foraging.is_some(), "{}", f.display());
-        assert_eq!((s.duration, s.warmup), (3600.0, 2700.0), "{}", f.display());
+        assert!(s.foraging().is_some(), "{}", f.display());
+        assert_eq!(
+            (s.duration(), s.warmup()),
+            (3600.0, 2700.0),
+            "{}",
+            f.display()
+        );
         let tmp = TempDir::new("fig-foraging");
         let out = tmp.path().join("sweep");
         let path = f.to_string_lossy().to_string();

@@ -34,8 +34,9 @@ fn check(text: &str, sets: &[String]) -> Result<(), TestCaseError> {
             // What loads must build: the plan, and (when it is small) the layout.
             let plan = SweepPlan::new(&s).map_err(|e| TestCaseError::fail(e.to_string()))?;
             prop_assert!(!plan.is_empty());
-            if s.world.scale * s.world.length * s.world.width <= 4.0e6 {
-                broth::world::Layout::generate(&s.world)
+            let w = s.world().unwrap();
+            if w.scale * w.length * w.width <= 4.0e6 {
+                broth::world::Layout::generate(w)
                     .map_err(|e| TestCaseError::fail(format!("loaded but does not build: {e}")))?;
             }
         }

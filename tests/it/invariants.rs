@@ -4,7 +4,7 @@
 //! does report a broken state.
 
 use super::{run, scenario};
-use broth::engine::Engine;
+use broth::engine::{Broken, Engine};
 use broth::output::frame::value;
 use broth::output::{DataFrame, Value, run_tables};
 use broth::sim::Simulation;
@@ -126,7 +126,7 @@ fn assert_accounting(sim: &Simulation) {
     assert!(int(runs, "words_completed", 0) <= placed);
     assert!(int(runs, "cycles", 0) <= int(runs, "conflicts", 0));
     // Every step of every robot is program, avoidance or blocked.
-    let window = sim.core().scenario().duration - sim.core().scenario().warmup;
+    let window = sim.core().scenario().duration() - sim.core().scenario().warmup();
     for r in 0..n {
         let total = real(robots, "time_program", r)
             + real(robots, "time_avoidance", r)
@@ -256,9 +256,10 @@ fn check_detects_unconserved_letters() {
     sim.world_mut().letters_placed += 1;
     let e = sim.check().expect_err("letters_placed + 1 not detected");
     assert!(
-        e.contains("letters"),
-        "message does not mention letters: {e}"
+        matches!(e, Broken::Letters { placed, created, .. } if placed > 0 && created > 0),
+        "{e}"
     );
+    assert!(e.to_string().contains("letters not conserved"), "{e}");
 }
 
 #[test]
@@ -273,7 +274,7 @@ fn check_detects_letters_vanishing_from_a_bucket() {
     let t = sim.world().buckets[b].letters[0].0;
     assert!(sim.world_mut().buckets[b].take(t));
     let e = sim.check().expect_err("a lost letter not detected");
-    assert!(e.contains("letters"), "{e}");
+    assert!(matches!(e, Broken::Letters { .. }), "{e}");
 }
 
 #[test]
@@ -281,7 +282,7 @@ fn check_detects_robot_outside_map() {
     let mut sim = fresh();
     sim.world_mut().robots[3].pos = DVec2::new(-50.0, 10.0);
     let e = sim.check().expect_err("robot outside the map not detected");
-    assert!(e.contains("outside"), "{e}");
+    assert!(matches!(e, Broken::Outside { robot: 3, .. }), "{e}");
 }
 
 #[test]
@@ -289,7 +290,7 @@ fn check_detects_non_finite_state() {
     let mut sim = fresh();
     sim.world_mut().robots[2].speed = f64::NAN;
     let e = sim.check().expect_err("NaN speed not detected");
-    assert!(e.contains("non-finite"), "{e}");
+    assert!(matches!(e, Broken::NonFinite { robot: 2, .. }), "{e}");
 }
 
 #[test]
@@ -310,7 +311,10 @@ fn check_detects_a_stored_bucket_its_spot_does_not_name() {
     let e = sim
         .check()
         .expect_err("a bucket on a spot that names another not detected");
-    assert!(e.contains("spot's index"), "{e}");
+    assert!(
+        matches!(e, Broken::SpotIndex { bucket, .. } if bucket == a || bucket == b),
+        "{e}"
+    );
 }
 
 #[test]
@@ -328,7 +332,13 @@ fn check_detects_overlap_through_public_positions() {
     let e = sim
         .check()
         .expect_err("robots 0 and 1 on the same spot not detected");
-    assert!(e.contains("overlap") || e.contains("position"), "{e}");
+    assert!(
+        matches!(
+            e,
+            Broken::Overlap { a: 0, b: 1, .. } | Broken::StaleCopy { robot: 0 | 1, .. }
+        ),
+        "{e}"
+    );
 }
 
 /// 2,000 robots with the decide phase on two threads: the invariants

@@ -6,7 +6,7 @@ use super::root;
 use broth::engine::Engine;
 use broth::env::RunOutput;
 use broth::output::frame::numbers;
-use broth::scenario::{Scenario, builtin, defaults_toml, load, load_str};
+use broth::scenario::{Scenario, builtin, defaults_toml, load, load_str, with_value};
 use broth::sim::Simulation;
 use std::path::{Path, PathBuf};
 
@@ -33,7 +33,7 @@ fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
 /// went unaccounted or was counted twice, breaks it.
 fn assert_time_accounted(run: &impl RunOutput, file: &Path) {
     let s = run.scenario();
-    let window = s.duration - s.warmup;
+    let window = s.duration() - s.warmup();
     let robots = broth::output::run_tables(run, 0.0)
         .unwrap_or_else(|e| panic!("{}: tables: {e}", file.display()))
         .robots;
@@ -66,8 +66,8 @@ fn every_scenario_file_loads_and_runs() {
     let overrides = ["duration=30".to_string(), "warmup=0".to_string()];
     for p in &files {
         let s = load(p, &overrides).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        assert_eq!(s.duration, 30.0);
-        if s.foraging.is_some() {
+        assert_eq!(s.duration(), 30.0);
+        if s.foraging().is_some() {
             let mut a = broth::foraging::Arena::new(&s)
                 .unwrap_or_else(|e| panic!("{}: Arena::new: {e}", p.display()));
             a.core_mut().check_invariants(true);
@@ -111,9 +111,9 @@ fn default_toml_is_the_builtin_default() {
 fn overrides_change_only_their_key() {
     let base = Scenario::default();
     let s = builtin(&["world.robots=33".to_string()]).unwrap();
-    assert_eq!(s.world.robots, 33);
-    let mut back = s.clone();
-    back.world.robots = base.world.robots;
+    assert_eq!(s.world().unwrap().robots, 33);
+    let back = with_value(&s, "world.robots", &toml::Value::Integer(20)).unwrap();
+    assert_eq!(base.world().unwrap().robots, 20);
     assert_eq!(back, base);
 }
 

@@ -32,10 +32,10 @@ fn station_service_rules_hold_through_a_run() {
     // 600 s, so that several words complete: over 400 s, seeds 0-7 complete
     // 1 to 9 words.
     let s = scenario(&["duration=600", "seed=4", "world.initial_inventory=0.5"]);
-    let w = s.world.clone();
+    let w = s.world().unwrap().clone();
     let mut sim = Simulation::new(&s);
     sim.core_mut().check_invariants(true);
-    let dt = s.dt;
+    let dt = s.dt();
     let n_st = sim.world().stations.len();
     let mut watch = Watch {
         last_letter: vec![None; n_st],

@@ -78,13 +78,13 @@ fn plan_crosses_axes_with_seeds() {
     ids.sort();
     ids.dedup();
     assert_eq!(ids.len(), 12, "run ids are unique");
-    assert_eq!(runs[0].scenario.world.robots, 8);
-    assert_eq!(runs[3].scenario.world.robots, 12);
+    assert_eq!(runs[0].scenario.world().unwrap().robots, 8);
+    assert_eq!(runs[3].scenario.world().unwrap().robots, 12);
     assert_eq!(
-        runs[6].scenario.avoidance.selector.text(),
+        runs[6].scenario.avoidance().selector.text(),
         "individual_mix:0.5"
     );
-    assert_eq!(runs[6].scenario.world.robots, 8);
+    assert_eq!(runs[6].scenario.world().unwrap().robots, 8);
     // Runs resolved one by one, or shard by shard, are the same runs.
     for (i, r) in runs.iter().enumerate() {
         assert_eq!(p.run(i).unwrap().run_id, r.run_id);

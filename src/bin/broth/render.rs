@@ -139,7 +139,7 @@ fn environment(s: &broth::scenario::Scenario) -> Result<Environment, Failure> {
 
 /// Steps the run until time `until` (or its end), calling `each` after every step.
 fn run_until<E: Engine>(sim: &mut E, until: f64, mut each: impl FnMut(&E)) {
-    let until = until.min(sim.core().scenario().duration);
+    let until = until.min(sim.core().scenario().duration());
     let bar = progress_bar((until * 1000.0).round() as u64);
     while !sim.finished() && sim.core().t() < until - 1e-9 {
         sim.step();
@@ -178,13 +178,13 @@ fn replay_span(args: &ReplayArgs, duration: f64) -> Result<f64, Failure> {
 fn replay_arena(args: &ReplayArgs, a: &mut Arena) -> Result<(), Failure> {
     use broth::render::arena_replay;
     let s = &a.core().scenario().clone();
-    let to = replay_span(args, s.duration)?;
-    let every = arena_replay::plan_every(to - args.from, s.dt, a.bots().len(), args.every)
+    let to = replay_span(args, s.duration())?;
+    let every = arena_replay::plan_every(to - args.from, s.dt(), a.bots().len(), args.every)
         .map_err(|e| Failure::input(anyhow!(e)))?;
     check_writable(&args.out)?;
     let mut rec = arena_replay::Recorder::new(a, every, args.from, to);
     rec.observe(a);
-    let target = ((to / s.dt).round() as u64).min(a.total_steps());
+    let target = ((to / s.dt()).round() as u64).min(a.total_steps());
     while a.core().steps() < target {
         a.step();
         rec.observe(a);
@@ -207,11 +207,11 @@ fn replay_arena(args: &ReplayArgs, a: &mut Arena) -> Result<(), Failure> {
 fn snapshot_arena(args: &SnapshotArgs, a: &mut Arena, format: Format) -> Result<(), Failure> {
     use broth::render::arena as picture;
     let s = &a.core().scenario().clone();
-    if !(args.at >= 0.0 && args.at <= s.duration) {
+    if !(args.at >= 0.0 && args.at <= s.duration()) {
         return Err(Failure::input(anyhow!(
             "--at {}: allowed 0 <= at <= duration ({} s)",
             args.at,
-            s.duration
+            s.duration()
         )));
     }
     if args.congestion.is_some() {
@@ -229,7 +229,7 @@ fn snapshot_arena(args: &SnapshotArgs, a: &mut Arena, format: Format) -> Result<
         )));
     }
     check_writable(&args.out)?;
-    let target = ((args.at / s.dt).round() as u64).min(a.total_steps());
+    let target = ((args.at / s.dt()).round() as u64).min(a.total_steps());
     while a.core().steps() < target {
         a.step();
     }
@@ -257,10 +257,15 @@ pub fn replay(args: &ReplayArgs) -> Result<(), Failure> {
         Environment::Warehouse(sim) => sim,
     };
     let mut sim = *sim;
-    let to = replay_span(args, sim.core().scenario().duration)?;
+    let to = replay_span(args, sim.core().scenario().duration())?;
     let sizes = replay::Sizes::of(&sim);
-    let plan = replay::plan(&sizes, to - args.from, sim.core().scenario().dt, args.every)
-        .map_err(|e| Failure::input(anyhow!(e)))?;
+    let plan = replay::plan(
+        &sizes,
+        to - args.from,
+        sim.core().scenario().dt(),
+        args.every,
+    )
+    .map_err(|e| Failure::input(anyhow!(e)))?;
     check_writable(&args.out)?;
     for n in &plan.notes {
         eprintln!("replay: {n}");
@@ -350,7 +355,7 @@ pub fn snapshot(args: &SnapshotArgs) -> Result<(), Failure> {
         Environment::Warehouse(sim) => sim,
     };
     let mut sim = *sim;
-    let duration = sim.core().scenario().duration;
+    let duration = sim.core().scenario().duration();
     if !(args.at >= 0.0 && args.at <= duration) {
         return Err(Failure::input(anyhow!(
             "--at {}: allowed 0 <= at <= duration ({duration} s)",

@@ -35,16 +35,16 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     println!(
         "{}: ok (scenario \"{}\", {} robots{}, {} s, actions [{}], selector {})",
         path.display(),
-        s.name,
+        s.name(),
         s.robots(),
-        if s.foraging.is_some() {
+        if s.foraging().is_some() {
             " in the foraging arena"
         } else {
             ""
         },
-        s.duration,
+        s.duration(),
         actions_text(&s),
-        s.avoidance.selector
+        s.avoidance().selector
     );
     Ok(())
 }
@@ -108,7 +108,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let s = args.run.load()?;
     let series = args
         .series
-        .map(|w| check_series(w, s.dt, s.duration))
+        .map(|w| check_series(w, s.dt(), s.duration()))
         .transpose()?;
     let threads = super::check_threads("--threads", args.threads)?;
     let out = match &args.out {
@@ -187,10 +187,10 @@ fn write_set(
     extra.insert("tables".into(), names.into());
     let manifest = Manifest {
         broth_version: output::VERSION.to_string(),
-        scenario_name: s.name.clone(),
+        scenario_name: s.name().to_string(),
         scenario_hash: scenario_hash(s),
         scenario_toml: toml::to_string(s).unwrap_or_default(),
-        seeds: vec![s.seed],
+        seeds: vec![s.seed()],
         started: started.to_string(),
         finished: output::now_rfc3339(),
         files,
@@ -220,7 +220,12 @@ pub(super) fn progress_bar(total: u64) -> Option<ProgressBar> {
 
 /// The action set as the scenario spells it: `a, b, …`.
 fn actions_text(s: &Scenario) -> String {
-    let names: Vec<String> = s.avoidance.actions.iter().map(|m| m.canonical()).collect();
+    let names: Vec<String> = s
+        .avoidance()
+        .actions
+        .iter()
+        .map(|m| m.canonical())
+        .collect();
     names.join(", ")
 }
 
@@ -236,15 +241,17 @@ fn print_summary(sim: &Environment, wall: f64) {
     println!(
         "broth {} · scenario \"{}\" · seed {} · {} robots · actions [{}] · selector {}",
         output::VERSION,
-        s.name,
-        s.seed,
+        s.name(),
+        s.seed(),
         s.robots(),
         actions_text(s),
-        s.avoidance.selector
+        s.avoidance().selector
     );
     println!(
         "  simulated {:.0} s, measured over [{:.0}, {:.0}] s",
-        s.duration, s.warmup, s.duration
+        s.duration(),
+        s.warmup(),
+        s.duration()
     );
     if let broth::metrics::Yield::Items { collected: items } = m.yield_ {
         println!("  items collected         {items:>10}");

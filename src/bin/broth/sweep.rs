@@ -177,7 +177,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     if let Some(w) = args.series {
         // The longest run of the plan sets the number of bins.
         let longest = broth::sweep::limits::longest_duration(&base);
-        let w = super::run::check_series(w, base.dt, longest)?;
+        let w = super::run::check_series(w, base.dt(), longest)?;
         optional.insert(Table::Series, serde_json::json!(w));
     }
     let opts = SweepOptions {
