@@ -13,10 +13,18 @@ use crate::world::{BucketId, Place};
 impl Simulation {
     /// Returns the first broken invariant, if any.
     pub fn check(&self) -> Result<(), Broken> {
-        let w = self.table();
+        self.check_robots()?;
+        self.check_copies()?;
+        self.check_overlaps()?;
+        self.check_horizons()?;
+        self.spatial.stored.check(&self.world.buckets)?;
+        self.check_letters()
+    }
+
+    /// Every robot's state is finite and its disc inside the map.
+    fn check_robots(&self) -> Result<(), Broken> {
         let size = self.world.layout.size;
-        let r = w.robot_radius;
-        let min_d2 = (2.0 * r) * (2.0 * r) - 1e-9;
+        let r = self.table().robot_radius;
         for (i, a) in self.world.robots.iter().enumerate() {
             if !(a.pos.is_finite()
                 && a.vel.is_finite()
@@ -42,6 +50,13 @@ impl Simulation {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// What the step keeps beside the robots agrees with them: each copy of
+    /// a next waypoint's position, the move phase's position mirror, the
+    /// waypoints' loads.
+    fn check_copies(&self) -> Result<(), Broken> {
         // A robot's copy of its next waypoint's position must be the layout's.
         let layout = &self.world.layout;
         for a in &self.world.robots {
@@ -74,7 +89,14 @@ impl Simulation {
                 counted: loads.0[n].into(),
             });
         }
-        // All pairs through a grid of the robots' positions.
+        Ok(())
+    }
+
+    /// No two robots' discs overlap (all pairs through a grid of their
+    /// positions).
+    fn check_overlaps(&self) -> Result<(), Broken> {
+        let r = self.table().robot_radius;
+        let min_d2 = (2.0 * r) * (2.0 * r) - 1e-9;
         let pos: Vec<glam::DVec2> = self.world.robots.iter().map(|a| a.pos).collect();
         let mut grid = self.spatial.robot_grid.clone();
         grid.rebuild(pos.iter().copied());
@@ -94,8 +116,14 @@ impl Simulation {
                 });
             }
         }
-        self.check_horizons()?;
-        self.spatial.stored.check(&self.world.buckets)?;
+        Ok(())
+    }
+
+    /// Letters are conserved (created = in buckets + at stations + ordered +
+    /// placed), no bucket holds more than its capacity, and each stored
+    /// bucket's spot names it.
+    fn check_letters(&self) -> Result<(), Broken> {
+        let capacity = self.table().bucket_capacity;
         let size_b = self.alloc.stock.bundle_size as u64;
         let in_buckets: u64 = self.world.buckets.iter().map(|b| b.count as u64).sum();
         let at_stations: u64 = self
@@ -117,11 +145,11 @@ impl Simulation {
             });
         }
         for (i, b) in self.world.buckets.iter().enumerate() {
-            if b.count > w.bucket_capacity {
+            if b.count > capacity {
                 return Err(Broken::OverCapacity {
                     bucket: i,
                     count: b.count,
-                    capacity: w.bucket_capacity,
+                    capacity,
                 });
             }
             if let Place::Stored(spot) = b.place

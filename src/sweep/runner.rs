@@ -23,7 +23,7 @@ use crate::output::digest;
 use crate::output::{
     self, FolderKind, Manifest, OutputError, Table, write_manifest, write_parquet,
 };
-use crate::scenario::Seeds;
+use crate::scenario::{Scenario, Seeds};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -352,131 +352,18 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
     let mut union = plan.base.clone();
     if opts.force {
         output::remove_results(out)?;
-    } else {
-        let found = output::existing_results(out);
-        let run_files: Vec<&String> = found.iter().filter(|f| f.ends_with(".parquet")).collect();
-        let m = match output::read_manifest(out) {
-            Ok(m) => Some(m),
-            Err(OutputError::Io { cause, .. }) if cause.kind() == std::io::ErrorKind::NotFound => {
-                None
-            }
-            Err(e) => {
-                return Err(refuse(format!(
-                    "output folder {} has a manifest.json that cannot be read ({e}), so its plan is unknown; use another --out, or --force to replace its results",
-                    out.display()
-                )));
-            }
-        };
-        let kind = m.as_ref().and_then(Manifest::kind);
-        let force_hint = "use another --out, or --force to replace them";
-        if !run_files.is_empty() || kind == Some(FolderKind::Run) {
-            return Err(refuse(format!(
-                "output folder {} holds the results of a single run (broth run: {}); a sweep needs a folder of its own: {force_hint}",
+    } else if let Some((old, m)) = folder_sweep(out)? {
+        check_same_plan(out, &old, &m, plan)?;
+        let (extended, grew) = extend_plan(&old.base, &plan.base);
+        union = extended;
+        if !grew.is_empty() {
+            notes.push(format!(
+                "extending the sweep in {}: {}",
                 out.display(),
-                found.join(", ")
-            )));
+                grew.join("; ")
+            ));
         }
-        match m {
-            Some(m) => {
-                let (old, _) = folder_plan(out, &m).map_err(|why| {
-                    refuse(format!(
-                        "output folder {} holds a sweep whose plan cannot be read ({why}); {force_hint}",
-                        out.display()
-                    ))
-                })?;
-                if m.broth_version != output::VERSION {
-                    return Err(refuse(format!(
-                        "output folder {} holds a sweep written by broth {}, and this is broth {}: their results would differ for the same run ids; {force_hint}",
-                        out.display(),
-                        m.broth_version,
-                        output::VERSION
-                    )));
-                }
-                let (a, b) = (old.identity(), plan.identity());
-                if a.hash != b.hash {
-                    let diff = differences(&a, &b);
-                    return Err(refuse(format!(
-                        "output folder {} holds a different sweep: {}; its runs would be mixed with this one's: {force_hint}",
-                        out.display(),
-                        if diff.is_empty() {
-                            "the plans differ".to_string()
-                        } else {
-                            diff.join("; ")
-                        }
-                    )));
-                }
-                // Same plan: extend it with new seeds and axis values.
-                let seeds = union_seeds(old.base.seeds(), plan.base.seeds());
-                let mut grew = Vec::new();
-                if seeds != *old.base.seeds() {
-                    grew.push(format!(
-                        "seeds {} → {}",
-                        describe_seeds(old.base.seeds()),
-                        describe_seeds(&seeds)
-                    ));
-                }
-                let mut axes = union.sweep().clone();
-                for (k, values) in axes.iter_mut() {
-                    let old_values = old.base.sweep().get(k).cloned().unwrap_or_default();
-                    let added: Vec<String> = values
-                        .iter()
-                        .filter(|v| !old_values.contains(v))
-                        .map(|v| v.to_string())
-                        .collect();
-                    let mut merged = old_values;
-                    for v in values.iter() {
-                        if !merged.contains(v) {
-                            merged.push(v.clone());
-                        }
-                    }
-                    if !added.is_empty() {
-                        grew.push(format!("{k} + [{}]", added.join(", ")));
-                    }
-                    *values = merged;
-                }
-                union = union.with_plan(seeds, axes);
-                if !grew.is_empty() {
-                    notes.push(format!(
-                        "extending the sweep in {}: {}",
-                        out.display(),
-                        grew.join("; ")
-                    ));
-                }
-                let recorded = recorded_options(&m);
-                for (t, old_option) in &recorded {
-                    match optional.get(t) {
-                        Some(o) if o != old_option => {
-                            return Err(refuse(format!(
-                                "output folder {} holds {t} parts written with option {old_option}, and this sweep asks for {o}; they would be mixed: {force_hint}",
-                                out.display()
-                            )));
-                        }
-                        Some(_) => {}
-                        None => {
-                            optional.insert(*t, old_option.clone());
-                            notes.push(format!(
-                                "the folder holds {t} parts, so runs write them too"
-                            ));
-                        }
-                    }
-                }
-                for t in opts.optional.keys() {
-                    if !recorded.contains_key(t) {
-                        notes.push(format!(
-                            "adding {t}: finished runs without a {t} part are run again to write it"
-                        ));
-                    }
-                }
-            }
-            None if !found.is_empty() => {
-                return Err(refuse(format!(
-                    "output folder {} holds datasets ({}) but no manifest.json, so its plan is unknown; {force_hint}",
-                    out.display(),
-                    found.join(", ")
-                )));
-            }
-            None => {}
-        }
+        notes.extend(merge_options(out, &m, &mut optional, opts)?);
     }
     let union_plan = SweepPlan::new(&union)?;
     if union_plan.len() as u128 > crate::scenario::MAX_PLAN_RUNS {
@@ -512,6 +399,157 @@ pub fn prepare_folder(plan: &SweepPlan, opts: &SweepOptions) -> Result<Prepared,
         manifest: m,
         lock,
     })
+}
+
+/// What `prepare_folder` says after a refusal of a folder's contents.
+const FORCE_HINT: &str = "use another --out, or --force to replace them";
+
+/// The sweep a folder already holds, with its manifest: None for a folder
+/// with no results; refused when it holds a single run, datasets without a
+/// manifest, or a manifest or plan that cannot be read.
+fn folder_sweep(out: &Path) -> Result<Option<(SweepPlan, Manifest)>, SweepError> {
+    let refuse = SweepError::Refused;
+    let found = output::existing_results(out);
+    let run_files: Vec<&String> = found.iter().filter(|f| f.ends_with(".parquet")).collect();
+    let m = match output::read_manifest(out) {
+        Ok(m) => Some(m),
+        Err(OutputError::Io { cause, .. }) if cause.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => {
+            return Err(refuse(format!(
+                "output folder {} has a manifest.json that cannot be read ({e}), so its plan is unknown; use another --out, or --force to replace its results",
+                out.display()
+            )));
+        }
+    };
+    if !run_files.is_empty() || m.as_ref().and_then(Manifest::kind) == Some(FolderKind::Run) {
+        return Err(refuse(format!(
+            "output folder {} holds the results of a single run (broth run: {}); a sweep needs a folder of its own: {FORCE_HINT}",
+            out.display(),
+            found.join(", ")
+        )));
+    }
+    match m {
+        Some(m) => {
+            let (old, _) = folder_plan(out, &m).map_err(|why| {
+                refuse(format!(
+                    "output folder {} holds a sweep whose plan cannot be read ({why}); {FORCE_HINT}",
+                    out.display()
+                ))
+            })?;
+            Ok(Some((old, m)))
+        }
+        None if !found.is_empty() => Err(refuse(format!(
+            "output folder {} holds datasets ({}) but no manifest.json, so its plan is unknown; {FORCE_HINT}",
+            out.display(),
+            found.join(", ")
+        ))),
+        None => Ok(None),
+    }
+}
+
+/// Refuses a folder whose sweep was written by another broth version or
+/// is another plan (naming how the plans differ).
+fn check_same_plan(
+    out: &Path,
+    old: &SweepPlan,
+    m: &Manifest,
+    plan: &SweepPlan,
+) -> Result<(), SweepError> {
+    let refuse = SweepError::Refused;
+    if m.broth_version != output::VERSION {
+        return Err(refuse(format!(
+            "output folder {} holds a sweep written by broth {}, and this is broth {}: their results would differ for the same run ids; {FORCE_HINT}",
+            out.display(),
+            m.broth_version,
+            output::VERSION
+        )));
+    }
+    let (a, b) = (old.identity(), plan.identity());
+    if a.hash != b.hash {
+        let diff = differences(&a, &b);
+        return Err(refuse(format!(
+            "output folder {} holds a different sweep: {}; its runs would be mixed with this one's: {FORCE_HINT}",
+            out.display(),
+            if diff.is_empty() {
+                "the plans differ".to_string()
+            } else {
+                diff.join("; ")
+            }
+        )));
+    }
+    Ok(())
+}
+
+/// The plan of the same configuration as `old` and `new` with the seeds
+/// and axis values of both (`old`'s first, in their order), and what `new`
+/// adds to `old`, one entry per grown list.
+fn extend_plan(old: &Scenario, new: &Scenario) -> (Scenario, Vec<String>) {
+    let seeds = union_seeds(old.seeds(), new.seeds());
+    let mut grew = Vec::new();
+    if seeds != *old.seeds() {
+        grew.push(format!(
+            "seeds {} → {}",
+            describe_seeds(old.seeds()),
+            describe_seeds(&seeds)
+        ));
+    }
+    let mut axes = new.sweep().clone();
+    for (k, values) in axes.iter_mut() {
+        let mut merged = old.sweep().get(k).cloned().unwrap_or_default();
+        let added: Vec<String> = values
+            .iter()
+            .filter(|v| !merged.contains(v))
+            .map(|v| v.to_string())
+            .collect();
+        for v in values.iter() {
+            if !merged.contains(v) {
+                merged.push(v.clone());
+            }
+        }
+        if !added.is_empty() {
+            grew.push(format!("{k} + [{}]", added.join(", ")));
+        }
+        *values = merged;
+    }
+    (new.with_plan(seeds, axes), grew)
+}
+
+/// The optional tables' options of a folder's sweep into `optional`: an
+/// option the folder's parts were written with is kept (a different one
+/// asked for is refused), and a table added is named. Returns the notes.
+fn merge_options(
+    out: &Path,
+    m: &Manifest,
+    optional: &mut BTreeMap<Table, serde_json::Value>,
+    opts: &SweepOptions,
+) -> Result<Vec<String>, SweepError> {
+    let mut notes = Vec::new();
+    let recorded = recorded_options(m);
+    for (t, old_option) in &recorded {
+        match optional.get(t) {
+            Some(o) if o != old_option => {
+                return Err(SweepError::Refused(format!(
+                    "output folder {} holds {t} parts written with option {old_option}, and this sweep asks for {o}; they would be mixed: {FORCE_HINT}",
+                    out.display()
+                )));
+            }
+            Some(_) => {}
+            None => {
+                optional.insert(*t, old_option.clone());
+                notes.push(format!(
+                    "the folder holds {t} parts, so runs write them too"
+                ));
+            }
+        }
+    }
+    for t in opts.optional.keys() {
+        if !recorded.contains_key(t) {
+            notes.push(format!(
+                "adding {t}: finished runs without a {t} part are run again to write it"
+            ));
+        }
+    }
+    Ok(notes)
 }
 
 fn describe_seeds(s: &Seeds) -> String {
