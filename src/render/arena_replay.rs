@@ -1,8 +1,8 @@
 //! The replay of an arena run (`broth replay` on a foraging scenario): frames
-//! sampled every `every` s, packed little-endian and base64-encoded into one
-//! self-contained HTML page (`viewer.html`) whose script draws the table,
-//! walls, home light, stations and robots in the LED colours of the still
-//! (`picture`).
+//! taken as the warehouse's are ([`Sampler`]), packed little-endian into one
+//! self-contained HTML page ([`page`], `arena_viewer.html`) whose script
+//! draws the table, walls, home light, stations and robots in the LED
+//! colours of the still (`picture`).
 //!
 //! A frame is `t: f32, items: u32`, then per robot `x: f32, y: f32,
 //! theta: f32, flags: u8` (bit 0 going home, bit 1 resolving a conflict,
@@ -10,7 +10,7 @@
 
 use super::arena::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
 use super::error::RenderError;
-use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, base64};
+use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, Sampler, page};
 use super::style;
 use crate::engine::Engine;
 use crate::foraging::{Arena, State};
@@ -69,11 +69,7 @@ pub fn plan_every(
 
 /// Frames of an arena run being recorded.
 pub struct Recorder {
-    every: f64,
-    from: f64,
-    to: f64,
-    next: f64,
-    frames: usize,
+    sampler: Sampler,
     data: Vec<u8>,
     scene: serde_json::Value,
 }
@@ -102,11 +98,7 @@ impl Recorder {
             },
         });
         Recorder {
-            every,
-            from,
-            to,
-            next: from,
-            frames: 0,
+            sampler: Sampler::new(every, from, to),
             data: Vec::new(),
             scene,
         }
@@ -114,21 +106,19 @@ impl Recorder {
 
     /// Sampling interval, s.
     pub fn every(&self) -> f64 {
-        self.every
+        self.sampler.every()
     }
 
     /// Frames recorded.
     pub fn frames(&self) -> usize {
-        self.frames
+        self.sampler.frames()
     }
 
     /// Records a frame when the run has reached the next sampling time.
     pub fn observe(&mut self, a: &Arena) {
-        if a.core().t() + 1e-9 < self.next || a.core().t() > self.to + 1e-9 {
+        if !self.sampler.take(a.core().t()) {
             return;
         }
-        self.next = self.from + (self.frames + 1) as f64 * self.every;
-        self.frames += 1;
         self.data.extend((a.core().t() as f32).to_le_bytes());
         self.data.extend((a.items_moved().1 as u32).to_le_bytes());
         for b in a.bots() {
@@ -144,19 +134,15 @@ impl Recorder {
 
     /// The page.
     pub fn html(&self) -> String {
-        VIEWER
-            .replace("__SCENE__", &self.scene.to_string().replace('<', "\\u003c"))
-            .replace("__FRAMES__", &base64(&self.data))
-            .replace(
-                "__TITLE__",
-                &format!(
-                    "broth foraging replay · {} · seed {}",
-                    self.scene["name"]
-                        .as_str()
-                        .unwrap_or("")
-                        .replace('<', "&lt;"),
-                    self.scene["seed"]
-                ),
-            )
+        let mut meta = self.scene.clone();
+        meta["frames"] = self.frames().into();
+        meta["every"] = self.every().into();
+        meta["version"] = crate::output::VERSION.into();
+        let title = format!(
+            "broth foraging replay · {} · seed {}",
+            self.scene["name"].as_str().unwrap_or(""),
+            self.scene["seed"]
+        );
+        page(VIEWER, &title, &meta, &self.data)
     }
 }

@@ -482,18 +482,12 @@ pub struct Recorder {
     scene: Scene,
     detail: Detail,
     notes: Vec<String>,
-    /// Sampling interval, s.
-    every: f64,
-    /// The next frame is the first at or after `next_frame · every`.
-    next_frame: u64,
-    from: f64,
-    to: f64,
+    sampler: Sampler,
     n_actions: usize,
     n_nodes: usize,
     /// Avoidance time per robot and action since the start, s.
     avoid_time: Vec<f64>,
     heat: Congestion,
-    frames: usize,
     times: Vec<f32>,
     letters: Vec<u32>,
     rx: Vec<u16>,
@@ -517,15 +511,11 @@ impl Recorder {
             scene: Scene::of(sim),
             detail: plan.detail,
             notes: plan.notes.clone(),
-            every: plan.every,
-            next_frame: 0,
-            from,
-            to,
+            sampler: Sampler::new(plan.every, from, to),
             n_actions,
             n_nodes: sim.world().layout.n_nodes(),
             avoid_time: vec![0.0; sim.world().robots.len() * n_actions],
             heat: Congestion::with_cells(sim, HEAT_CELLS),
-            frames: 0,
             times: Vec::new(),
             letters: Vec::new(),
             rx: Vec::new(),
@@ -544,12 +534,12 @@ impl Recorder {
 
     /// The sampling interval actually used, s.
     pub fn every(&self) -> f64 {
-        self.every
+        self.sampler.every()
     }
 
     /// Frames recorded so far.
     pub fn frames(&self) -> usize {
-        self.frames
+        self.sampler.frames()
     }
 
     /// The detail recorded.
@@ -579,23 +569,18 @@ impl Recorder {
                     self.avoid_time[i * self.n_actions + a.action as usize] += dt;
                 }
             }
-            if t - dt >= self.from - 1e-9 && t <= self.to + 1e-9 {
+            if self.sampler.covers(t, dt) {
                 self.heat.observe(sim);
             }
         }
-        // A frame at the first step at or after each multiple of `every`.
-        if t + 1e-9 >= self.next_frame as f64 * self.every {
-            self.next_frame = ((t + 1e-9) / self.every).floor() as u64 + 1;
-            if t >= self.from - 1e-9 && t <= self.to + 1e-9 {
-                self.record(sim);
-            }
+        if self.sampler.take(t) {
+            self.record(sim);
         }
     }
 
     fn record(&mut self, sim: &Simulation) {
         let f = Frame::capture(sim);
         let sc = &self.scene;
-        self.frames += 1;
         self.times.push(f.t as f32);
         self.letters
             .push(f.letters_placed.min(u32::MAX as u64) as u32);
@@ -663,7 +648,7 @@ impl Recorder {
 
     /// Drops every other frame (keeping the first), doubling the interval.
     pub fn thin(&mut self) {
-        if self.frames < 2 {
+        if self.frames() < 2 {
             return;
         }
         let r = self.scene.n_robots;
@@ -681,9 +666,7 @@ impl Recorder {
         thin_col(&mut self.q, a * r);
         self.buckets.thin();
         self.stations.thin();
-        self.frames = self.times.len();
-        self.every *= 2.0;
-        self.next_frame = self.next_frame.div_ceil(2);
+        self.sampler.halve(self.times.len());
     }
 
     /// The page, thinned (with a note) until it is under [`MAX_PAGE_BYTES`].
@@ -691,7 +674,7 @@ impl Recorder {
         let asked = self.every();
         let mut html = self.html();
         let mut thinned = false;
-        while html.len() > MAX_PAGE_BYTES && self.frames >= 2 {
+        while html.len() > MAX_PAGE_BYTES && self.frames() >= 2 {
             self.thin();
             thinned = true;
             html = self.html();
@@ -764,10 +747,10 @@ impl Recorder {
             "name": sc.name,
             "seed": sc.seed,
             "duration": sc.duration,
-            "from": self.times.first().copied().unwrap_or(self.from as f32),
-            "to": self.times.last().copied().unwrap_or(self.to as f32),
+            "from": self.times.first().copied().unwrap_or(self.sampler.window().0 as f32),
+            "to": self.times.last().copied().unwrap_or(self.sampler.window().1 as f32),
             "every": self.every(),
-            "frames": self.frames,
+            "frames": self.frames(),
             "detail": match self.detail { Detail::Full => "full", Detail::Lean => "lean" },
             "notes": self.notes,
             "scene": {
@@ -798,13 +781,87 @@ impl Recorder {
             "palette": style::palette_json(),
             "sections": sections,
         });
-        let meta = meta.to_string().replace("</", "<\\/");
         let title = format!("broth replay · {} · seed {}", sc.name, sc.seed);
-        TEMPLATE
-            .replace("__BROTH_TITLE__", &html_escape(&title))
-            .replace("__BROTH_META__", &meta)
-            .replace("__BROTH_DATA__", &base64(&data))
+        page(TEMPLATE, &title, &meta, &data)
     }
+}
+
+/// When a replay takes its frames: at the first step at or after each
+/// multiple of `every` s (a step of the events clock seldom ends on one)
+/// that falls within [`from`, `to`]. Both worlds' recorders sample so.
+#[derive(Debug, Clone)]
+pub struct Sampler {
+    every: f64,
+    from: f64,
+    to: f64,
+    /// The next frame is the first at or after `next · every`.
+    next: u64,
+    frames: usize,
+}
+
+impl Sampler {
+    /// Frames every `every` s over [`from`, `to`].
+    pub fn new(every: f64, from: f64, to: f64) -> Sampler {
+        Sampler {
+            every,
+            from,
+            to,
+            next: 0,
+            frames: 0,
+        }
+    }
+
+    /// Whether the step that ended at `t` takes a frame (counted if so).
+    pub fn take(&mut self, t: f64) -> bool {
+        if t + 1e-9 < self.next as f64 * self.every {
+            return false;
+        }
+        self.next = ((t + 1e-9) / self.every).floor() as u64 + 1;
+        let inside = t >= self.from - 1e-9 && t <= self.to + 1e-9;
+        self.frames += usize::from(inside);
+        inside
+    }
+
+    /// Whether a step from `t - dt` to `t` lies within the window.
+    pub fn covers(&self, t: f64, dt: f64) -> bool {
+        t - dt >= self.from - 1e-9 && t <= self.to + 1e-9
+    }
+
+    /// The sampling interval, s.
+    pub fn every(&self) -> f64 {
+        self.every
+    }
+
+    /// Frames taken.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// The window, s.
+    pub fn window(&self) -> (f64, f64) {
+        (self.from, self.to)
+    }
+
+    /// Every other frame was dropped, `frames` are left: the interval
+    /// doubles.
+    fn halve(&mut self, frames: usize) {
+        self.frames = frames;
+        self.every *= 2.0;
+        self.next = self.next.div_ceil(2);
+    }
+}
+
+/// A replay page: `template` (an HTML player with the placeholders
+/// `__BROTH_TITLE__`, `__BROTH_META__` in a JSON script element and
+/// `__BROTH_DATA__` in an octet-stream one) with its title, metadata and
+/// data (base64) in place. The template's Content-Security-Policy forbids
+/// every fetch, so the page is self-contained.
+pub fn page(template: &str, title: &str, meta: &serde_json::Value, data: &[u8]) -> String {
+    let meta = meta.to_string().replace("</", "<\\/");
+    template
+        .replace("__BROTH_TITLE__", &html_escape(title))
+        .replace("__BROTH_META__", &meta)
+        .replace("__BROTH_DATA__", &base64(data))
 }
 
 fn html_escape(s: &str) -> String {

@@ -284,6 +284,64 @@ fn replay_plays_in_headless_chromium() {
     }
 }
 
+/// The arena's replay page: self-contained like the warehouse's, and it
+/// plays: every robot drawn, the clock advancing, no script error, nothing
+/// fetched.
+#[test]
+fn arena_replay_plays_in_headless_chromium() {
+    let dir = TempDir::new("arena-replay");
+    let html = dir.path().join("arena.html");
+    let o = broth(&[
+        "replay",
+        "scenarios/foraging/krembot.toml",
+        "--to",
+        "30",
+        "--out",
+        html.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(text.contains("Content-Security-Policy") && text.contains("default-src 'none'"));
+    for bad in [
+        "http://", "https://", "src=", "href=", "url(", "fetch(", "<link",
+    ] {
+        assert!(
+            !text.contains(bad),
+            "the arena replay page contains `{bad}`"
+        );
+    }
+    let url = format!("file://{}", html.display());
+    let Some(out) = run_chromium(&url, &["--virtual-time-budget=5000", "--dump-dom"]) else {
+        return;
+    };
+    let st = status_attrs(&String::from_utf8_lossy(&out.stdout));
+    let get = |k: &str| {
+        st.get(k)
+            .unwrap_or_else(|| panic!("status has no data-{k}: {st:?}"))
+            .clone()
+    };
+    assert_eq!(get("error"), "", "script errors: {st:?}");
+    assert_eq!(
+        get("csp-violations"),
+        "0",
+        "the page tried to load something: {st:?}"
+    );
+    let robots = get("robots");
+    assert!(robots.parse::<u32>().unwrap() > 0, "{st:?}");
+    assert_eq!(
+        get("robots-drawn"),
+        robots,
+        "not every robot was drawn: {st:?}"
+    );
+    let draws: u32 = get("draws").parse().unwrap();
+    assert!(draws >= 5, "only {draws} frames were drawn: {st:?}");
+    let (c0, c1): (f64, f64) = (
+        get("clock-start").parse().unwrap(),
+        get("clock").parse().unwrap(),
+    );
+    assert!(c1 > c0 + 1.0, "the clock did not advance: {st:?}");
+}
+
 #[test]
 fn viewer_shows_a_selected_robot() {
     let dir = TempDir::new("select");
