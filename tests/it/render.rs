@@ -217,31 +217,8 @@ fn replay_plays_in_headless_chromium() {
     let Some(out) = run_chromium(&url, &["--virtual-time-budget=5000", "--dump-dom"]) else {
         return;
     };
-    let dom = String::from_utf8_lossy(&out.stdout);
-    let st = status_attrs(&dom);
-    let get = |k: &str| {
-        st.get(k)
-            .unwrap_or_else(|| panic!("status has no data-{k}: {st:?}"))
-    };
-    assert_eq!(get("error"), "", "script errors: {st:?}");
-    assert_eq!(
-        get("csp-violations"),
-        "0",
-        "the page tried to load something: {st:?}"
-    );
-    assert_eq!(get("robots"), "20");
-    assert_eq!(
-        get("robots-drawn"),
-        "20",
-        "not every robot was drawn: {st:?}"
-    );
-    let draws: u32 = get("draws").parse().unwrap();
-    assert!(draws >= 10, "only {draws} frames were drawn: {st:?}");
-    let (c0, c1): (f64, f64) = (
-        get("clock-start").parse().unwrap(),
-        get("clock").parse().unwrap(),
-    );
-    assert!(c1 > c0 + 1.0, "the clock did not advance: {st:?}");
+    let st = status_attrs(&String::from_utf8_lossy(&out.stdout));
+    assert_played(&st, 20, 10);
 
     // A screenshot of a paused moment with a robot in avoidance shows the
     // floor, buckets and robots in their mode colours.
@@ -284,6 +261,36 @@ fn replay_plays_in_headless_chromium() {
     }
 }
 
+/// A replay page that played: no script error, nothing fetched, all
+/// `robots` drawn, at least `draws` frames drawn, the clock advanced by
+/// more than 1 s (read from `#status`'s data attributes).
+fn assert_played(st: &std::collections::BTreeMap<String, String>, robots: u32, draws: u32) {
+    let get = |k: &str| {
+        st.get(k)
+            .unwrap_or_else(|| panic!("status has no data-{k}: {st:?}"))
+            .as_str()
+    };
+    assert_eq!(get("error"), "", "script errors: {st:?}");
+    assert_eq!(
+        get("csp-violations"),
+        "0",
+        "the page tried to load something: {st:?}"
+    );
+    assert_eq!(get("robots"), robots.to_string(), "{st:?}");
+    assert_eq!(
+        get("robots-drawn"),
+        robots.to_string(),
+        "not every robot was drawn: {st:?}"
+    );
+    let drawn: u32 = get("draws").parse().unwrap();
+    assert!(drawn >= draws, "only {drawn} frames were drawn: {st:?}");
+    let (c0, c1): (f64, f64) = (
+        get("clock-start").parse().unwrap(),
+        get("clock").parse().unwrap(),
+    );
+    assert!(c1 > c0 + 1.0, "the clock did not advance: {st:?}");
+}
+
 /// The arena's replay page: self-contained like the warehouse's, and it
 /// plays: every robot drawn, the clock advancing, no script error, nothing
 /// fetched.
@@ -315,31 +322,7 @@ fn arena_replay_plays_in_headless_chromium() {
         return;
     };
     let st = status_attrs(&String::from_utf8_lossy(&out.stdout));
-    let get = |k: &str| {
-        st.get(k)
-            .unwrap_or_else(|| panic!("status has no data-{k}: {st:?}"))
-            .clone()
-    };
-    assert_eq!(get("error"), "", "script errors: {st:?}");
-    assert_eq!(
-        get("csp-violations"),
-        "0",
-        "the page tried to load something: {st:?}"
-    );
-    let robots = get("robots");
-    assert!(robots.parse::<u32>().unwrap() > 0, "{st:?}");
-    assert_eq!(
-        get("robots-drawn"),
-        robots,
-        "not every robot was drawn: {st:?}"
-    );
-    let draws: u32 = get("draws").parse().unwrap();
-    assert!(draws >= 5, "only {draws} frames were drawn: {st:?}");
-    let (c0, c1): (f64, f64) = (
-        get("clock-start").parse().unwrap(),
-        get("clock").parse().unwrap(),
-    );
-    assert!(c1 > c0 + 1.0, "the clock did not advance: {st:?}");
+    assert_played(&st, 4, 5);
 }
 
 #[test]
