@@ -192,8 +192,9 @@ pub struct Layout {
     pub pos: Vec<DVec2>,
     pub kind: Vec<NodeKind>,
     /// The waypoint graph as petgraph; node index `i` is `NodeId(i)`; edge
-    /// weight is length, u. Nothing in broth reads it today: the planner and
-    /// the pictures use the CSR arrays below, which hold the same edges.
+    /// weight is length, u. The layout's connectivity check reads it; the
+    /// planner and the pictures use the CSR arrays below, which hold the
+    /// same edges.
     pub graph: DiGraph<(), f64>,
     /// Outgoing neighbours per node (CSR form of `graph`, sorted by target id).
     pub out_start: Vec<u32>,
@@ -331,6 +332,22 @@ pub enum LayoutError {
         /// The spacing a station queue needs, u.
         need: f64,
     },
+    /// Waypoints that cannot reach the rest of the graph or cannot be
+    /// reached from it: the waypoint graph is not one strongly connected
+    /// component.
+    #[error(
+        "the waypoint graph is not strongly connected: {outside} of {total} waypoints cannot both reach and be reached from the largest strongly connected part ({parts} parts); among them {which}"
+    )]
+    NotStronglyConnected {
+        /// Waypoints in all.
+        total: usize,
+        /// Waypoints outside the largest strongly connected component.
+        outside: usize,
+        /// Strongly connected components.
+        parts: usize,
+        /// The first few of those waypoints: id, what it is and where.
+        which: String,
+    },
 }
 
 fn dims(w: &WorldParams) -> Result<Dims, LayoutError> {
@@ -424,6 +441,63 @@ pub fn check_fits(w: &WorldParams) -> Result<(), LayoutError> {
         }
     }
     Ok(())
+}
+
+/// Checks that every waypoint can reach every other one: that `graph` is a
+/// single strongly connected component (petgraph's `kosaraju_scc`, whose
+/// depth-first searches keep their own stacks, so a world of millions of
+/// waypoints does not overflow the thread's). Otherwise the error names the
+/// first four waypoints, by id, outside the largest component (ties: the
+/// one found first), with their kind (`kind`) and position (`pos`).
+pub fn check_strongly_connected(
+    graph: &DiGraph<(), f64>,
+    pos: &[DVec2],
+    kind: &[NodeKind],
+) -> Result<(), LayoutError> {
+    let parts = petgraph::algo::kosaraju_scc(graph);
+    if parts.len() <= 1 {
+        return Ok(());
+    }
+    let largest = (0..parts.len())
+        .max_by_key(|&i| (parts[i].len(), std::cmp::Reverse(i)))
+        .expect("two or more parts");
+    let mut outside: Vec<usize> = (0..parts.len())
+        .filter(|&i| i != largest)
+        .flat_map(|i| parts[i].iter().map(|n| n.index()))
+        .collect();
+    outside.sort_unstable();
+    let mut which: Vec<String> = outside
+        .iter()
+        .take(4)
+        .map(|&i| {
+            let what = match kind[i] {
+                NodeKind::Travel => "travel waypoint".to_string(),
+                NodeKind::Storage => "storage spot".to_string(),
+                NodeKind::Queue(s, role) => format!(
+                    "{} waypoint of station {}",
+                    match role {
+                        QueueRole::Approach => "approach",
+                        QueueRole::Service => "service",
+                        QueueRole::Exit => "exit",
+                    },
+                    s.0
+                ),
+            };
+            format!(
+                "waypoint {i} ({what} at ({:.1}, {:.1}))",
+                pos[i].x, pos[i].y
+            )
+        })
+        .collect();
+    if outside.len() > 4 {
+        which.push(format!("{} more", outside.len() - 4));
+    }
+    Err(LayoutError::NotStronglyConnected {
+        total: pos.len(),
+        outside: outside.len(),
+        parts: parts.len(),
+        which: which.join(", "),
+    })
 }
 
 /// The tiled grid's geometry: the tile's pattern of `Dims` repeated over the
@@ -668,7 +742,9 @@ fn graphs(pos: &[DVec2], mut edges: Vec<(NodeId, NodeId)>) -> Graphs {
 }
 
 impl Layout {
-    /// Generates the layout. Fails with the message of `check_fits`.
+    /// Generates the layout. Fails with the message of `check_fits`, or of
+    /// [`check_strongly_connected`] when some waypoint could not be reached
+    /// or left (no world the pattern generates is such; the check guards it).
     ///
     /// In five parts: the tiled grid's lines ([`Tiled::new`]), its waypoints,
     /// the row and column edges, the station queues, and the graph in both
@@ -687,6 +763,7 @@ impl Layout {
         t.column_edges(&mut edges);
         let stations = t.stations(w, &mut pos, &mut kind, &mut edges);
         let (graph, out_start, out_to, out_len) = graphs(&pos, edges);
+        check_strongly_connected(&graph, &pos, &kind)?;
         let storage = (0..pos.len())
             .filter(|&i| kind[i] == NodeKind::Storage)
             .map(|i| NodeId(i as u32))
@@ -932,7 +1009,41 @@ fn round_index(x: f64, n: usize) -> usize {
 
 #[cfg(test)]
 mod tests {
-    use super::{floor_index, round_index};
+    use super::{LayoutError, NodeKind, check_strongly_connected, floor_index, round_index};
+    use glam::DVec2;
+    use petgraph::graph::{DiGraph, NodeIndex};
+
+    /// A graph with a one-way dead end fails the connectivity check, which
+    /// names the waypoint that cannot be left.
+    #[test]
+    fn a_dead_end_is_not_strongly_connected() {
+        let mut g = DiGraph::<(), f64>::new();
+        let n: Vec<NodeIndex> = (0..4).map(|_| g.add_node(())).collect();
+        for (a, b) in [(0, 1), (1, 2), (2, 0), (1, 3)] {
+            g.add_edge(n[a], n[b], 1.0);
+        }
+        let pos: Vec<DVec2> = (0..4).map(|i| DVec2::new(i as f64, 0.0)).collect();
+        let kind = [
+            NodeKind::Travel,
+            NodeKind::Travel,
+            NodeKind::Travel,
+            NodeKind::Storage,
+        ];
+        let e = check_strongly_connected(&g, &pos, &kind).unwrap_err();
+        assert_eq!(
+            e,
+            LayoutError::NotStronglyConnected {
+                total: 4,
+                outside: 1,
+                parts: 2,
+                which: "waypoint 3 (storage spot at (3.0, 0.0))".into(),
+            }
+        );
+        assert!(e.to_string().contains("waypoint 3 (storage spot"), "{e}");
+        // Closing the loop back from the dead end makes it one component.
+        g.add_edge(n[3], n[1], 1.0);
+        assert_eq!(check_strongly_connected(&g, &pos, &kind), Ok(()));
+    }
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
