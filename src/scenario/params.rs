@@ -157,7 +157,9 @@ impl Scenario {
     }
 
     /// This scenario for another seed (`seeds` becomes that one seed, as a
-    /// scenario file without `seeds` has it). Every seed is valid.
+    /// scenario file without `seeds` has it). Any `u64` runs: a file's seeds
+    /// stop at `i64::MAX` only because TOML integers are signed, and the
+    /// scenario's canonical text keeps the bits of larger ones.
     pub fn with_seed(&self, seed: u64) -> Scenario {
         Scenario {
             seed,
