@@ -10,7 +10,7 @@
 
 use super::arena::{GO_HOME, ITEM, LIGHT, RESOLVE, STATION, TABLE, WANDER};
 use super::error::RenderError;
-use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, Sampler, page};
+use super::replay::{DEFAULT_EVERY, MAX_PAGE_BYTES, PLAN_BYTES, PLAYER, Sampler, page};
 use super::style;
 use crate::engine::Engine;
 use crate::foraging::{Arena, State};
@@ -25,7 +25,9 @@ pub fn frame_bytes(robots: usize) -> usize {
 /// The page of `frames` frames of `robots` robots, bytes (an estimate: the
 /// scene's few kilobytes are counted with a margin).
 fn page_estimate(frames: f64, robots: usize) -> f64 {
-    frames * frame_bytes(robots) as f64 * 4.0 / 3.0 + VIEWER.len() as f64 + 16_384.0
+    frames * frame_bytes(robots) as f64 * 4.0 / 3.0
+        + (VIEWER.len() + PLAYER.len()) as f64
+        + 16_384.0
 }
 
 /// The sampling interval of a replay of `span` s with `robots` robots: the

@@ -41,6 +41,9 @@ use std::collections::BTreeMap;
 
 /// The player (HTML, CSS and script) with placeholders for the data.
 const TEMPLATE: &str = include_str!("viewer.html");
+/// What both worlds' players share (script), put in place of
+/// `__BROTH_PLAYER__` by [`page`].
+pub(super) const PLAYER: &str = include_str!("player.js");
 
 /// Default sampling interval, s.
 pub const DEFAULT_EVERY: f64 = 0.1;
@@ -131,7 +134,7 @@ impl Sizes {
     pub fn page_estimate(&self, frames: f64, detail: Detail) -> f64 {
         let raw =
             self.fixed as f64 + frames * (self.frame_bytes(detail) + self.change_bytes()) as f64;
-        raw * 4.0 / 3.0 + TEMPLATE.len() as f64 + 16_384.0
+        raw * 4.0 / 3.0 + (TEMPLATE.len() + PLAYER.len()) as f64 + 16_384.0
     }
 }
 
@@ -852,13 +855,15 @@ impl Sampler {
 }
 
 /// A replay page: `template` (an HTML player with the placeholders
-/// `__BROTH_TITLE__`, `__BROTH_META__` in a JSON script element and
-/// `__BROTH_DATA__` in an octet-stream one) with its title, metadata and
-/// data (base64) in place. The template's Content-Security-Policy forbids
-/// every fetch, so the page is self-contained.
+/// `__BROTH_PLAYER__` for the shared script `player.js`, `__BROTH_TITLE__`,
+/// `__BROTH_META__` in a JSON script element and `__BROTH_DATA__` in an
+/// octet-stream one) with the script, title, metadata and data (base64) in
+/// place. The template's Content-Security-Policy forbids every fetch, so
+/// the page is self-contained.
 pub fn page(template: &str, title: &str, meta: &serde_json::Value, data: &[u8]) -> String {
     let meta = meta.to_string().replace("</", "<\\/");
     template
+        .replace("__BROTH_PLAYER__", PLAYER)
         .replace("__BROTH_TITLE__", &html_escape(title))
         .replace("__BROTH_META__", &meta)
         .replace("__BROTH_DATA__", &base64(data))
