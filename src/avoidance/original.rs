@@ -3,12 +3,13 @@
 //! A best-evade cruise at full speed for the time it takes to clear one
 //! radius, `(√(2·a_max·r + v_max²) − v_max)/(2·a_max)` (≈ 0.037 s by default).
 //! When a cruise ends: if the next waypoint is occupied, with probability
-//! 0.9 the robot *keeps cruising* in its evade direction for one more cruise
-//! time and looks again (it does not brake; only a physical collision stops
-//! it), so these waits are geometric, about 0.33 s while the waypoint stays
-//! occupied, whatever the time step. Otherwise it re-aims at the waypoint
-//! and, with probability 0.75, leaves avoidance; else it cruises again in
-//! the most vacant direction.
+//! 0.9 the robot *keeps its motion* (it goes on driving in its evade
+//! direction; it does not brake, only a physical collision stops it) and
+//! looks again at its next decision, the next update: a wait sets no timer
+//! of its own. While the waypoint stays occupied the waits are geometric,
+//! 9 further looks on average, one update each. Otherwise it re-aims at the
+//! waypoint and, with probability 0.75, leaves avoidance; else it cruises
+//! again in the most vacant direction.
 
 use super::best_evade::most_vacant_direction;
 use super::{Active, Command, Phase, Sense, unit_or};
@@ -35,10 +36,11 @@ pub fn step(a: &mut Active, s: &Sense<'_>, rng: &mut ChaCha8Rng) -> Command {
         return Command::Move(a.dir);
     }
     if s.target_occupied && rng.random_bool(P_WAIT) {
-        // The target is still occupied: keep cruising in the evade
-        // direction and look again at the end of the next cruise.
+        // The target is still occupied: keep the motion (the evade
+        // direction at full speed) and look again at the next decision,
+        // the next update (a wait has no duration of its own).
         a.phase = Phase::Wait;
-        a.until = s.t + cruise_time(s);
+        a.until = s.t;
         return Command::Move(a.dir);
     }
     // Re-aim at the next waypoint, then leave or cruise again.

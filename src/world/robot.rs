@@ -237,7 +237,9 @@ pub enum Mode {
 pub enum Phase {
     /// Driving in `Active::dir` until `Active::until`.
     Cruise,
-    /// Cruising on in `Active::dir` while the next waypoint is occupied, until `Active::until`.
+    /// Driving on in `Active::dir` while the next waypoint is occupied; the
+    /// robot looks again at its next update (`Active::until` is when the
+    /// wait began).
     Wait,
     /// Stopped until the blocker leaves the cone, at most until `Active::until`.
     Hold,
