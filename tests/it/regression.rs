@@ -9,10 +9,13 @@
 //!   swarms), and a golden summary (`tests/golden/regression_summary.csv`)
 //!   that flags any unintended change in the numbers;
 //! * `tests/data/fig6-fidelity.toml`: the Figure 6 action set at 20 and 30
-//!   robots, whole 600 s runs, 10 seeds: the `original` method against the
-//!   original simulator's measured runs (`data/reference/`) at 30 robots,
-//!   and the Figure 6 ordering (the heterogeneous Random and EI-adaptation
-//!   swarms among the top performers; Repel, Noise and Aggression collapse).
+//!   robots, 600 s runs from a cold start with a 10 s series, 20 seeds: the
+//!   `original` method against the original simulator's measured runs
+//!   (`data/reference/`) at 30 robots over whole runs, and the Figure 6
+//!   ordering in the paper's protocol, the last 30 s of each run (the
+//!   heterogeneous Random and EI-adaptation swarms among the top
+//!   performers; Repel, Noise and Aggression collapse, over the last 30 s
+//!   and over whole runs alike).
 //!
 //! To accept an intended change of the golden summary, run
 //! `UPDATE_GOLDEN=1 cargo test --test tests regression` and review the diff
@@ -36,17 +39,22 @@ fn update_golden() -> bool {
 /// The runs table of the BE20/BE2000 regression sweep (run once per test binary).
 fn runs() -> &'static DataFrame {
     static RUNS: OnceLock<DataFrame> = OnceLock::new();
-    RUNS.get_or_init(|| sweep_runs("tests/data/regression.toml"))
+    RUNS.get_or_init(|| sweep_tables("tests/data/regression.toml", None).0)
 }
 
-/// The runs table of the Figure 6 fidelity sweep (run once per test binary).
-fn fig6_runs() -> &'static DataFrame {
-    static RUNS: OnceLock<DataFrame> = OnceLock::new();
-    RUNS.get_or_init(|| sweep_runs("tests/data/fig6-fidelity.toml"))
+/// The seeds of the Figure 6 fidelity sweep.
+const FIG6_SEEDS: usize = 20;
+
+/// The runs and series tables of the Figure 6 fidelity sweep (run once per
+/// test binary).
+fn fig6_tables() -> &'static (DataFrame, Option<DataFrame>) {
+    static TABLES: OnceLock<(DataFrame, Option<DataFrame>)> = OnceLock::new();
+    TABLES.get_or_init(|| sweep_tables("tests/data/fig6-fidelity.toml", Some(10.0)))
 }
 
-/// Runs a sweep file into a temporary folder and reads its runs table.
-fn sweep_runs(file: &str) -> DataFrame {
+/// Runs a sweep file into a temporary folder and reads its runs table, and
+/// its series table when `series` gives the bins' width in seconds.
+fn sweep_tables(file: &str, series: Option<f64>) -> (DataFrame, Option<DataFrame>) {
     {
         let base = load(&root().join(file), &[]).unwrap_or_else(|e| panic!("{e}"));
         let plan = SweepPlan::new(&base).unwrap_or_else(|e| panic!("{e}"));
@@ -57,11 +65,46 @@ fn sweep_runs(file: &str) -> DataFrame {
             threads_per_run: 1,
             shard: Shard { k: 0, n: 1 },
             force: false,
-            optional: Default::default(),
+            optional: series
+                .map(|w| (Table::Series, serde_json::json!(w)))
+                .into_iter()
+                .collect(),
         };
         run_sweep(&plan, &opts, |_| {}).unwrap();
-        read_dataset(dir.path(), Table::Runs).unwrap()
+        let runs = read_dataset(dir.path(), Table::Runs).unwrap();
+        let series = series.map(|_| read_dataset(dir.path(), Table::Series).unwrap());
+        (runs, series)
     }
+}
+
+/// Letters placed in the paper's protocol (the bins starting at or after
+/// 570 s, summed per run) by the runs of one selector at `robots` robots
+/// in the Figure 6 sweep, one value per seed.
+fn last_30s_letters(selector: &str, robots: i64) -> Vec<f64> {
+    let t = fig6_tables()
+        .1
+        .as_ref()
+        .expect("the Figure 6 sweep keeps its series");
+    let column = |name: &str| values(t, name).unwrap_or_else(|e| panic!("{e}"));
+    let mut per_run: std::collections::BTreeMap<String, f64> = Default::default();
+    let rows = column("run_id")
+        .into_iter()
+        .zip(column("avoidance.selector"))
+        .zip(column("world.robots"))
+        .zip(column("t_start"))
+        .zip(column("letters_placed"));
+    for ((((id, sel), n), t0), l) in rows {
+        let (Value::Str(id), Value::Str(sel), Value::I64(n), Value::F64(t0), Value::I64(l)) =
+            (id, sel, n, t0, l)
+        else {
+            panic!("unexpected column types in the series table");
+        };
+        if sel == selector && n == robots {
+            *per_run.entry(id).or_default() += if t0 >= 570.0 { l as f64 } else { 0.0 };
+        }
+    }
+    assert_eq!(per_run.len(), FIG6_SEEDS, "{selector} ({robots} robots)");
+    per_run.into_values().collect()
 }
 
 /// Letters placed by the runs of one selector in the BE20/BE2000 sweep.
@@ -179,7 +222,7 @@ fn original_runs(robots: i64) -> Vec<f64> {
 /// the other robot counts).
 #[test]
 fn original_method_matches_the_original_simulator_at_30_robots() {
-    let ours = letters_at(fig6_runs(), "fixed:4", Some(30), 10);
+    let ours = letters_at(&fig6_tables().0, "fixed:4", Some(30), FIG6_SEEDS);
     let theirs = original_runs(30);
     assert_eq!(theirs.len(), 10, "the reference has 10 runs at 30 robots");
     let (a, b) = (describe(&ours).mean, describe(&theirs).mean);
@@ -194,58 +237,70 @@ fn original_method_matches_the_original_simulator_at_30_robots() {
     );
 }
 
-/// The paper's Figure 6 at 20 and 30 robots: Random and EI-adaptation each
-/// place at least 80 % of the better of Original and BestEvade; Repel,
-/// Noise and Aggression each stay below 80 % of the weakest of those four,
-/// and significantly below Original, Random and EI-adaptation.
+/// The paper's Figure 6 at 20 and 30 robots, in the paper's protocol (the
+/// last 30 s of a 600 s run): Random and EI-adaptation each place at least
+/// 80 % of the better of Original and BestEvade. Repel, Noise and
+/// Aggression each stay below 80 % of the weakest of those four, and
+/// significantly below Original, Random and EI-adaptation, over the last
+/// 30 s and over whole runs alike.
 #[test]
 fn figure_6_heterogeneous_swarms_are_among_the_best() {
-    let t = fig6_runs();
     let m = |v: &[f64]| describe(v).mean;
+    let whole = |sel: &str, robots| letters_at(&fig6_tables().0, sel, Some(robots), FIG6_SEEDS);
     for robots in [20, 30] {
-        let l = |sel: &str| letters_at(t, sel, Some(robots), 10);
-        let (repel, noise, aggression, best_evade, original, random, ei) = (
-            l("fixed:0"),
-            l("fixed:1"),
-            l("fixed:2"),
-            l("fixed:3"),
-            l("fixed:4"),
-            l("random"),
-            l("ei_adaptation"),
-        );
-        let best = m(&original).max(m(&best_evade));
-        for (name, v) in [("Random", &random), ("EI-adaptation", &ei)] {
-            assert!(
-                m(v) >= 0.8 * best,
-                "{robots} robots: {name} {} < 80 % of {best}",
-                m(v)
-            );
-        }
-        let weakest = [&original, &best_evade, &random, &ei]
-            .iter()
-            .map(|v| m(v))
-            .fold(f64::INFINITY, f64::min);
-        for (low, w) in [
-            ("Repel", &repel),
-            ("Noise", &noise),
-            ("Aggression", &aggression),
+        for (protocol, l) in [
+            (
+                "last 30 s",
+                &last_30s_letters as &dyn Fn(&str, i64) -> Vec<f64>,
+            ),
+            ("whole runs", &whole),
         ] {
-            assert!(
-                m(w) < 0.8 * weakest,
-                "{robots} robots: {low} {} >= 80 % of {weakest}",
-                m(w)
+            let l = |sel: &str| l(sel, robots);
+            let (repel, noise, aggression, best_evade, original, random, ei) = (
+                l("fixed:0"),
+                l("fixed:1"),
+                l("fixed:2"),
+                l("fixed:3"),
+                l("fixed:4"),
+                l("random"),
+                l("ei_adaptation"),
             );
-            for (name, v) in [
-                ("Original", &original),
-                ("Random", &random),
-                ("EI-adaptation", &ei),
+            if protocol == "last 30 s" {
+                let best = m(&original).max(m(&best_evade));
+                for (name, v) in [("Random", &random), ("EI-adaptation", &ei)] {
+                    assert!(
+                        m(v) >= 0.8 * best,
+                        "{robots} robots, {protocol}: {name} {} < 80 % of {best}",
+                        m(v)
+                    );
+                }
+            }
+            let weakest = [&original, &best_evade, &random, &ei]
+                .iter()
+                .map(|v| m(v))
+                .fold(f64::INFINITY, f64::min);
+            for (low, w) in [
+                ("Repel", &repel),
+                ("Noise", &noise),
+                ("Aggression", &aggression),
             ] {
                 assert!(
-                    significantly_greater(v, w),
-                    "{robots} robots: {name} {} vs {low} {}",
-                    m(v),
+                    m(w) < 0.8 * weakest,
+                    "{robots} robots, {protocol}: {low} {} >= 80 % of {weakest}",
                     m(w)
                 );
+                for (name, v) in [
+                    ("Original", &original),
+                    ("Random", &random),
+                    ("EI-adaptation", &ei),
+                ] {
+                    assert!(
+                        significantly_greater(v, w),
+                        "{robots} robots, {protocol}: {name} {} vs {low} {}",
+                        m(v),
+                        m(w)
+                    );
+                }
             }
         }
     }
