@@ -693,8 +693,11 @@ pub(super) fn prepare_move(c: &Ctx<'_>, dt: f64, i: usize, r: &mut Robot, out: &
 /// When robot `r` next has something due, from the state its decision at
 /// time `t` left (the original's events: a planned end of a drive or of
 /// its acceleration, a method's phase ending, a penalty's end, a pickup or
-/// set-down, a station's service, a retry of the allocator); `t` itself
-/// when it decides at every update.
+/// set-down, a station's service, a retry of the allocator). A decision
+/// time already past is no event: a driver or a method that decides again
+/// at every update does so at the updates the other events bring (only a
+/// method that has yet to start and `dynamic_window` ask for the next
+/// update at once, `t`).
 pub(super) fn next_event(
     r: &Robot,
     stations: &[crate::world::Station],
@@ -734,19 +737,20 @@ pub(super) fn next_event(
         } => return later(r.retry_at).min(reached(r)),
         _ => {}
     }
+    // A time at or before `t` has passed: no event of its own.
+    let pending = |u: f64| if u > t { u } else { f64::INFINITY };
     let own = match &r.mode {
         Mode::Avoidance(a) => match (a.phase, methods[a.action as usize]) {
             // Started at the next update; or decided at every update.
             (Phase::Pending, _) | (_, Method::DynamicWindow { .. }) => t,
-            _ => a.until,
+            _ => pending(a.until),
         },
         Mode::Program => match r.plan {
-            Plan::Now => t,
-            Plan::Until(u) => u,
-            Plan::Stopped => f64::INFINITY,
+            Plan::Until(u) => pending(u),
+            Plan::Now | Plan::Stopped => f64::INFINITY,
         },
     };
-    later(own).min(reached(r))
+    own.min(reached(r))
 }
 
 /// What robot `i`'s method sees: its neighbourhood from the snapshot
