@@ -11,6 +11,7 @@
 //! * `stations` — station service: one robot at a time, timings, capacities.
 //! * `scenarios` — every shipped scenario file loads and runs.
 //! * `cli` — the `broth` binary: output, files, exit codes and messages.
+//! * `clock` — the event clock: steps within the floor and the cap, longer in light traffic.
 //! * `sweep` — sweeps: shards, jobs and resumption give the same rows as a
 //!   whole run, and the rows are those of `broth run`.
 //! * `foraging` — the foraging arena: invariants, determinism, its scenarios
@@ -29,6 +30,7 @@
 mod allocation;
 mod bounds;
 mod cli;
+mod clock;
 mod cluster;
 mod concurrency;
 mod decisions;
