@@ -40,15 +40,19 @@ impl MoveCheck<'_> {
         near_radius(self.robot_radius, self.reach)
     }
 
-    /// Robots other than `i` within [`Self::near_radius`] of robot `i`'s
-    /// step-start position, into `near` (cleared first).
-    pub fn list_near(&self, i: usize, near: &mut Vec<u32>) {
-        let pos = self.robot_pos[i];
-        let r = self.near_radius();
+    /// Robots other than `i` that could overlap robot `i` ending its move
+    /// at `to`, into `near` (cleared first): those whose step-start
+    /// position lies within 2·r + reach of `to` (a robot touching `to` at
+    /// the end of its own move of at most `reach` started there). The list
+    /// is a superset of what [`hits_robot`] can find, so the answer is that
+    /// of a check against every robot; it is tighter than one around the
+    /// start ([`Self::near_radius`], 2·r + 2·reach), as `to` is known.
+    pub fn list_near(&self, i: usize, to: DVec2, near: &mut Vec<u32>) {
+        let r = (2.0 * self.robot_radius + self.reach) * (1.0 + 1e-6);
         let r2 = r * r;
         near.clear();
-        self.robot_grid.for_each_near(pos, r, |j| {
-            if j as usize != i && self.robot_pos[j as usize].distance_squared(pos) <= r2 {
+        self.robot_grid.for_each_near(to, r, |j| {
+            if j as usize != i && self.robot_pos[j as usize].distance_squared(to) <= r2 {
                 near.push(j);
             }
         });

@@ -680,7 +680,7 @@ pub(super) fn prepare_move(c: &Ctx<'_>, dt: f64, i: usize, r: &mut Robot, out: &
     if clear_here && h.covers_near(dt) {
         out.near.clear();
     } else {
-        c.check.list_near(i, &mut out.near);
+        c.check.list_near(i, to, &mut out.near);
     }
     let clear = if clear_here && r.clear_of_buckets && h.covers_buckets(dt) {
         clear_of_walls(to, loaded, &c.check)
