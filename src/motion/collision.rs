@@ -32,21 +32,13 @@ pub struct MoveCheck<'a> {
 }
 
 impl MoveCheck<'_> {
-    /// Distance from a robot's step-start position within which another
-    /// robot's step-start position must lie for the two to touch after both
-    /// moved at most `reach`: 2·r + 2·reach, with a margin for rounding in
-    /// the speed caps. Listing every robot within it is enough.
-    pub fn near_radius(&self) -> f64 {
-        near_radius(self.robot_radius, self.reach)
-    }
-
     /// Robots other than `i` that could overlap robot `i` ending its move
     /// at `to`, into `near` (cleared first): those whose step-start
     /// position lies within 2·r + reach of `to` (a robot touching `to` at
     /// the end of its own move of at most `reach` started there). The list
     /// is a superset of what [`hits_robot`] can find, so the answer is that
     /// of a check against every robot; it is tighter than one around the
-    /// start ([`Self::near_radius`], 2·r + 2·reach), as `to` is known.
+    /// start ([`near_radius`], 2·r + 2·reach), as `to` is known.
     pub fn list_near(&self, i: usize, to: DVec2, near: &mut Vec<u32>) {
         let r = (2.0 * self.robot_radius + self.reach) * (1.0 + 1e-6);
         let r2 = r * r;
@@ -59,8 +51,10 @@ impl MoveCheck<'_> {
     }
 }
 
-/// [`MoveCheck::near_radius`] for robots of radius `robot_radius` that move
-/// at most `reach` a step.
+/// Distance from a robot's step-start position within which another
+/// robot's step-start position must lie for the two to touch after both
+/// moved at most `reach` (robots of radius `robot_radius`): 2·r + 2·reach,
+/// with a margin for rounding in the speed caps.
 pub fn near_radius(robot_radius: f64, reach: f64) -> f64 {
     (2.0 * robot_radius + 2.0 * reach) * (1.0 + 1e-6)
 }
