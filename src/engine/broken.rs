@@ -104,11 +104,11 @@ pub enum Broken {
     /// A conflict-scan horizon covers a step in which something came
     /// within the distance it vouched for.
     #[error(
-        "robot {robot}'s conflict-scan horizon (to t = {until:.4} s) covers the step at t = {t:.4} s, but a {what} is {distance:.4} u from it, within the {needed:.4} u it needs"
+        "robot {robot}'s conflict scan at t = {scanned:.4} s vouches for {needed:.4} u around it at the step at t = {t:.4} s, but a {what} is {distance:.4} u from it"
     )]
     Horizon {
         robot: usize,
-        until: f64,
+        scanned: f64,
         t: f64,
         what: &'static str,
         distance: f64,

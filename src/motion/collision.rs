@@ -37,10 +37,9 @@ impl MoveCheck<'_> {
     /// position lies within 2·r + reach of `to` (a robot touching `to` at
     /// the end of its own move of at most `reach` started there). The list
     /// is a superset of what [`hits_robot`] can find, so the answer is that
-    /// of a check against every robot; it is tighter than one around the
-    /// start ([`near_radius`], 2·r + 2·reach), as `to` is known.
+    /// of a check against every robot.
     pub fn list_near(&self, i: usize, to: DVec2, near: &mut Vec<u32>) {
-        let r = (2.0 * self.robot_radius + self.reach) * (1.0 + 1e-6);
+        let r = self.near_reach();
         let r2 = r * r;
         near.clear();
         self.robot_grid.for_each_near(to, r, |j| {
@@ -49,14 +48,13 @@ impl MoveCheck<'_> {
             }
         });
     }
-}
 
-/// Distance from a robot's step-start position within which another
-/// robot's step-start position must lie for the two to touch after both
-/// moved at most `reach` (robots of radius `robot_radius`): 2·r + 2·reach,
-/// with a margin for rounding in the speed caps.
-pub fn near_radius(robot_radius: f64, reach: f64) -> f64 {
-    (2.0 * robot_radius + 2.0 * reach) * (1.0 + 1e-6)
+    /// The radius of [`Self::list_near`] around a move's end, u: 2·r +
+    /// reach, with a margin for rounding in the speed caps.
+    #[inline]
+    pub fn near_reach(&self) -> f64 {
+        (2.0 * self.robot_radius + self.reach) * (1.0 + 1e-6)
+    }
 }
 
 /// The part of the check that holds for the whole move phase: may a robot

@@ -3,8 +3,6 @@ pub mod collision;
 pub mod drive;
 pub mod spatial;
 
-pub use collision::{
-    MoveCheck, clear_of_walls, clear_of_walls_and_buckets, hits_robot, near_radius,
-};
+pub use collision::{MoveCheck, clear_of_walls, clear_of_walls_and_buckets, hits_robot};
 pub use drive::{Kinematics, steer};
 pub use spatial::{CellLists, Grid};

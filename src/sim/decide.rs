@@ -7,19 +7,17 @@
 //! service point it reached, its waypoints' share of the node loads) goes
 //! into its [`Intent`], which the step applies in robot-id order. So
 //! decisions can run in any order, or in parallel, with the same result.
-use crate::avoidance::conflict::{Cause, Clearance, ConflictParams, Neighbourhood};
+use crate::avoidance::conflict::{Cause, ConflictParams, Neighbourhood};
 use crate::avoidance::{
     Active, CollisionRule, Command, Method, Phase, Sense, SenseFrame, UNIT_MIN, unit_or,
 };
 use crate::engine::{Occasion, close_cycle, open_cycle};
 use crate::events::{Cycle, Event};
 use crate::learning::Learner;
-use crate::motion::{
-    Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, near_radius, steer,
-};
+use crate::motion::{Kinematics, MoveCheck, clear_of_walls, clear_of_walls_and_buckets, steer};
 use crate::planning::Planner;
 use crate::world::{
-    BucketId, Layout, Mode, NodeId, ParkStage, Plan, Robot, RobotId, ServiceStage, StationId,
+    BucketId, Layout, Mode, NodeId, ParkStage, Plan, Robot, RobotId, Seen, ServiceStage, StationId,
     StoreStage, Task,
 };
 use glam::DVec2;
@@ -49,54 +47,51 @@ pub(super) struct StepParams {
     pub frame: SenseFrame,
 }
 
-/// How far ahead in time a conflict scan vouches for a robot's
-/// surroundings (`Robot::clear_until`), so that the steps after it can
-/// skip the scan.
+/// How a conflict scan vouches for a robot's surroundings at later steps
+/// (`Robot::seen`), so that those steps can skip work whose answer it
+/// already knows.
 ///
 /// Every robot moves at most `v` u/s. If a scan at time s finds no other
 /// robot within D of a robot, then at time s + τ none is within D − 2·v·τ
 /// (both may close in); a stored bucket found no nearer than B stays at
 /// least B − v·τ away, as buckets only move when carried (a bucket set
-/// down later resets the horizons around it, see
-/// [`Horizon::reset_radius`]). While both bounds exceed the evade
-/// distance, the scan would find no conflict, so it is skipped. The same
-/// bounds stand for the move check's list of robots it could touch (when
-/// its radius for the step is within the evade distance) and for its
-/// stored-bucket half (when the evade distance less the step's reach is
-/// at least two bucket radii); otherwise those are done in full.
+/// down later clears the bucket half of the robots' records around it,
+/// see [`Horizon::reset_radius`]). These bounds decide three things
+/// without looking: the conflict scan is skipped while both exceed the
+/// evade distance (it would find nothing); the move check lists no robots
+/// when the robot bound exceeds the reach of the list
+/// ([`MoveCheck::list_near`]) plus how far the robot moves; its
+/// stored-bucket half is skipped when the bucket bound exceeds two bucket
+/// radii plus that move. Either way the answer is the one a look would
+/// give, so results do not depend on them.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Horizon {
     /// Radius of the conflict scan, u (at least the evade distance).
     pub scan: f64,
     /// Fastest a robot moves, with a margin for rounding, u/s.
     pub speed: f64,
-    /// Longest horizon, s; 0 turns horizons off.
+    /// Longest time a scan vouches for the next scans, s (the scan radius
+    /// is cut to what it needs); 0 turns all three uses off.
     pub max_time: f64,
     pub evade: f64,
-    pub robot_radius: f64,
     pub bucket_radius: f64,
 }
 
+/// Relative slack on a bound, for rounding in the distances.
+const BOUND_SLACK: f64 = 1.0 - 1e-9;
+
 impl Horizon {
-    /// The horizon for robots of radius `robot_radius` moving at most
-    /// `v_max`, among buckets of radius `bucket_radius`, with the scan
-    /// radius `scan` (raised to the evade distance, and cut to what the
-    /// longest horizon, `max_time`, needs at most).
-    pub fn new(
-        scan: f64,
-        evade: f64,
-        v_max: f64,
-        max_time: f64,
-        robot_radius: f64,
-        bucket_radius: f64,
-    ) -> Self {
+    /// The horizon for robots moving at most `v_max`, among buckets of
+    /// radius `bucket_radius`, with the scan radius `scan` (raised to the
+    /// evade distance, and cut to what the longest horizon, `max_time`,
+    /// needs at most).
+    pub fn new(scan: f64, evade: f64, v_max: f64, max_time: f64, bucket_radius: f64) -> Self {
         let speed = v_max * (1.0 + 1e-6) + 1e-12;
         Horizon {
             scan: scan.min(evade + 2.0 * speed * max_time).max(evade),
             speed,
             max_time,
             evade,
-            robot_radius,
             bucket_radius,
         }
     }
@@ -106,38 +101,39 @@ impl Horizon {
         self.speed * dt
     }
 
-    /// Until when (exclusive), from a scan at time `t` that saw `seen`,
-    /// every robot and stored bucket stays beyond the evade distance; 0
-    /// when the scan's own step is not covered.
-    pub fn until(&self, t: f64, seen: Clearance) -> f64 {
-        let slack = |d: f64| (d.min(self.scan) - self.evade) * (1.0 - 1e-9);
-        let robots = slack(seen.robot);
-        let buckets = seen.bucket.map_or(f64::INFINITY, slack);
-        let none = robots.is_nan() || buckets.is_nan() || robots <= 0.0 || buckets <= 0.0;
-        if none || self.max_time <= 0.0 {
-            return 0.0;
+    /// No other robot stands nearer than this to a robot whose last scan
+    /// saw `seen`, at the start of a step at `t`, u (−∞: nothing vouched).
+    #[inline]
+    pub fn robots_beyond(&self, seen: &Seen, t: f64) -> f64 {
+        if self.max_time <= 0.0 {
+            return f64::NEG_INFINITY;
         }
-        let more = (robots / (2.0 * self.speed)).min(buckets / self.speed);
-        t + more.min(self.max_time)
+        (seen.robot - 2.0 * self.speed * (t - seen.at)) * BOUND_SLACK
     }
 
-    /// Does a horizon stand for the move check's list of nearby robots in
-    /// a step of `dt` s?
-    pub fn covers_near(&self, dt: f64) -> bool {
-        near_radius(self.robot_radius, self.reach(dt)) <= self.evade
+    /// The same for stored buckets, u.
+    #[inline]
+    pub fn buckets_beyond(&self, seen: &Seen, t: f64) -> f64 {
+        if self.max_time <= 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        (seen.bucket - self.speed * (t - seen.at)) * BOUND_SLACK
     }
 
-    /// Does a horizon that vouches for stored buckets stand for the move
-    /// check's stored-bucket half in a step of `dt` s?
-    pub fn covers_buckets(&self, dt: f64) -> bool {
-        self.evade - self.reach(dt) >= 2.0 * self.bucket_radius * (1.0 + 1e-9)
+    /// Would a conflict scan at `t` find nothing, by the last one's bounds
+    /// (the stored buckets count when `loaded`)?
+    #[inline]
+    pub fn scan_needless(&self, seen: &Seen, t: f64, loaded: bool) -> bool {
+        self.robots_beyond(seen, t) > self.evade
+            && (!loaded || self.buckets_beyond(seen, t) > self.evade)
     }
 
     /// A bucket set down at some spot: the robots within this distance of
-    /// it (at the start of the step it appears in) lose their horizons. A
-    /// robot farther away stays beyond the evade distance for `max_time`.
+    /// it (at the start of the step it appears in) lose the bucket half of
+    /// their records. A robot farther away stays farther than the scan
+    /// radius less its own moves from it, which is all a record claims.
     pub fn reset_radius(&self) -> f64 {
-        self.evade + self.speed * self.max_time
+        self.scan * (1.0 + 1e-9)
     }
 }
 
@@ -265,8 +261,9 @@ impl Decision<'_, '_> {
     }
 
     /// Conflict detection against the snapshot (docs/model.md), along the
-    /// robot's current facing. A robot whose horizon covers the step skips
-    /// the scan: it would find nothing ([`Horizon`]).
+    /// robot's current facing. A robot whose last scan's bounds keep
+    /// everything beyond the evade distance skips the scan: it would find
+    /// nothing ([`Horizon`]).
     fn detect(&mut self) -> Option<Cause> {
         let (c, t) = (self.c, self.c.t);
         let r = &*self.a.robot;
@@ -275,20 +272,18 @@ impl Decision<'_, '_> {
             return Some(Cause::Stuck);
         }
         let loaded = r.carrying.is_some();
-        if r.clear_until > t && (!loaded || r.clear_of_buckets) {
+        let h = &c.p.horizon;
+        if h.scan_needless(&r.seen, t, loaded) {
             return None;
         }
-        let h = &c.p.horizon;
         let (cause, seen) = c
             .near
             .find_conflict(self.a.i, r.heading, loaded, p, h.scan, None);
-        let r = &mut *self.a.robot;
-        r.clear_until = if cause.is_none() {
-            h.until(t, seen)
-        } else {
-            0.0
+        self.a.robot.seen = Seen {
+            at: t,
+            robot: seen.robot,
+            bucket: seen.bucket.unwrap_or(0.0),
         };
-        r.clear_of_buckets = loaded;
         cause
     }
 
@@ -674,15 +669,20 @@ pub(super) fn prepare_move(c: &Ctx<'_>, dt: f64, i: usize, r: &mut Robot, out: &
         0.0
     };
     let to = r.pos + ((old + r.vel) * (0.5 * ramp) + r.vel * (1.0 - ramp)) * dt;
+    // What the last conflict scan vouches for spares looking ([`Horizon`]):
+    // a robot nearer to `to` than the list's reach, or a stored bucket
+    // nearer than two bucket radii, is nearer to the start than that plus
+    // the move.
     let loaded = r.carrying.is_some();
     let h = &c.p.horizon;
-    let clear_here = r.clear_until > c.t;
-    if clear_here && h.covers_near(dt) {
+    let moved = to.distance(c.check.robot_pos[i]);
+    if h.robots_beyond(&r.seen, c.t) > c.check.near_reach() + moved {
         out.near.clear();
     } else {
         c.check.list_near(i, to, &mut out.near);
     }
-    let clear = if clear_here && r.clear_of_buckets && h.covers_buckets(dt) {
+    let buckets_far = 2.0 * h.bucket_radius * (1.0 + 1e-9) + moved;
+    let clear = if !loaded || h.buckets_beyond(&r.seen, c.t) > buckets_far {
         clear_of_walls(to, loaded, &c.check)
     } else {
         clear_of_walls_and_buckets(to, loaded, &c.check)

@@ -165,21 +165,18 @@ impl Simulation {
         Ok(())
     }
 
-    /// No robot moved farther than the last step's reach, and every
-    /// conflict-scan horizon that covered the step just taken
-    /// (`Robot::clear_until`) is still justified by the step's snapshot:
-    /// with τ s of it left after the step's start, no other robot stands
-    /// within the evade distance plus 2·v·τ of the robot, nor (when it
-    /// vouched for them) a stored bucket within the evade distance plus v·τ.
-    /// That is the argument for horizons (see `decide::Horizon`), so a
-    /// bucket set down near a robot without resetting its horizon is caught
-    /// even when nothing comes of it.
+    /// No robot moved farther than the last step's reach, and what every
+    /// robot's last conflict scan vouches for at the step just taken
+    /// (`Robot::seen`, read through `decide::Horizon`) is true of the
+    /// step's snapshot: no other robot nearer than the robot bound, no
+    /// stored bucket nearer than the bucket bound. That is the argument for
+    /// skipping scans and move checks, so a bucket set down near a robot
+    /// without clearing its record is caught even when nothing comes of it.
     fn check_horizons(&self) -> Result<(), Broken> {
         if self.core().steps() == 0 {
             return Ok(());
         }
         let start = self.core().t() - self.last_dt;
-        let evade = self.params.conflict.evade_distance;
         let h = &self.params.horizon;
         let reach = h.reach(self.last_dt) + 1e-9;
         let sp = &self.spatial;
@@ -196,21 +193,19 @@ impl Simulation {
                     dt: self.last_dt,
                 });
             }
-            if a.clear_until <= start {
-                continue;
-            }
-            let left = a.clear_until - start;
             let p = sp.snapshot[i];
             let mut bad = None;
-            let r = evade + 2.0 * h.speed * left;
-            sp.robot_grid.for_each_near(p, r, |j| {
-                let d = sp.snapshot[j as usize].distance(p);
-                if j as usize != i && d < r - 1e-9 {
-                    bad = Some(("robot", d, r));
-                }
-            });
-            if a.carrying.is_some() && a.clear_of_buckets {
-                let r = evade + h.speed * left;
+            let r = h.robots_beyond(&a.seen, start);
+            if r > 0.0 {
+                sp.robot_grid.for_each_near(p, r, |j| {
+                    let d = sp.snapshot[j as usize].distance(p);
+                    if j as usize != i && d < r - 1e-9 {
+                        bad = Some(("robot", d, r));
+                    }
+                });
+            }
+            let r = h.buckets_beyond(&a.seen, start);
+            if r > 0.0 {
                 sp.stored.index.for_each_near(p, r, |b| {
                     let d = sp.stored.pos[b as usize].distance(p);
                     if d < r - 1e-9 {
@@ -221,7 +216,7 @@ impl Simulation {
             if let Some((what, distance, needed)) = bad {
                 return Err(Broken::Horizon {
                     robot: i,
-                    until: a.clear_until,
+                    scanned: a.seen.at,
                     t: start,
                     what,
                     distance,

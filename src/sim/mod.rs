@@ -212,7 +212,6 @@ impl Simulation {
             evade,
             w.max_velocity,
             MAX_HORIZON_STEPS * nominal,
-            w.robot_radius,
             w.bucket_radius,
         );
         let params = StepParams {

@@ -111,11 +111,11 @@ impl Spatial {
     }
 
     /// After [`Self::rebuild`]: the robots within `radius` of a bucket set
-    /// down since the last snapshot lose their conflict-scan horizons
-    /// (`Robot::clear_until`), which did not know of it. (The robot that set
-    /// it down stood within the arrival tolerance of it, so the other
-    /// robots' horizons nearly always kept clear of it anyway; this covers
-    /// the rest.)
+    /// down since the last snapshot lose what their last conflict scan saw
+    /// of stored buckets (`Robot::seen`), which did not know of it. (The
+    /// robot that set it down stood within the arrival tolerance of it, so
+    /// the other robots' records nearly always kept clear of it anyway;
+    /// this covers the rest.)
     pub fn reset_horizons(&mut self, robots: &mut [Robot], radius: f64) {
         let Spatial {
             robot_grid,
@@ -127,7 +127,7 @@ impl Spatial {
         for q in set_downs.drain(..) {
             robot_grid.for_each_near(q, radius, |j| {
                 if snapshot[j as usize].distance_squared(q) <= r2 {
-                    robots[j as usize].clear_until = 0.0;
+                    robots[j as usize].seen.bucket = 0.0;
                 }
             });
         }
@@ -149,7 +149,7 @@ mod tests {
     use super::*;
     use crate::world::{NodeId, RobotId};
 
-    /// A bucket set down resets the horizons of the robots within the
+    /// A bucket set down clears the bucket records of the robots within the
     /// radius of it, and only theirs.
     #[test]
     fn a_set_down_resets_nearby_horizons() {
@@ -162,13 +162,13 @@ mod tests {
             .map(|i| Robot::new(RobotId(i as u32), pos[i], NodeId(0)))
             .collect();
         for r in &mut robots {
-            r.clear_until = 100.0;
+            r.seen.bucket = 100.0;
         }
         let mut sp = Spatial::new(200.0, 300.0, 20.0, pos.to_vec(), &[]);
         sp.rebuild(&pos, true);
         sp.set_downs.push(DVec2::new(24.0, 20.0));
         sp.reset_horizons(&mut robots, 10.0);
-        let left: Vec<f64> = robots.iter().map(|r| r.clear_until).collect();
+        let left: Vec<f64> = robots.iter().map(|r| r.seen.bucket).collect();
         assert_eq!(left, [0.0, 0.0, 100.0]);
         assert!(sp.set_downs.is_empty());
     }

@@ -291,10 +291,10 @@ fn groups_assign_selectors_by_id() {
     }
 }
 
-/// Conflict-scan horizons (`Robot::clear_until`) only save work: runs with
-/// them and with them turned off end in the same state, bit for bit, while
-/// most program-mode steps skip the scan. The invariants (checked every
-/// step) also check that each horizon told the truth.
+/// What conflict scans vouch for (`Robot::seen`) only saves work: runs with
+/// it and with it turned off end in the same state, bit for bit, while a
+/// good share of robot-steps could skip the scan. The invariants (checked
+/// every step) also check that each record told the truth.
 #[test]
 fn horizons_change_nothing() {
     let all = [
@@ -326,11 +326,9 @@ fn horizons_change_nothing() {
             while !sim.finished() {
                 sim.step();
                 let next = sim.core().t();
-                covered += sim
-                    .world
-                    .robots
-                    .iter()
-                    .filter(|r| r.clear_until > next)
+                let h = sim.params.horizon;
+                covered += (sim.world.robots.iter())
+                    .filter(|r| h.scan_needless(&r.seen, next, r.carrying.is_some()))
                     .count() as u64;
                 steps += sim.world.robots.len() as u64;
             }
@@ -355,9 +353,9 @@ fn horizons_change_nothing() {
     }
 }
 
-/// The invariants catch a horizon that claims too much: a robot said to be
-/// clear for the next steps while another robot stands within the evade
-/// distance of it.
+/// The invariants catch a scan record that claims too much: a robot said
+/// to have no other robot within twice the evade distance while one stands
+/// within the evade distance of it.
 #[test]
 fn a_false_horizon_breaks_the_invariants() {
     let mut sim = Simulation::new(&scenario(&["original"], "fixed:0", 600.0));
@@ -377,7 +375,11 @@ fn a_false_horizon_breaks_the_invariants() {
             "no two robots ever came within the evade distance"
         );
     };
-    sim.world.robots[i].clear_until = sim.core().t() + 0.05;
+    sim.world.robots[i].seen = crate::world::Seen {
+        at: sim.core().t(),
+        robot: 2.0 * evade,
+        bucket: 0.0,
+    };
     let e = sim
         .check()
         .expect_err("a false horizon passes the invariants");

@@ -16,7 +16,7 @@ pub use layout::{Layout, LayoutError, NodeKind, QueueRole, StationKind};
 pub use letters::{Alphabet, LetterType};
 pub use params::WorldParams;
 pub use robot::{
-    Active, Duty, Mode, ParkStage, Phase, Plan, Robot, ServiceStage, Stage, StoreStage, Task,
+    Active, Duty, Mode, ParkStage, Phase, Plan, Robot, Seen, ServiceStage, Stage, StoreStage, Task,
     TaskKind,
 };
 pub use station::{ReqState, Request, Station, Word};

@@ -336,14 +336,26 @@ pub struct Robot {
     pub conflict_point: DVec2,
     /// The robot that set off the current avoidance, if one did.
     pub blocker: Option<RobotId>,
-    /// Until this time (exclusive), s, no other robot stands within the
-    /// evade distance of this robot at the start of a step, nor a stored
-    /// bucket when `clear_of_buckets`, as vouched for by the robot's last
-    /// conflict scan (the simulation's step pipeline keeps it; 0: nothing
-    /// vouched for). It only saves work: it never changes what happens.
-    pub clear_until: f64,
-    /// `clear_until` vouches for the stored buckets too.
-    pub clear_of_buckets: bool,
+    /// What the robot's last conflict scan saw around it (the simulation's
+    /// step pipeline keeps it). It only saves work: it never changes what
+    /// happens.
+    pub seen: Seen,
+}
+
+/// What a robot's conflict scan at time `at` saw: no other robot nearer
+/// than `robot`, no stored bucket nearer than `bucket` (0 when the scan
+/// did not look at buckets, or a bucket was set down near the robot
+/// since), each capped at the scan's radius. As robots move at most
+/// `v_max` and stored buckets only appear where one is set down, these
+/// bound the distances at later steps too (`sim::decide::Horizon`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Seen {
+    /// Time of the scan, s.
+    pub at: f64,
+    /// Distance to the nearest other robot then, u.
+    pub robot: f64,
+    /// Distance to the nearest stored bucket then, u.
+    pub bucket: f64,
 }
 
 impl Robot {
@@ -370,8 +382,7 @@ impl Robot {
             cycle: None,
             conflict_point: pos,
             blocker: None,
-            clear_until: 0.0,
-            clear_of_buckets: false,
+            seen: Seen::default(),
         }
     }
 
