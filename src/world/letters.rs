@@ -9,15 +9,13 @@ use std::sync::LazyLock;
 /// letters, mean length 8.28.
 const WORDS: &str = include_str!("../../data/words.txt");
 
-/// The dictionary's words, split out of [`WORDS`] once per process: a sweep
-/// builds thousands of worlds, and splitting 64 thousand lines cost each
-/// of them about 19 M instructions (1 % of a 40-robot Figure 6 run).
+/// The dictionary's words, split out of [`WORDS`] once per process (a
+/// sweep builds thousands of worlds). The file holds one word of a–z per
+/// line and nothing else (a test checks it), so splitting at the line
+/// breaks is all it takes.
 static WORD_LIST: LazyLock<Vec<&'static [u8]>> = LazyLock::new(|| {
-    WORDS
-        .lines()
-        .map(str::trim)
-        .filter(|w| !w.is_empty() && w.bytes().all(|b| b.is_ascii_lowercase()))
-        .map(str::as_bytes)
+    (WORDS.as_bytes().split(|&b| b == b'\n'))
+        .filter(|w| !w.is_empty())
         .collect()
 });
 
@@ -96,5 +94,33 @@ impl Alphabet {
         let w = self.words[rng.random_range(0..self.words.len())];
         let b = w[rng.random_range(0..w.len())];
         self.letter(b - b'a', self.draw_color(rng))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped word list is what [`WORD_LIST`] assumes: one word of
+    /// lower-case a–z per line, all 63,875 of them, ending in a line break.
+    #[test]
+    fn the_word_list_is_one_clean_word_per_line() {
+        assert!(WORDS.ends_with('\n'));
+        let lines: Vec<&str> = WORDS.lines().collect();
+        assert_eq!(lines.len(), 63_875);
+        for (k, w) in lines.iter().enumerate() {
+            assert!(
+                !w.is_empty() && w.bytes().all(|b| b.is_ascii_lowercase()),
+                "data/words.txt line {}: {w:?} is not a word of a-z",
+                k + 1
+            );
+        }
+        assert_eq!(WORD_LIST.len(), lines.len());
+        assert!(
+            WORD_LIST
+                .iter()
+                .zip(&lines)
+                .all(|(a, b)| *a == b.as_bytes())
+        );
     }
 }
