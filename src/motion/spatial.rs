@@ -26,6 +26,11 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// Cells plus items below which a rebuild sorts everything again when
+    /// any item changed cell: moving items one by one pays only in big
+    /// grids.
+    const MOVE_MIN: usize = 1024;
+
     /// A grid over `[0, width] × [0, length]` with square cells of side `cell`.
     pub fn new(width: f64, length: f64, cell: f64) -> Self {
         let nx = (width / cell).ceil().max(1.0) as usize;
@@ -55,8 +60,11 @@ impl Grid {
     }
 
     /// Rebuilds from `points`; item `i` is `points[i]`. When the items are
-    /// the same and none changed cell, nothing else changes, so only their
-    /// cells are computed.
+    /// the same and none changed cell, nothing else changes; in a big grid
+    /// ([`Self::MOVE_MIN`]) with few that changed, those few are moved in
+    /// the lists (each to its place among its new cell's items by id)
+    /// instead of sorting every item again. Either way the grid ends as a
+    /// rebuild from scratch would leave it.
     pub fn rebuild(&mut self, points: impl ExactSizeIterator<Item = DVec2>) {
         let n = points.len();
         let (inv, max_x, max_y, nx) = (self.inv_cell, self.max_x, self.max_y, self.nx);
@@ -64,7 +72,8 @@ impl Grid {
             let (cx, cy) = cell_coords(p, inv, max_x, max_y);
             (cy * nx + cx) as u32
         };
-        if n == self.cell_of.len() {
+        let cells = self.nx * self.ny;
+        if n == self.cell_of.len() && cells + n < Self::MOVE_MIN {
             let mut changed = false;
             for (p, old) in points.zip(&mut self.cell_of) {
                 let c = cell_id(p);
@@ -72,6 +81,31 @@ impl Grid {
                 *old = c;
             }
             if !changed {
+                return;
+            }
+        } else if n == self.cell_of.len() {
+            // `next` doubles as the list of moves: item, old cell, new cell.
+            let mut moves = std::mem::take(&mut self.next);
+            moves.clear();
+            for (i, (p, old)) in points.zip(&mut self.cell_of).enumerate() {
+                let c = cell_id(p);
+                if c != *old {
+                    moves.extend([i as u32, *old, c]);
+                    *old = c;
+                }
+            }
+            // A move shifts the entries of the cells between its two cells
+            // (about a row of cells for a move up or down); past a share of
+            // the whole, sorting all again is cheaper.
+            let incremental = moves.len() / 3 * (self.nx + 8) <= cells + n;
+            if incremental {
+                for m in moves.chunks_exact(3) {
+                    self.move_item(m[0], m[1] as usize, m[2] as usize);
+                }
+            }
+            let done = moves.is_empty() || incremental;
+            self.next = moves;
+            if done {
                 return;
             }
         } else {
@@ -97,6 +131,30 @@ impl Grid {
             let slot = &mut self.next[c as usize];
             self.items[*slot as usize] = i as u32;
             *slot += 1;
+        }
+    }
+
+    /// Moves item `i` from cell `a`'s list to its place by id in cell `b`'s
+    /// (`a != b`): the entries between shift by one, and so do the starts
+    /// of the cells between.
+    fn move_item(&mut self, i: u32, a: usize, b: usize) {
+        let (sa, ea) = (self.start[a] as usize, self.start[a + 1] as usize);
+        let from = sa
+            + (self.items[sa..ea].iter())
+                .position(|&j| j == i)
+                .expect("an item is listed in the cell it was in");
+        let (sb, eb) = (self.start[b] as usize, self.start[b + 1] as usize);
+        let to = sb + self.items[sb..eb].partition_point(|&j| j < i);
+        if a < b {
+            self.items[from..to].rotate_left(1);
+            for s in &mut self.start[a + 1..=b] {
+                *s -= 1;
+            }
+        } else {
+            self.items[to..=from].rotate_right(1);
+            for s in &mut self.start[b + 1..=a] {
+                *s += 1;
+            }
         }
     }
 
@@ -248,6 +306,56 @@ mod tests {
                 .filter(|&i| pts[i as usize].distance(p) <= r)
                 .collect();
             assert_eq!(got, want);
+        }
+    }
+
+    /// A grid kept up to date through many rebuilds, with items moving a
+    /// little (moved one by one in a big grid) or far (sorted again), lists
+    /// what one built from scratch lists, in the same order; in a big grid
+    /// (cells of 9 u) and a small one (cells of 20 u, below
+    /// `Grid::MOVE_MIN`).
+    #[test]
+    fn rebuilds_match_a_fresh_grid() {
+        for cell in [9.0, 20.0] {
+            rebuilds_match_a_fresh_grid_of(cell);
+        }
+    }
+
+    fn rebuilds_match_a_fresh_grid_of(cell: f64) {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut pts: Vec<DVec2> = (0..300)
+            .map(|_| DVec2::new(rng.random_range(0.0..200.0), rng.random_range(0.0..300.0)))
+            .collect();
+        let mut g = Grid::new(200.0, 300.0, cell);
+        g.rebuild(pts.iter().copied());
+        for round in 0..400 {
+            // Most rounds nudge every item (a few change cell, moved in
+            // place); some throw a few far (moved in place too) or all
+            // (sorted again).
+            let far = match round % 10 {
+                0 => pts.len(),
+                1 => 3,
+                _ => 0,
+            };
+            for (k, p) in pts.iter_mut().enumerate() {
+                *p = if k < far {
+                    DVec2::new(rng.random_range(-5.0..205.0), rng.random_range(-5.0..305.0))
+                } else {
+                    *p + DVec2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3))
+                };
+            }
+            g.rebuild(pts.iter().copied());
+            let mut fresh = Grid::new(200.0, 300.0, cell);
+            fresh.rebuild(pts.iter().copied());
+            assert_eq!(
+                g.start, fresh.start,
+                "cell {cell}, round {round}: cell starts"
+            );
+            assert_eq!(g.items, fresh.items, "cell {cell}, round {round}: items");
+            assert_eq!(
+                g.cell_of, fresh.cell_of,
+                "cell {cell}, round {round}: cells"
+            );
         }
     }
 
