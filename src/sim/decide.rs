@@ -672,17 +672,19 @@ pub(super) fn prepare_move(c: &Ctx<'_>, dt: f64, i: usize, r: &mut Robot, out: &
     // What the last conflict scan vouches for spares looking ([`Horizon`]):
     // a robot nearer to `to` than the list's reach, or a stored bucket
     // nearer than two bucket radii, is nearer to the start than that plus
-    // the move.
+    // the move. (Compared squared: a square root here sat on the step's
+    // critical path.)
     let loaded = r.carrying.is_some();
     let h = &c.p.horizon;
-    let moved = to.distance(c.check.robot_pos[i]);
-    if h.robots_beyond(&r.seen, c.t) > c.check.near_reach() + moved {
+    let moved2 = to.distance_squared(c.check.robot_pos[i]);
+    let beyond_move = |room: f64| room > 0.0 && room * room > moved2;
+    if beyond_move(h.robots_beyond(&r.seen, c.t) - c.check.near_reach()) {
         out.near.clear();
     } else {
         c.check.list_near(i, to, &mut out.near);
     }
-    let buckets_far = 2.0 * h.bucket_radius * (1.0 + 1e-9) + moved;
-    let clear = if !loaded || h.buckets_beyond(&r.seen, c.t) > buckets_far {
+    let bucket_room = h.buckets_beyond(&r.seen, c.t) - 2.0 * h.bucket_radius * (1.0 + 1e-9);
+    let clear = if !loaded || beyond_move(bucket_room) {
         clear_of_walls(to, loaded, &c.check)
     } else {
         clear_of_walls_and_buckets(to, loaded, &c.check)
