@@ -27,18 +27,19 @@ const MAX_OUT: usize = 4;
 const NO_EDGE: u32 = u32::MAX;
 
 /// One waypoint as a search sees it: its position, rule, out-edges and
-/// state in the current search, in one record.
+/// state in the current search, in one 64-byte record, one cache line.
 ///
 /// In a world of thousands of robots the waypoints number hundreds of
-/// thousands, far more than fit in cache, and a search's time went to two
-/// cache misses per expansion: the expanded waypoint's out-edges (in a
-/// separate edge list) and its neighbours' records. Here the edges sit in
-/// the record itself, which the search wrote when it reached the waypoint,
-/// so they are in cache when it is expanded; and what a search reads of a
-/// neighbour (position, g, mark, rule) is the first 32 bytes, within one
-/// cache line (records are 32-byte aligned).
+/// thousands, far more than fit in cache, and a search's time goes to
+/// cache misses: the expanded waypoint's out-edges and its neighbours'
+/// records. Here the edges sit in the record itself, which the search
+/// read when it reached the waypoint, so they are in cache when it is
+/// expanded. An edge's cost is not stored: it is the distance between the
+/// two records' positions, computed as the layout computes its edge
+/// lengths (`Layout::out_len`), so the same bits; keeping the four costs
+/// made a record 96 bytes, two or three cache lines.
 #[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 struct Slot {
     pos: DVec2,
     /// Cost of the best path found so far, valid once `mark` is this
@@ -55,8 +56,6 @@ struct Slot {
     /// The rest of the out-edges: `Planner::extra[more..more + n_more]`.
     more: u32,
     n_more: u32,
-    /// Their costs (lengths, u).
-    cost: [f64; MAX_OUT],
 }
 
 const TRAVEL: u32 = u32::MAX;
@@ -92,9 +91,14 @@ impl Planner {
                 layout.out_start[i + 1] as usize,
             );
             let edge = |e: usize| (layout.out_to[e].0, layout.out_len[e]);
-            let (mut to, mut cost) = ([NO_EDGE; MAX_OUT], [0.0; MAX_OUT]);
+            let mut to = [NO_EDGE; MAX_OUT];
             for (k, e) in (a..b.min(a + MAX_OUT)).enumerate() {
-                (to[k], cost[k]) = edge(e);
+                to[k] = layout.out_to[e].0;
+                debug_assert_eq!(
+                    layout.out_len[e].to_bits(),
+                    layout.pos[i].distance(layout.pos[to[k] as usize]).to_bits(),
+                    "an edge's length is the distance it spans"
+                );
             }
             let more = extra.len() as u32;
             extra.extend((a + MAX_OUT..b).map(edge));
@@ -111,7 +115,6 @@ impl Planner {
                 to,
                 more,
                 n_more: extra.len() as u32 - more,
-                cost,
             }
         };
         let slots = (0..layout.n_nodes()).map(&mut slot).collect();
@@ -211,17 +214,18 @@ impl Planner {
                 return Some((NodeId(n), self.slots[ui].g));
             }
             let Slot {
+                pos: pu,
                 g: gu,
                 to: heads,
-                cost: costs,
                 more,
                 n_more,
                 ..
             } = self.slots[ui];
-            // Relaxes the edge u → v of cost `cost`.
+            // Relaxes the edge u → v; its cost is `$cost` of v's record
+            // (the distance between u and v, for the record's own edges).
             macro_rules! relax {
                 ($v:expr, $cost:expr) => {{
-                    let (v, cost): (u32, f64) = ($v, $cost);
+                    let v: u32 = $v;
                     let vi = v as usize;
                     let slot = &mut self.slots[vi];
                     if slot.mark == closed {
@@ -234,6 +238,7 @@ impl Planner {
                         s if Some(s) != goal_station && Some(s) != start_station => continue,
                         _ => {}
                     }
+                    let cost: f64 = $cost(&*slot);
                     let others = load[vi] as i32 - (own[0].0 == v) as i32 - (own[1].0 == v) as i32;
                     let gv = gu + cost + self.crowding * others.max(0) as f64;
                     if slot.mark != seen || gv < slot.g {
@@ -243,17 +248,17 @@ impl Planner {
                     }
                 }};
             }
-            for (v, cost) in heads.into_iter().zip(costs) {
+            for v in heads {
                 if v == NO_EDGE {
                     break;
                 }
-                relax!(v, cost);
+                relax!(v, |s: &Slot| pu.distance(s.pos));
             }
             // A record with fewer than MAX_OUT edges has none beyond them.
             if MORE {
                 for k in more..more + n_more {
                     let (v, cost) = self.extra[k as usize];
-                    relax!(v, cost);
+                    relax!(v, |_: &Slot| cost);
                 }
             }
         }
