@@ -161,17 +161,16 @@ impl Decisions {
     }
 
     /// The answered requests with their actions, in filing order, leaving
-    /// the decision point empty for the next one. Called once
+    /// the decision point empty for the next one (its lists keep their
+    /// room: a crowded run files conflicts at most steps). Called once
     /// [`Decisions::ready`] is true.
     pub(crate) fn take(&mut self) -> Vec<(Request, u16)> {
         if self.requests.is_empty() {
             return Vec::new();
         }
         self.asked = false;
-        let actions = std::mem::take(&mut self.actions);
-        std::mem::take(&mut self.requests)
-            .into_iter()
-            .zip(actions)
+        (self.requests.drain(..))
+            .zip(self.actions.drain(..))
             .map(|(r, a)| (r, a.expect("every request was answered")))
             .collect()
     }
