@@ -915,14 +915,15 @@ impl Layout {
         let (c0, r0) = self.cell(p);
         let in_range = |v: i64, n: usize| (0..n as i64).contains(&v);
         // A grid node lies at its column's x and its row's y exactly, so its
-        // distance² (computed as `DVec2::distance_squared` does) is at least
-        // the square of either difference, rounding included.
+        // distance² (computed as `DVec2::distance_squared` does, x² + y²) is
+        // dx² + dy² to the bit, and at least dy², rounding included.
         for r in [r0, r0 - 1, r0 + 1, r0 - 2, r0 + 2] {
             if !in_range(r, self.rows) {
                 continue;
             }
             let dy = self.row_y[r as usize] - p.y;
-            if dy * dy > bound() {
+            let dy2 = dy * dy;
+            if dy2 > bound() {
                 continue;
             }
             for c in [c0, c0 - 1, c0 + 1, c0 - 2, c0 + 2] {
@@ -930,7 +931,7 @@ impl Layout {
                     continue;
                 }
                 let dx = self.col_x[c as usize] - p.x;
-                if dx * dx > bound() {
+                if dx * dx + dy2 > bound() {
                     continue;
                 }
                 if let Some(n) = self.grid[r as usize * self.cols + c as usize] {
