@@ -221,6 +221,20 @@ impl Method {
         }
     }
 
+    /// Do [`Method::start`] and the first [`Method::step`] read what the
+    /// robot senses around it (`Sense::robots`, `buckets` and
+    /// `target_occupied`)? `best_evade` and `dynamic_window` weigh their
+    /// neighbours from the start and `original` aims at the most vacant
+    /// direction; `repel`, `noise` and `aggression` start from the conflict's
+    /// point, their heading and a draw alone. When they do not, a start
+    /// need only count the neighbours (n_a), not gather them.
+    pub fn start_senses(&self) -> bool {
+        match *self {
+            Method::BestEvade { .. } | Method::Original | Method::DynamicWindow { .. } => true,
+            Method::Repel { .. } | Method::Noise { .. } | Method::Aggression { .. } => false,
+        }
+    }
+
     /// Does the next [`Method::step`] of `a`, at time `t`, read what the
     /// robot senses around it (`Sense::robots`, `buckets` and
     /// `target_occupied`)? When it does not, a decision need not gather it.
@@ -493,6 +507,48 @@ mod tests {
                 !matches!(m, Method::Original) || sensed > 0,
                 "original senses when a cruise ends"
             );
+        }
+    }
+
+    /// A method that `start_senses` says reads nothing of its neighbourhood
+    /// at its start starts and takes its first step the same (state,
+    /// command, random draws) with the neighbourhood sensed and with nothing
+    /// sensed; one that does reads it (its start differs for some draw).
+    #[test]
+    fn starts_that_do_not_sense_ignore_the_neighbourhood() {
+        let robots = [
+            DVec2::new(50.0, 58.0),
+            DVec2::new(42.0, 52.0),
+            DVec2::new(61.0, 47.0),
+            DVec2::new(57.0, 44.0),
+        ];
+        let methods = [
+            "repel:0.5",
+            "noise:0.5",
+            "aggression:0.5",
+            "best_evade:0.5",
+            "original",
+            "dynamic_window:0.5",
+        ];
+        for name in methods {
+            let m = Method::parse(name).unwrap();
+            let mut differs = false;
+            for seed in 0..20 {
+                let run = |s: &Sense<'_>| {
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    let mut a = m.start(0, s, &mut rng);
+                    let cmd = m.step(&mut a, s, &mut rng);
+                    (a, cmd, rng.random::<u64>())
+                };
+                let full = run(&sense_at(0.0, &robots, true));
+                let lean = run(&sense_at(0.0, &[], false));
+                if m.start_senses() {
+                    differs |= full != lean;
+                } else {
+                    assert_eq!(full, lean, "{name}, seed {seed}");
+                }
+            }
+            assert!(!m.start_senses() || differs, "{name}: its start reads nothing sensed");
         }
     }
 }

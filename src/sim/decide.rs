@@ -327,20 +327,27 @@ impl Decision<'_, '_> {
 
     /// Starts the method of `action` (at a conflict, or when the penalty of
     /// a collision that declared a new conflict ends) and takes its first
-    /// step. Returns the number of robots its sense gathered (n_a).
+    /// step. Returns the number of robots within the vicinity radius (n_a):
+    /// those its sense gathered, or, for a method whose start reads none of
+    /// it ([`Method::start_senses`]), their count.
     fn begin_method(&mut self, action: u16) -> u32 {
         let i = self.a.i;
         let r = &mut *self.a.robot;
         r.stuck = 0;
         r.frustration = 0.0;
         let method = self.c.methods[action as usize];
+        let around = method.start_senses();
         let (active, cmd) = {
-            let sense = sense(self.c, i, self.a.robot, self.ws, true);
+            let sense = sense(self.c, i, self.a.robot, self.ws, around);
             let mut active = method.start(action, &sense, self.a.rng_method);
             let cmd = method.step(&mut active, &sense, self.a.rng_method);
             (active, cmd)
         };
-        let n_a = self.ws.robots.len() as u32;
+        let n_a = if around {
+            self.ws.robots.len() as u32
+        } else {
+            (self.c.near).count_within(i, self.c.p.conflict.vicinity_radius)
+        };
         self.a.robot.mode = Mode::Avoidance(active);
         if cmd == Command::Done {
             // Over at once: back to the program, whose driver decides in
