@@ -548,7 +548,10 @@ mod tests {
                     assert_eq!(full, lean, "{name}, seed {seed}");
                 }
             }
-            assert!(!m.start_senses() || differs, "{name}: its start reads nothing sensed");
+            assert!(
+                !m.start_senses() || differs,
+                "{name}: its start reads nothing sensed"
+            );
         }
     }
 }

@@ -128,6 +128,21 @@ impl Horizon {
             && (!loaded || self.buckets_beyond(seen, t) > self.evade)
     }
 
+    /// How far a robot whose last scan saw `seen` scans: the scan radius,
+    /// or only the evade distance when that scan saw a robot within it.
+    /// A scan finds the same conflict out to either (the cone ends at the
+    /// evade distance); the farther one buys bounds that spare later
+    /// scans and checks, which a robot with another that near seldom
+    /// gets to use.
+    #[inline]
+    pub fn radius(&self, seen: &Seen) -> f64 {
+        if seen.robot < self.evade {
+            self.evade
+        } else {
+            self.scan
+        }
+    }
+
     /// A bucket set down at some spot: the robots within this distance of
     /// it (at the start of the step it appears in) lose the bucket half of
     /// their records. A robot farther away stays farther than the scan
@@ -276,9 +291,9 @@ impl Decision<'_, '_> {
         if h.scan_needless(&r.seen, t, loaded) {
             return None;
         }
-        let (cause, seen) = c
-            .near
-            .find_conflict(self.a.i, r.heading, loaded, p, h.scan, None);
+        let (cause, seen) =
+            c.near
+                .find_conflict(self.a.i, r.heading, loaded, p, h.radius(&r.seen), None);
         self.a.robot.seen = Seen {
             at: t,
             robot: seen.robot,
