@@ -34,7 +34,7 @@ struct Entry {
 /// when no obstacle is close.
 pub fn most_vacant_direction(s: &Sense<'_>) -> DVec2 {
     let de = s.frame.evade_distance;
-    let mut entries: Vec<Entry> = Vec::with_capacity(s.robots.len() + s.buckets.len() + 4);
+    let mut entries: Vec<Entry> = Vec::with_capacity(s.robots().len() + s.buckets().len() + 4);
     let mut discs = |points: &[DVec2], radius: f64| {
         for &p in points {
             let d = p - s.pos;
@@ -49,9 +49,9 @@ pub fn most_vacant_direction(s: &Sense<'_>) -> DVec2 {
             }
         }
     };
-    discs(s.robots, s.frame.robot_radius);
+    discs(s.robots(), s.frame.robot_radius);
     if s.loaded {
-        discs(s.buckets, s.frame.obstacle_radius);
+        discs(s.buckets(), s.frame.obstacle_radius);
     }
     // Walls nearer than the evade distance: the chord each cuts from the
     // evade circle, along the wall's normal.
@@ -110,6 +110,7 @@ fn gap_weight(a: Entry, b: Entry, width: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::avoidance::Around;
 
     const FRAME: crate::avoidance::SenseFrame = crate::avoidance::SenseFrame {
         dt: 0.01,
@@ -134,8 +135,7 @@ mod tests {
             loaded: true,
             conflict: pos,
             blocker: None,
-            robots,
-            buckets,
+            around: Around::Listed { robots, buckets },
             target: None,
             target_occupied: false,
         }

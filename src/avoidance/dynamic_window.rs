@@ -44,9 +44,9 @@ pub fn step(a: &mut Active, s: &Sense<'_>, speed: f64, dt: f64) -> Command {
     // order, so this is the least gap, bit for bit).
     let gap = |v: DVec2, h: f64| {
         let p = s.pos + v * h;
-        s.robots
+        s.robots()
             .iter()
-            .chain(if s.loaded { s.buckets } else { &[] })
+            .chain(if s.loaded { s.buckets() } else { &[] })
             .map(|&q| q.distance_squared(p))
             .fold(f64::INFINITY, f64::min)
             .sqrt()

@@ -365,13 +365,105 @@ pub struct Sense<'a> {
     pub conflict: DVec2,
     /// Where the conflicting robot is now (None for a bucket or a stuck conflict).
     pub blocker: Option<DVec2>,
-    /// Robots within `frame.sense_radius` (not this one).
-    pub robots: &'a [DVec2],
-    /// Stored buckets within `frame.sense_radius`, when loaded.
-    pub buckets: &'a [DVec2],
+    /// The robots and stored buckets within `frame.sense_radius`
+    /// ([`Sense::robots`], [`Sense::buckets`]).
+    pub around: Around<'a>,
     /// Next waypoint of the robot's task, and whether another robot occupies it.
     pub target: Option<DVec2>,
     pub target_occupied: bool,
+}
+
+impl Sense<'_> {
+    /// Robots within `frame.sense_radius` (not this one).
+    pub fn robots(&self) -> &[DVec2] {
+        match self.around {
+            Around::Listed { robots, .. } => robots,
+            Around::Gathered(g) => &g.lists().0,
+        }
+    }
+
+    /// Stored buckets within `frame.sense_radius`, when loaded (the arena:
+    /// its stations).
+    pub fn buckets(&self) -> &[DVec2] {
+        match self.around {
+            Around::Listed { buckets, .. } => buckets,
+            Around::Gathered(g) => &g.lists().1,
+        }
+    }
+}
+
+/// What a method senses around its robot: lists at hand, or lists gathered
+/// when the method first reads them ([`Gather`]).
+#[derive(Debug, Clone, Copy)]
+pub enum Around<'a> {
+    Listed {
+        robots: &'a [DVec2],
+        buckets: &'a [DVec2],
+    },
+    Gathered(&'a Gather<'a>),
+}
+
+impl Around<'_> {
+    /// Nothing around.
+    pub const NONE: Around<'static> = Around::Listed {
+        robots: &[],
+        buckets: &[],
+    };
+}
+
+/// The robots and buckets around a robot, gathered by `fill` the first time
+/// a method reads them, into the buffers it was given. A step that reads
+/// neither (`original` waiting for its waypoint or leaving, which it knows
+/// only after its draws) costs no gathering; the lists are the same either
+/// way, as `fill` reads only the step's snapshot.
+pub struct Gather<'a> {
+    fill: &'a dyn Fn(&mut Vec<DVec2>, &mut Vec<DVec2>),
+    buffers: std::cell::Cell<Option<(Vec<DVec2>, Vec<DVec2>)>>,
+    lists: std::cell::OnceCell<(Vec<DVec2>, Vec<DVec2>)>,
+}
+
+impl<'a> Gather<'a> {
+    /// Gathers with `fill` (robots, buckets; it clears both first) into
+    /// `buffers` when asked.
+    pub fn new(
+        fill: &'a dyn Fn(&mut Vec<DVec2>, &mut Vec<DVec2>),
+        buffers: (Vec<DVec2>, Vec<DVec2>),
+    ) -> Self {
+        Gather {
+            fill,
+            buffers: std::cell::Cell::new(Some(buffers)),
+            lists: std::cell::OnceCell::new(),
+        }
+    }
+
+    fn lists(&self) -> &(Vec<DVec2>, Vec<DVec2>) {
+        self.lists.get_or_init(|| {
+            let (mut robots, mut buckets) = self.buffers.take().unwrap_or_default();
+            (self.fill)(&mut robots, &mut buckets);
+            (robots, buckets)
+        })
+    }
+
+    /// The number of robots gathered, if a method asked for them.
+    pub fn robots_gathered(&self) -> Option<usize> {
+        self.lists.get().map(|(r, _)| r.len())
+    }
+
+    /// The buffers back, for the next gathering.
+    pub fn into_buffers(self) -> (Vec<DVec2>, Vec<DVec2>) {
+        match self.lists.into_inner() {
+            Some(lists) => lists,
+            None => self.buffers.take().unwrap_or_default(),
+        }
+    }
+}
+
+impl fmt::Debug for Gather<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Gather")
+            .field("lists", &self.lists.get())
+            .finish_non_exhaustive()
+    }
 }
 
 /// What a method asks of the robot for one step.
@@ -448,8 +540,10 @@ mod tests {
             loaded: false,
             conflict: DVec2::new(50.0, 58.0),
             blocker: Some(DVec2::new(50.0, 58.0)),
-            robots,
-            buckets: &[],
+            around: Around::Listed {
+                robots,
+                buckets: &[],
+            },
             target: Some(DVec2::new(50.0, 63.0)),
             target_occupied: occupied,
         }
@@ -508,6 +602,36 @@ mod tests {
                 "original senses when a cruise ends"
             );
         }
+    }
+
+    /// A `Gather` fills its lists once, on the first read, into the buffers
+    /// it was given, and hands them back read or not.
+    #[test]
+    fn gather_fills_once_and_only_when_read() {
+        let calls = std::cell::Cell::new(0);
+        let fill = |r: &mut Vec<DVec2>, b: &mut Vec<DVec2>| {
+            calls.set(calls.get() + 1);
+            r.clear();
+            b.clear();
+            r.extend([DVec2::X, DVec2::NEG_X]);
+            b.push(DVec2::Y);
+        };
+        let unread = Gather::new(&fill, (Vec::with_capacity(16), Vec::new()));
+        assert_eq!(unread.robots_gathered(), None);
+        let (robots, buckets) = unread.into_buffers();
+        assert_eq!((calls.get(), robots.capacity() >= 16), (0, true));
+        let g = Gather::new(&fill, (robots, buckets));
+        let s = Sense {
+            around: Around::Gathered(&g),
+            ..sense_at(0.0, &[], false)
+        };
+        assert_eq!(s.robots(), [DVec2::X, DVec2::NEG_X]);
+        assert_eq!(s.buckets(), [DVec2::Y]);
+        assert_eq!(s.robots().len(), 2);
+        assert_eq!((calls.get(), g.robots_gathered()), (1, Some(2)));
+        let (robots, buckets) = g.into_buffers();
+        assert_eq!((robots.len(), buckets.len()), (2, 1));
+        assert!(robots.capacity() >= 16);
     }
 
     /// A method that `start_senses` says reads nothing of its neighbourhood

@@ -9,7 +9,7 @@ use super::{ALIGNED, Arena, DRIVE_ERROR, RING, wrap};
 use super::{Escape, State};
 use crate::arena::{MethodClock, layout};
 use crate::avoidance::conflict::{Cause, Crowd};
-use crate::avoidance::{Active, Command, Sense};
+use crate::avoidance::{Active, Around, Command, Sense};
 use crate::engine::{Occasion, Request, close_cycle, open_cycle};
 use crate::events::Event;
 use crate::world::RobotId;
@@ -334,8 +334,10 @@ impl Arena {
             loaded: true,
             conflict: b.conflict_point,
             blocker: b.blocker.map(|j| self.snapshot[j]),
-            robots: &self.scratch_robots,
-            buckets: &self.scratch_stations,
+            around: Around::Listed {
+                robots: &self.scratch_robots,
+                buckets: &self.scratch_stations,
+            },
             target: None,
             target_occupied: false,
         }

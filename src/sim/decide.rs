@@ -9,7 +9,8 @@
 //! decisions can run in any order, or in parallel, with the same result.
 use crate::avoidance::conflict::{Cause, ConflictParams, Neighbourhood};
 use crate::avoidance::{
-    Active, CollisionRule, Command, Method, Phase, Sense, SenseFrame, UNIT_MIN, unit_or,
+    Active, Around, CollisionRule, Command, Gather, Method, Phase, Sense, SenseFrame, UNIT_MIN,
+    unit_or,
 };
 use crate::engine::{Occasion, close_cycle, open_cycle};
 use crate::events::{Cycle, Event};
@@ -343,26 +344,23 @@ impl Decision<'_, '_> {
     /// Starts the method of `action` (at a conflict, or when the penalty of
     /// a collision that declared a new conflict ends) and takes its first
     /// step. Returns the number of robots within the vicinity radius (n_a):
-    /// those its sense gathered, or, for a method whose start reads none of
-    /// it ([`Method::start_senses`]), their count.
+    /// those its sense gathered, or, when it read none
+    /// ([`Method::start_senses`], [`Gather`]), their count.
     fn begin_method(&mut self, action: u16) -> u32 {
         let i = self.a.i;
         let r = &mut *self.a.robot;
         r.stuck = 0;
         r.frustration = 0.0;
         let method = self.c.methods[action as usize];
-        let around = method.start_senses();
-        let (active, cmd) = {
-            let sense = sense(self.c, i, self.a.robot, self.ws, around);
-            let mut active = method.start(action, &sense, self.a.rng_method);
-            let cmd = method.step(&mut active, &sense, self.a.rng_method);
+        let ((active, cmd), gathered) = self.with_sense(method.start_senses(), |s, rng| {
+            let mut active = method.start(action, s, rng);
+            let cmd = method.step(&mut active, s, rng);
             (active, cmd)
-        };
-        let n_a = if around {
-            self.ws.robots.len() as u32
-        } else {
-            (self.c.near).count_within(i, self.c.p.conflict.vicinity_radius)
-        };
+        });
+        let n_a = gathered.map_or_else(
+            || (self.c.near).count_within(i, self.c.p.conflict.vicinity_radius),
+            |n| n as u32,
+        );
         self.a.robot.mode = Mode::Avoidance(active);
         if cmd == Command::Done {
             // Over at once: back to the program, whose driver decides in
@@ -397,8 +395,48 @@ impl Decision<'_, '_> {
     fn method_step(&mut self, active: &mut Active) -> Command {
         let method = self.c.methods[active.action as usize];
         let around = method.step_senses(active, self.c.t);
-        let sense = sense(self.c, self.a.i, self.a.robot, self.ws, around);
-        method.step(active, &sense, self.a.rng_method)
+        self.with_sense(around, |s, rng| method.step(active, s, rng))
+            .0
+    }
+
+    /// Runs `f` with what the robot's method sees and its random stream:
+    /// with `around`, the robots and stored buckets within the vicinity
+    /// radius, gathered from the snapshot into the workspace's lists when
+    /// the method first reads them, and whether another robot stands on its
+    /// next waypoint; without (a start or step that reads neither, see
+    /// `Method::start_senses`, `Method::step_senses`) nothing around and
+    /// the waypoint free. Also returns how many robots were gathered, if
+    /// the method read them.
+    fn with_sense<T>(
+        &mut self,
+        around: bool,
+        f: impl FnOnce(&Sense<'_>, &mut ChaCha8Rng) -> T,
+    ) -> (T, Option<usize>) {
+        let (c, i) = (self.c, self.a.i);
+        let r = &*self.a.robot;
+        if !around {
+            return (
+                f(&sense(c, i, r, Around::NONE, false), self.a.rng_method),
+                None,
+            );
+        }
+        let (radius, loaded) = (c.p.conflict.vicinity_radius, r.carrying.is_some());
+        let fill = |robots: &mut Vec<DVec2>, buckets: &mut Vec<DVec2>| {
+            c.near.collect_near(i, radius, loaded, robots, buckets)
+        };
+        let ws = &mut *self.ws;
+        let buffers = (
+            std::mem::take(&mut ws.robots),
+            std::mem::take(&mut ws.buckets),
+        );
+        let gather = Gather::new(&fill, buffers);
+        let out = f(
+            &sense(c, i, r, Around::Gathered(&gather), true),
+            self.a.rng_method,
+        );
+        let gathered = gather.robots_gathered();
+        (ws.robots, ws.buckets) = gather.into_buffers();
+        (out, gathered)
     }
 
     /// A method's command: the robot faces its direction and targets its
@@ -777,27 +815,12 @@ pub(super) fn next_event(
     own.min(reached(r))
 }
 
-/// What robot `i`'s method sees: its neighbourhood from the snapshot
-/// (gathered into the workspace's lists), and whether another robot stands
-/// on its next waypoint; without `around` (a step that reads neither, see
-/// `Method::step_senses`) the lists are empty and the waypoint free.
-fn sense<'w>(c: &Ctx<'w>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bool) -> Sense<'w> {
+/// What robot `i`'s method sees: `around` it, and whether another robot
+/// stands on its next waypoint (looked at only with `look`).
+fn sense<'w>(c: &Ctx<'w>, i: usize, r: &Robot, around: Around<'w>, look: bool) -> Sense<'w> {
     let p = c.p;
     let target = r.next.map(|_| r.next_pos);
-    let occupied = if around {
-        c.near.collect_near(
-            i,
-            p.conflict.vicinity_radius,
-            r.carrying.is_some(),
-            &mut ws.robots,
-            &mut ws.buckets,
-        );
-        target.is_some_and(|q| c.near.occupied(i, q, 2.0 * p.robot_radius))
-    } else {
-        ws.robots.clear();
-        ws.buckets.clear();
-        false
-    };
+    let occupied = look && target.is_some_and(|q| c.near.occupied(i, q, 2.0 * p.robot_radius));
     Sense {
         frame: &p.frame,
         t: c.t,
@@ -807,8 +830,7 @@ fn sense<'w>(c: &Ctx<'w>, i: usize, r: &Robot, ws: &'w mut Workspace, around: bo
         loaded: r.carrying.is_some(),
         conflict: r.conflict_point,
         blocker: r.blocker.map(|b| c.near.robot_pos[b.idx()]),
-        robots: &ws.robots,
-        buckets: &ws.buckets,
+        around,
         target,
         target_occupied: occupied,
     }
