@@ -13,6 +13,7 @@
 
 use super::{Active, Sense};
 use glam::DVec2;
+use smallvec::SmallVec;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 pub fn start(action: u16, duration: f64, s: &Sense<'_>) -> Active {
@@ -34,7 +35,10 @@ struct Entry {
 /// when no obstacle is close.
 pub fn most_vacant_direction(s: &Sense<'_>) -> DVec2 {
     let de = s.frame.evade_distance;
-    let mut entries: Vec<Entry> = Vec::with_capacity(s.robots().len() + s.buckets().len() + 4);
+    // A robot seldom has more than a few obstacles this close; the list
+    // stays on the stack up to 16 (this runs at every start of the method,
+    // and of `original`'s cruises).
+    let mut entries: SmallVec<[Entry; 16]> = SmallVec::new();
     let mut discs = |points: &[DVec2], radius: f64| {
         for &p in points {
             let d = p - s.pos;
