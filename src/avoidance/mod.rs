@@ -549,35 +549,41 @@ mod tests {
         }
     }
 
+    /// One of each method.
+    const EVERY_METHOD: [&str; 6] = [
+        "repel:0.5",
+        "noise:0.5",
+        "aggression:0.5",
+        "best_evade:0.5",
+        "original",
+        "dynamic_window:0.5",
+    ];
+
+    /// Robots around the one of `sense_at`.
+    const AROUND: [DVec2; 4] = [
+        DVec2::new(50.0, 58.0),
+        DVec2::new(42.0, 52.0),
+        DVec2::new(61.0, 47.0),
+        DVec2::new(57.0, 44.0),
+    ];
+
     /// Whenever `step_senses` says a step does not read the neighbourhood,
     /// the step does the same (command, state, random draws) with the
     /// neighbourhood sensed and with nothing sensed, so a decision may skip
     /// gathering it.
     #[test]
     fn steps_that_do_not_sense_ignore_the_neighbourhood() {
-        let robots = [
-            DVec2::new(50.0, 58.0),
-            DVec2::new(42.0, 52.0),
-            DVec2::new(61.0, 47.0),
-        ];
-        let methods = [
-            "repel:0.5",
-            "noise:0.5",
-            "aggression:0.5",
-            "best_evade:0.5",
-            "original",
-            "dynamic_window:0.5",
-        ];
+        let robots = &AROUND[..3];
         let mut pick = ChaCha8Rng::seed_from_u64(11);
-        for name in methods {
+        for name in EVERY_METHOD {
             let m = Method::parse(name).unwrap();
             let mut rng = ChaCha8Rng::seed_from_u64(5);
-            let mut a = m.start(0, &sense_at(0.0, &robots, true), &mut rng);
+            let mut a = m.start(0, &sense_at(0.0, robots, true), &mut rng);
             let (mut skipped, mut sensed) = (0, 0);
             for k in 1..300 {
                 let t = k as f64 * 0.01;
                 let occupied = pick.random_bool(0.5);
-                let full = sense_at(t, &robots, occupied);
+                let full = sense_at(t, robots, occupied);
                 if m.step_senses(&a, t) {
                     sensed += 1;
                 } else {
@@ -640,21 +646,8 @@ mod tests {
     /// sensed; one that does reads it (its start differs for some draw).
     #[test]
     fn starts_that_do_not_sense_ignore_the_neighbourhood() {
-        let robots = [
-            DVec2::new(50.0, 58.0),
-            DVec2::new(42.0, 52.0),
-            DVec2::new(61.0, 47.0),
-            DVec2::new(57.0, 44.0),
-        ];
-        let methods = [
-            "repel:0.5",
-            "noise:0.5",
-            "aggression:0.5",
-            "best_evade:0.5",
-            "original",
-            "dynamic_window:0.5",
-        ];
-        for name in methods {
+        let robots = AROUND;
+        for name in EVERY_METHOD {
             let m = Method::parse(name).unwrap();
             let mut differs = false;
             for seed in 0..20 {
