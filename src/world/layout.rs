@@ -913,11 +913,16 @@ impl Layout {
     /// bound is passed over.
     fn near_nodes(&self, p: DVec2, mut out: impl FnMut(NodeId), bound: impl Fn() -> f64) {
         let (c0, r0) = self.cell(p);
-        let in_range = |v: i64, n: usize| (0..n as i64).contains(&v);
+        // The nearest column and row first, then one and two either side
+        // (a slice, not an array by value: its iterator compiles to less).
+        const AROUND: [i64; 5] = [0, -1, 1, -2, 2];
+        // Negative values wrap to huge ones, outside either bound.
+        let in_range = |v: i64, n: usize| (v as u64) < n as u64;
         // A grid node lies at its column's x and its row's y exactly, so its
         // distance² (computed as `DVec2::distance_squared` does, x² + y²) is
         // dx² + dy² to the bit, and at least dy², rounding included.
-        for r in [r0, r0 - 1, r0 + 1, r0 - 2, r0 + 2] {
+        for &dr in &AROUND {
+            let r = r0 + dr;
             if !in_range(r, self.rows) {
                 continue;
             }
@@ -926,7 +931,8 @@ impl Layout {
             if dy2 > bound() {
                 continue;
             }
-            for c in [c0, c0 - 1, c0 + 1, c0 - 2, c0 + 2] {
+            for &dc in &AROUND {
+                let c = c0 + dc;
                 if !in_range(c, self.cols) {
                     continue;
                 }
