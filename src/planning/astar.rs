@@ -11,10 +11,12 @@
 //! The open list holds one `u128` per entry (f's bits above the node id),
 //! kept as a sorted list while short and as a binary heap beyond 128 entries.
 
+use super::estimate::{Estimates, NO_TABLE, Place};
 use crate::world::{Layout, NodeId, NodeKind};
 use glam::DVec2;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::sync::Arc;
 
 /// Out-edges held in a waypoint's own record. A grid waypoint has at most
 /// four (two along a two-way storage row, two along a two-way storage
@@ -53,10 +55,15 @@ struct Slot {
     parent: u32,
     /// Heads of the first out-edges, ascending, then [`NO_EDGE`].
     to: [u32; MAX_OUT],
-    /// The rest of the out-edges: `Planner::extra[more..more + n_more]`.
+    /// The waypoint's tile and index in it, for the estimate.
+    place: Place,
+    /// The rest of the out-edges: `Planner::extra[more..more + n_more]`,
+    /// as `more << 4 | n_more`.
     more: u32,
-    n_more: u32,
 }
+
+// A record is one cache line.
+const _: () = assert!(std::mem::size_of::<Slot>() == 64);
 
 const TRAVEL: u32 = u32::MAX;
 const STORAGE: u32 = u32::MAX - 1;
@@ -75,6 +82,8 @@ pub struct Planner {
     open: Open,
     /// Crowding cost per other robot on a waypoint, u.
     crowding: f64,
+    /// The estimate's tables, shared by the planners of one world.
+    est: Arc<Estimates>,
     /// Nodes expanded over the planner's life (for benches).
     pub expanded: u64,
 }
@@ -83,7 +92,10 @@ impl Planner {
     /// A planner for `layout` with crowding cost `crowding` (u per robot).
     pub fn new(layout: &Layout, crowding: f64) -> Self {
         // Paths cost distance, as in the original; the straight-line
-        // distance is an admissible estimate.
+        // distance is an admissible estimate, and in a tiled world, for a
+        // loaded robot going to a station, so is the distance along the
+        // lanes (`estimate`).
+        let est = Estimates::new(layout);
         let mut extra = Vec::new();
         let mut slot = |i: usize| {
             let (a, b) = (
@@ -100,8 +112,13 @@ impl Planner {
                     "an edge's length is the distance it spans"
                 );
             }
-            let more = extra.len() as u32;
+            let more = extra.len();
             extra.extend((a + MAX_OUT..b).map(edge));
+            let n_more = extra.len() - more;
+            assert!(
+                n_more < 16 && more < 1 << 28,
+                "a waypoint's out-edges fit its record"
+            );
             Slot {
                 pos: layout.pos[i],
                 g: 0.0,
@@ -113,8 +130,12 @@ impl Planner {
                 },
                 parent: 0,
                 to,
-                more,
-                n_more: extra.len() as u32 - more,
+                place: est.place.get(i).copied().unwrap_or(Place {
+                    tx: 0,
+                    ty: 0,
+                    local: 0,
+                }),
+                more: (more << 4 | n_more) as u32,
             }
         };
         let slots = (0..layout.n_nodes()).map(&mut slot).collect();
@@ -124,6 +145,7 @@ impl Planner {
             generation: 0,
             open: Open::default(),
             crowding,
+            est: Arc::new(est),
             expanded: 0,
         }
     }
@@ -155,23 +177,33 @@ impl Planner {
         );
         // Most layouts have no waypoint with more than MAX_OUT out-edges:
         // their searches are compiled without the side list's loop.
-        if self.extra.is_empty() {
-            self.search::<false>(from, to, loaded, load, own)
+        // A loaded robot going to a station reads that station's table.
+        let table = if loaded {
+            self.est.table_of(self.slots[to.idx()].place.local)
         } else {
-            self.search::<true>(from, to, loaded, load, own)
+            NO_TABLE
+        };
+        match (self.extra.is_empty(), table == NO_TABLE) {
+            (true, true) => self.search::<false, false>(from, to, loaded, load, own, table),
+            (true, false) => self.search::<false, true>(from, to, loaded, load, own, table),
+            (false, true) => self.search::<true, false>(from, to, loaded, load, own, table),
+            (false, false) => self.search::<true, true>(from, to, loaded, load, own, table),
         }
     }
 
     /// [`Self::next_hop`]'s search; `MORE`: some waypoint has out-edges in
-    /// the side list.
+    /// the side list; `TABLE`: the estimate reads `table` (else it is the
+    /// straight line).
     #[inline(always)]
-    fn search<const MORE: bool>(
+    #[allow(clippy::too_many_arguments)]
+    fn search<const MORE: bool, const TABLE: bool>(
         &mut self,
         from: NodeId,
         to: NodeId,
         loaded: bool,
         load: &[u16],
         own: [NodeId; 2],
+        table: u32,
     ) -> Option<(NodeId, f64)> {
         self.generation += 1;
         if self.generation >= 1 << 31 {
@@ -181,7 +213,16 @@ impl Planner {
             self.generation = 1;
         }
         let (seen, closed) = (2 * self.generation, 2 * self.generation + 1);
-        let goal = self.slots[to.idx()].pos;
+        let (goal, goal_place) = (self.slots[to.idx()].pos, self.slots[to.idx()].place);
+        let est = &*self.est;
+        let estimate = |s: &Slot| {
+            let straight = s.pos.distance(goal);
+            if TABLE {
+                est.at(table, s.place, goal_place, straight)
+            } else {
+                straight
+            }
+        };
         // Station queues are only for robots going to (or leaving) that
         // station: these two rules (no station's is TRAVEL or STORAGE).
         let station_rule = |r: u32| {
@@ -196,7 +237,7 @@ impl Planner {
         self.open.clear();
         let start = &mut self.slots[from.idx()];
         (start.g, start.parent, start.mark) = (0.0, from.0, seen);
-        self.open.push(key(start.pos.distance(goal), from.0));
+        self.open.push(key(estimate(start), from.0));
         while let Some(k) = self.open.pop() {
             let u = k as u32;
             let ui = u as usize;
@@ -218,9 +259,9 @@ impl Planner {
                 g: gu,
                 to: heads,
                 more,
-                n_more,
                 ..
             } = self.slots[ui];
+            let (more, n_more) = (more >> 4, more & 15);
             // Relaxes the edge u → v; its cost is `$cost` of v's record
             // (the distance between u and v, for the record's own edges).
             macro_rules! relax {
@@ -243,7 +284,7 @@ impl Planner {
                     let gv = gu + cost + self.crowding * others.max(0) as f64;
                     if slot.mark != seen || gv < slot.g {
                         (slot.g, slot.parent, slot.mark) = (gv, u, seen);
-                        let f = gv + slot.pos.distance(goal);
+                        let f = gv + estimate(slot);
                         self.open.push(key(f, v));
                     }
                 }};

@@ -1,3 +1,4 @@
 //! Path planning over the waypoint graph (docs/model.md).
 pub mod astar;
+mod estimate;
 pub use astar::Planner;

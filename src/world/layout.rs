@@ -154,6 +154,11 @@ impl WorldSize {
     /// [`tiling`], and the buckets and stations of one tile times the tiles.
     pub fn of(w: &WorldParams) -> Self {
         let (nx, ny) = tiling(w.scale, w.width, w.length);
+        Self::tiled(w, nx, ny)
+    }
+
+    /// The world of `nx × ny` tiles of `w`'s map.
+    fn tiled(w: &WorldParams, nx: usize, ny: usize) -> Self {
         let n = nx * ny;
         WorldSize {
             width: nx as f64 * w.width,
@@ -210,6 +215,8 @@ pub struct Layout {
     pub origin: DVec2,
     /// Grid cell (row-major) → node.
     grid: Vec<Option<NodeId>>,
+    /// The world table that generated the layout.
+    params: WorldParams,
 }
 
 /// How a grid column carries traffic.
@@ -351,7 +358,11 @@ pub enum LayoutError {
 }
 
 fn dims(w: &WorldParams) -> Result<Dims, LayoutError> {
-    let size = WorldSize::of(w);
+    dims_of(w, WorldSize::of(w))
+}
+
+/// [`dims`] for a world of `size` (its tiles need not be `w.scale`'s).
+fn dims_of(w: &WorldParams, size: WorldSize) -> Result<Dims, LayoutError> {
     let s = 2.0 * w.bucket_radius + 2.0 * w.tolerance;
     if s < 2.0 * w.robot_radius {
         return Err(LayoutError::Spacing {
@@ -751,7 +762,19 @@ impl Layout {
     /// forms ([`graphs`]).
     pub fn generate(w: &WorldParams) -> Result<Layout, LayoutError> {
         check_fits(w)?;
-        let d = dims(w)?;
+        Layout::generate_sized(w, WorldSize::of(w))
+    }
+
+    /// The layout of `tiles_x × tiles_y` tiles of this layout's map, built
+    /// by the same rules (the planner's estimate reads distances in it).
+    pub fn tiled(&self, tiles_x: usize, tiles_y: usize) -> Layout {
+        let w = &self.params;
+        Layout::generate_sized(w, WorldSize::tiled(w, tiles_x, tiles_y))
+            .unwrap_or_else(|e| panic!("a world's own tile builds in any tiling: {e}"))
+    }
+
+    fn generate_sized(w: &WorldParams, size: WorldSize) -> Result<Layout, LayoutError> {
+        let d = dims_of(w, size)?;
         let t = Tiled::new(&d, w);
         let n_grid = t.cols * t.rows;
         let n_queue = 3 * (d.size.word_stations + d.size.letter_stations);
@@ -792,6 +815,7 @@ impl Layout {
             start_nodes,
             stations,
             grid,
+            params: w.clone(),
         })
     }
 
